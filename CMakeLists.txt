@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.19)
+project(snaprom VERSION 0.1.0 LANGUAGES C CXX)
+
+# snaprom: data-driven and model-based LPV reduced-order models (see README.md, ../shared/SPEC.md).
+# Layout: one static library per area (libsrc/<area>, solvers/), combined into the exported
+# interface target snaprom::snaprom. Tests live in tests/<area>/ and link only their area.
+
+option(SNAPROM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SNAPROM_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(SNAPROM_BUILD_TOOLS "Build the snaprom command-line program" ON)
+option(SNAPROM_BUILD_PYTHON "Build Python bindings (not yet provided)" OFF)
+option(SNAPROM_WERROR "Treat warnings as errors" OFF)
+option(SNAPROM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(SNAPROM_USE_BLAS "Let Eigen call OpenBLAS/LAPACKE for large products and decompositions" ON)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(SNAPROM_CCACHE ccache)
+if(SNAPROM_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${SNAPROM_CCACHE})
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+include(SnapromDependencies)
+include(SnapromTargets)
+
+# ----------------------------------------------------------------------------- library areas
+# snaprom_area(<name> DIR <dir> DEPS <areas/targets...>) globs <dir>/*.cc.
+snaprom_area(core    DIR libsrc/core    DEPS Eigen3::Eigen OpenMP::OpenMP_CXX)
+snaprom_area(linalg  DIR libsrc/linalg  DEPS snaprom_core Spectra::Spectra ${SNAPROM_BLAS_LIBS})
+snaprom_area(io      DIR libsrc/io      DEPS snaprom_core snaprom_linalg nlohmann_json::nlohmann_json
+                                             ${SNAPROM_HDF5_TARGET} ${SNAPROM_MATIO_TARGET})
+snaprom_area(signals DIR libsrc/signals DEPS snaprom_core)
+snaprom_area(gramian DIR libsrc/gramian DEPS snaprom_linalg)
+snaprom_area(lpv     DIR libsrc/lpv     DEPS snaprom_linalg snaprom_io)
+snaprom_area(rom     DIR libsrc/rom     DEPS snaprom_gramian snaprom_lpv)
+snaprom_area(mor     DIR libsrc/mor     DEPS snaprom_lpv snaprom_linalg)
+snaprom_area(mpc     DIR libsrc/mpc     DEPS snaprom_lpv Ceres::ceres)
+snaprom_area(solvers DIR solvers        DEPS snaprom_core snaprom_signals snaprom_io)
+
+add_library(snaprom INTERFACE)
+target_link_libraries(snaprom INTERFACE ${SNAPROM_AREAS})
+add_library(snaprom::snaprom ALIAS snaprom)
+
+if(SNAPROM_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+if(SNAPROM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SNAPROM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(SnapromInstall)

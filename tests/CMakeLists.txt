@@ -1,0 +1,63 @@
+# Test conventions (no need to edit this file when adding tests):
+#   tests/<area>/<name>_test.cc             -> label "unit"
+#   tests/<area>/<name>_integration_test.cc -> label "integration"
+#   tests/<area>/<name>_realdata_test.cc    -> label "realdata" (skip when ../shared/data is absent)
+#   tests/<area>/<name>_slow_test.cc        -> label "slow"
+# Each file becomes one executable linked to snaprom_<area> (area = folder name; "tools" and
+# "install" link the whole library) plus tests/support. The data folder is passed as
+# SNAPROM_DATA_DIR (environment overrides), the snaprom CLI path as SNAPROM_CLI.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(SNAPROM_DEFAULT_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Third-party reference data")
+
+add_library(snaprom_test_support STATIC support/test_support.cc)
+target_include_directories(snaprom_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(snaprom_test_support PUBLIC snaprom_core GTest::gtest)
+target_compile_definitions(snaprom_test_support PUBLIC
+    SNAPROM_DEFAULT_DATA_DIR="${SNAPROM_DEFAULT_DATA_DIR}"
+    SNAPROM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SNAPROM_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    SNAPROM_CLI="$<IF:$<TARGET_EXISTS:snaprom_cli>,$<TARGET_FILE:snaprom_cli>,>")
+
+file(GLOB _area_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(_dir ${_area_dirs})
+  if(NOT IS_DIRECTORY ${_dir})
+    continue()
+  endif()
+  get_filename_component(_area ${_dir} NAME)
+  if(_area STREQUAL "support" OR _area STREQUAL "data")
+    continue()
+  endif()
+  if(TARGET snaprom_${_area})
+    set(_lib snaprom_${_area})
+  else()
+    set(_lib snaprom)
+  endif()
+  file(GLOB _tests CONFIGURE_DEPENDS ${_dir}/*_test.cc)
+  foreach(_src ${_tests})
+    get_filename_component(_name ${_src} NAME_WE)
+    set(_label unit)
+    if(_name MATCHES "_integration_test$")
+      set(_label integration)
+    elseif(_name MATCHES "_realdata_test$")
+      set(_label realdata)
+    elseif(_name MATCHES "_slow_test$")
+      set(_label slow)
+    endif()
+    set(_exe test_${_area}_${_name})
+    add_executable(${_exe} ${_src})
+    target_link_libraries(${_exe} PRIVATE ${_lib} snaprom_test_support GTest::gtest_main GTest::gmock)
+    snaprom_warnings(${_exe})
+    if(TARGET snaprom_cli)
+      add_dependencies(${_exe} snaprom_cli)
+    endif()
+    set(_timeout 300)
+    if(_label STREQUAL "slow")
+      set(_timeout 1800)
+    endif()
+    gtest_discover_tests(${_exe} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${_area}."
+        PROPERTIES LABELS "${_label};${_area}" TIMEOUT ${_timeout}
+        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  endforeach()
+endforeach()

@@ -1,0 +1,134 @@
+#include "support/test_support.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sstream>
+
+namespace snaprom::test {
+
+namespace fs = std::filesystem;
+
+fs::path dataDir() {
+  if (const char* e = std::getenv("SNAPROM_DATA_DIR"); e && *e) {
+    if (fs::is_directory(e)) return fs::path(e);
+    return {};
+  }
+  fs::path p(SNAPROM_DEFAULT_DATA_DIR);
+  if (fs::is_directory(p)) return fs::weakly_canonical(p);
+  return {};
+}
+
+fs::path dataPath(const std::string& sub) {
+  const fs::path d = dataDir();
+  if (d.empty()) return {};
+  const fs::path p = d / sub;
+  return fs::exists(p) ? p : fs::path();
+}
+
+namespace {
+::testing::AssertionResult compare(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& B, double tol,
+                                   const std::string& what, bool relative) {
+  if (A.rows() != B.rows() || A.cols() != B.cols())
+    return ::testing::AssertionFailure() << what << ": size " << A.rows() << "x" << A.cols()
+                                         << " vs expected " << B.rows() << "x" << B.cols();
+  Eigen::Index wi = 0, wj = 0;
+  double worst = -1;
+  for (Eigen::Index j = 0; j < A.cols(); ++j)
+    for (Eigen::Index i = 0; i < A.rows(); ++i) {
+      const double d = std::abs(A(i, j) - B(i, j));
+      if (!(d <= worst)) {  // also catches NaN
+        worst = d;
+        wi = i;
+        wj = j;
+      }
+    }
+  const double diff = (A - B).norm(), ref = B.norm();
+  const double err = relative ? diff / std::max(ref, 1e-300) : worst;
+  if (A.size() == 0 || err <= tol) return ::testing::AssertionSuccess();
+  std::ostringstream os;
+  os.precision(17);
+  os << what << " (" << A.rows() << "x" << A.cols() << "): " << (relative ? "relative Frobenius error " : "max abs error ")
+     << err << " > tol " << tol << "; worst entry (" << wi << "," << wj << ") = " << A(wi, wj)
+     << " vs expected " << B(wi, wj) << "; norms " << A.norm() << " vs " << ref;
+  return ::testing::AssertionFailure() << os.str();
+}
+}  // namespace
+
+::testing::AssertionResult matricesNear(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                        const Eigen::Ref<const Eigen::MatrixXd>& B, double tol,
+                                        const std::string& what) {
+  return compare(A, B, tol, what, true);
+}
+
+::testing::AssertionResult matricesNearAbs(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                           const Eigen::Ref<const Eigen::MatrixXd>& B, double tol,
+                                           const std::string& what) {
+  return compare(A, B, tol, what, false);
+}
+
+std::uint64_t testSeed(std::uint64_t fallback) {
+  static bool printed = false;
+  std::uint64_t s = fallback;
+  if (const char* e = std::getenv("SNAPROM_TEST_SEED"); e && *e) s = std::strtoull(e, nullptr, 10);
+  if (!printed) {
+    std::cout << "[ seed     ] SNAPROM_TEST_SEED=" << s << "\n";
+    printed = true;
+  }
+  return s;
+}
+
+TempDir::TempDir() {
+  std::random_device rd;
+  for (int i = 0; i < 100; ++i) {
+    fs::path p = fs::temp_directory_path() / ("snaprom-test-" + std::to_string(rd()));
+    if (fs::create_directory(p)) {
+      path_ = p;
+      return;
+    }
+  }
+  throw std::runtime_error("cannot create a temporary folder");
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+std::string cliPath() {
+  if (const char* e = std::getenv("SNAPROM_CLI_PATH"); e && *e) return e;
+  return SNAPROM_CLI;
+}
+
+fs::path sourceDir() { return fs::path(SNAPROM_SOURCE_DIR); }
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+CliResult runCli(const std::string& args, const fs::path& cwd) {
+  CliResult r;
+  TempDir tmp;
+  const fs::path out = tmp / "out", err = tmp / "err";
+  std::string cmd;
+  if (!cwd.empty()) cmd += "cd '" + cwd.string() + "' && ";
+  cmd += "'" + cliPath() + "' " + args + " </dev/null >'" + out.string() + "' 2>'" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+}  // namespace snaprom::test

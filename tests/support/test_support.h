@@ -1,0 +1,60 @@
+#pragma once
+// Shared test helpers: reference-data location, named-tolerance matrix comparison that prints
+// sizes, worst index and values (STYLE.md §8), temporary folders, and running the snaprom CLI.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace snaprom::test {
+
+// ../shared/data (or $SNAPROM_DATA_DIR). Empty path if absent.
+std::filesystem::path dataDir();
+// dataDir()/sub if it exists, else empty.
+std::filesystem::path dataPath(const std::string& sub);
+
+// In a realdata test: skips with a message when the folder is absent.
+#define SNAPROM_REQUIRE_DATA(var, sub)                                                  \
+  const std::filesystem::path var = ::snaprom::test::dataPath(sub);                     \
+  if (var.empty()) GTEST_SKIP() << "reference data '" << (sub) << "' not found under "  \
+                                << "../shared/data or $SNAPROM_DATA_DIR; skipping"
+
+// Relative Frobenius-norm difference ‖A − B‖ / max(‖B‖, tiny) ≤ tol, or a failure that prints the
+// sizes, the worst entry (index, both values) and both norms. `what` names the quantity.
+::testing::AssertionResult matricesNear(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                        const Eigen::Ref<const Eigen::MatrixXd>& B, double tol,
+                                        const std::string& what = "matrix");
+// Max-abs-entry version: max |A − B| ≤ tol.
+::testing::AssertionResult matricesNearAbs(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                           const Eigen::Ref<const Eigen::MatrixXd>& B, double tol,
+                                           const std::string& what = "matrix");
+
+// The seed used by randomized tests: $SNAPROM_TEST_SEED or the given default; printed once.
+std::uint64_t testSeed(std::uint64_t fallback = 20261212);
+
+// A fresh temporary folder removed at destruction.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& s) const { return path_ / s; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+struct CliResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+// Runs the snaprom CLI with the given argument string (shell-quoted by the caller).
+// GTEST_SKIP is the caller's business when cliPath() is empty.
+CliResult runCli(const std::string& args, const std::filesystem::path& cwd = {});
+std::string cliPath();
+// Path of the source tree (for datasets/ configs etc.).
+std::filesystem::path sourceDir();
+
+}  // namespace snaprom::test

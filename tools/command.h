@@ -1,0 +1,67 @@
+#pragma once
+// Subcommand registry of the snaprom CLI. Each tools/cmd_<name>.cc defines
+//   static snaprom::cli::Registrar reg("name", "one-line help", setupFunction);
+// where setupFunction(CLI::App& sub, Context& ctx) adds the options and returns the callback that
+// runs the command. Global flags (--config, --print-config, --json, --threads, --quiet) live in
+// Context; errors thrown as snaprom::InputError exit with code 2 and a one-line cause.
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+
+namespace snaprom::cli {
+
+struct Context {
+  bool json = false;          // machine-readable output on stdout
+  bool quiet = false;         // no progress, no informational lines
+  bool print_config = false;  // print the effective configuration (defaults + file + flags) and exit
+  int threads = 0;            // 0: OpenMP default
+  std::string config_file;    // --config FILE.json
+  nlohmann::json config;      // parsed config (object; empty if none)
+
+  // Informational line on stderr unless --quiet (stdout is reserved for results / JSON).
+  void info(const std::string& line) const;
+  void warn(const std::string& line) const;
+  // A progress callback: a bar on a terminal, plain lines otherwise, nothing with --quiet/--json.
+  Progress progress() const;
+};
+
+// Runs the command; returns the process exit code (0 on success).
+using Runner = std::function<int()>;
+// Adds options to `sub` and returns the runner. Options bound to variables captured by the runner.
+using Setup = std::function<Runner(CLI::App& sub, Context& ctx)>;
+
+struct CommandInfo {
+  std::string name, help;
+  Setup setup;
+};
+
+std::vector<CommandInfo>& registry();
+
+struct Registrar {
+  Registrar(std::string name, std::string help, Setup setup);
+};
+
+// Helpers for commands.
+// Value of `key` in ctx.config if present, else `fallback` (lets --config fill defaults that flags
+// then override: call before CLI parsing is not possible, so commands call this in their runner
+// for options the user did not give on the command line).
+template <typename T>
+T configValue(const Context& ctx, const std::string& key, const T& fallback) {
+  if (ctx.config.is_object() && ctx.config.contains(key)) return ctx.config.at(key).get<T>();
+  return fallback;
+}
+
+// Applies ctx.config to the options of `sub` that were not given on the command line (main.cc
+// does this before running a command); effectiveConfig() is what --print-config prints.
+void applyConfig(CLI::App& sub, const nlohmann::json& config);
+nlohmann::json effectiveConfig(const CLI::App& sub, const nlohmann::json& config);
+
+// Prints a JSON document to stdout (pretty, one trailing newline).
+void printJson(const nlohmann::json& j);
+
+}  // namespace snaprom::cli
