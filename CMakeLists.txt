@@ -38,6 +38,7 @@ snaprom_area(linalg  DIR libsrc/linalg  DEPS snaprom_core Spectra::Spectra ${SNA
 snaprom_area(io      DIR libsrc/io      DEPS snaprom_core snaprom_linalg nlohmann_json::nlohmann_json
                                              ${SNAPROM_HDF5_TARGET} ${SNAPROM_MATIO_TARGET})
 snaprom_area(signals DIR libsrc/signals DEPS snaprom_core)
+snaprom_area(report  DIR libsrc/report  DEPS snaprom_core)
 snaprom_area(gramian DIR libsrc/gramian DEPS snaprom_linalg)
 snaprom_area(lpv     DIR libsrc/lpv     DEPS snaprom_linalg snaprom_io)
 snaprom_area(rom     DIR libsrc/rom     DEPS snaprom_gramian snaprom_lpv)

@@ -29,7 +29,8 @@ Runner setup(CLI::App& /*sub*/, Context& ctx) {
     if (ctx.json) {
       printJson(j);
     } else {
-      for (auto& [k, v] : j.items()) std::cout << k << ": " << (v.is_string() ? v.get<std::string>() : v.dump()) << "\n";
+      for (auto& [k, v] : j.items())
+        std::cout << k << ": " << (v.is_string() ? v.get<std::string>() : v.dump()) << "\n";
     }
     return 0;
   };

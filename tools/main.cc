@@ -28,7 +28,9 @@ void Context::info(const std::string& line) const {
   if (!quiet) std::cerr << line << "\n";
 }
 
-void Context::warn(const std::string& line) const { std::cerr << "warning: " << line << "\n"; }
+void Context::warn(const std::string& line) const {
+  std::cerr << "warning: " << line << "\n";
+}
 
 namespace {
 class Bar {
@@ -63,7 +65,9 @@ Progress Context::progress() const {
   return [bar](const std::string& s, std::size_t d, std::size_t t) { (*bar)(s, d, t); };
 }
 
-void printJson(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
+void printJson(const nlohmann::json& j) {
+  std::cout << j.dump(2) << std::endl;
+}
 
 namespace {
 std::string optionKey(const CLI::Option* o) {
@@ -122,7 +126,8 @@ int main(int argc, char** argv) {
   app.add_option("--config", ctx.config_file, "JSON configuration file (keys = long option names)");
   app.add_flag("--print-config", ctx.print_config, "print the effective configuration as JSON and exit");
   app.add_flag("--json", ctx.json, "machine-readable JSON on stdout");
-  app.add_option("--threads", ctx.threads, "number of threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", ctx.threads, "number of threads (0 = all cores)")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("-q,--quiet", ctx.quiet, "no progress or informational output");
   // Global flags are accepted after the subcommand too; defaults are captured for --print-config.
   app.fallthrough();

@@ -58,9 +58,10 @@ Grid Dataset::grid() const {
                        " entries, expected n_rho = " + std::to_string(nr));
     g.row(i) = points[i].rho.transpose();
   }
-  return Grid(g, parameter_names.size() == static_cast<std::size_t>(nr) ? parameter_names
-                                                                         : std::vector<std::string>{},
-              "dataset grid");
+  return Grid(
+      g,
+      parameter_names.size() == static_cast<std::size_t>(nr) ? parameter_names : std::vector<std::string>{},
+      "dataset grid");
 }
 
 }  // namespace snaprom

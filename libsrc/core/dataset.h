@@ -24,10 +24,10 @@ struct LinearModel {
 };
 
 struct GridPoint {
-  std::string id;                 // group name under /points, e.g. "P000"
-  Eigen::VectorXd rho;            // n_rho
-  std::optional<Trim> trim;       // trim/x, trim/u, trim/y when stored
-  std::vector<Trajectory> runs;   // /points/<id>/runs/<name>
+  std::string id;                // group name under /points, e.g. "P000"
+  Eigen::VectorXd rho;           // n_rho
+  std::optional<Trim> trim;      // trim/x, trim/u, trim/y when stored
+  std::vector<Trajectory> runs;  // /points/<id>/runs/<name>
   std::optional<LinearModel> model;
   std::map<std::string, std::string> attributes;  // extra string attributes (free-form)
 
@@ -36,16 +36,16 @@ struct GridPoint {
 };
 
 struct Channels {
-  std::vector<std::string> states, inputs, outputs;        // names (may be empty)
+  std::vector<std::string> states, inputs, outputs;  // names (may be empty)
   std::vector<std::string> state_units, input_units, output_units;
 };
 
 struct Dataset {
-  double dt = 0.0;  // sample time; 0 means continuous-time models only
+  double dt = 0.0;                           // sample time; 0 means continuous-time models only
   std::vector<std::string> parameter_names;  // n_rho
   Channels channels;
-  std::vector<GridPoint> points;  // sorted by rho
-  std::vector<Trajectory> sweeps; // parameter-varying runs (Trajectory::rho filled)
+  std::vector<GridPoint> points;                  // sorted by rho
+  std::vector<Trajectory> sweeps;                 // parameter-varying runs (Trajectory::rho filled)
   std::map<std::string, std::string> attributes;  // extra root attributes (e.g. created_by, config)
 
   Eigen::Index nx() const;  // from the first point having states (0 if none)

@@ -14,8 +14,7 @@ std::string fileMessage(const std::string& file, const std::string& path, const 
 FileError::FileError(const std::string& file, const std::string& path, const std::string& what)
     : InputError(fileMessage(file, path, what)), file_(file), path_(path) {}
 
-OptionError::OptionError(const std::string& field, const std::string& value,
-                         const std::string& rule)
+OptionError::OptionError(const std::string& field, const std::string& value, const std::string& rule)
     : InputError(field + " = " + value + ": " + rule) {}
 
 }  // namespace snaprom

@@ -10,9 +10,12 @@ namespace snaprom {
 
 const char* toString(OutOfGrid policy) {
   switch (policy) {
-    case OutOfGrid::error: return "error";
-    case OutOfGrid::clamp: return "clamp";
-    case OutOfGrid::extrapolate: return "extrapolate";
+    case OutOfGrid::error:
+      return "error";
+    case OutOfGrid::clamp:
+      return "clamp";
+    case OutOfGrid::extrapolate:
+      return "extrapolate";
   }
   return "error";
 }
@@ -40,8 +43,8 @@ Grid::Grid(Eigen::MatrixXd points, std::vector<std::string> parameter_names, con
     throw InputError(what + ": grid has " + std::to_string(points_.rows()) + " points of " +
                      std::to_string(points_.cols()) + " parameters; need at least 1 × 1");
   if (!names_.empty() && static_cast<Eigen::Index>(names_.size()) != points_.cols())
-    throw InputError(what + ": " + std::to_string(names_.size()) + " parameter names for n_rho = " +
-                     std::to_string(points_.cols()));
+    throw InputError(what + ": " + std::to_string(names_.size()) +
+                     " parameter names for n_rho = " + std::to_string(points_.cols()));
   if (names_.empty())
     for (Eigen::Index c = 0; c < points_.cols(); ++c)
       names_.push_back(points_.cols() == 1 ? "rho" : "rho" + std::to_string(c));

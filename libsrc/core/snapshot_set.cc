@@ -6,10 +6,14 @@ namespace snaprom {
 
 const char* toString(TrimSource s) {
   switch (s) {
-    case TrimSource::file: return "file";
-    case TrimSource::first: return "first";
-    case TrimSource::mean: return "mean";
-    case TrimSource::zero: return "zero";
+    case TrimSource::file:
+      return "file";
+    case TrimSource::first:
+      return "first";
+    case TrimSource::mean:
+      return "mean";
+    case TrimSource::zero:
+      return "zero";
   }
   return "file";
 }
@@ -40,19 +44,21 @@ namespace {
 
 // Trim of one signal (x, u or y) according to `src`.
 Eigen::VectorXd trimOf(TrimSource src, const char* signal, const Eigen::VectorXd* stored,
-                       const std::vector<const Trajectory*>& runs,
-                       Eigen::MatrixXd Trajectory::*member, int skip, int lag_for_mean,
-                       Eigen::Index n, const std::string& what) {
+                       const std::vector<const Trajectory*>& runs, Eigen::MatrixXd Trajectory::*member,
+                       int skip, int lag_for_mean, Eigen::Index n, const std::string& what) {
   switch (src) {
-    case TrimSource::zero: return Eigen::VectorXd::Zero(n);
+    case TrimSource::zero:
+      return Eigen::VectorXd::Zero(n);
     case TrimSource::file:
       if (!stored || stored->size() == 0)
-        throw InputError(what + ": no trim/" + signal + " in the file (choose trim 'first', 'mean' or 'zero')");
+        throw InputError(what + ": no trim/" + signal +
+                         " in the file (choose trim 'first', 'mean' or 'zero')");
       if (stored->size() != n)
         throw InputError(what + ": trim/" + signal + " has " + std::to_string(stored->size()) +
                          " entries, expected " + std::to_string(n));
       return *stored;
-    case TrimSource::first: return ((*runs.front()).*member).col(skip);
+    case TrimSource::first:
+      return ((*runs.front()).*member).col(skip);
     case TrimSource::mean: {
       // Column mean of the regression matrix of this signal (X0 for x; U0; Y0 with its lag).
       Eigen::VectorXd s = Eigen::VectorXd::Zero(n);
@@ -85,7 +91,8 @@ SnapshotSet SnapshotSet::build(const std::vector<const Trajectory*>& runs, const
     if (r->u.rows() != nu)
       throw InputError(rn + "/u: " + std::to_string(r->u.rows()) + " inputs, expected " + std::to_string(nu));
     if (r->y.rows() != ny)
-      throw InputError(rn + "/y: " + std::to_string(r->y.rows()) + " outputs, expected " + std::to_string(ny));
+      throw InputError(rn + "/y: " + std::to_string(r->y.rows()) + " outputs, expected " +
+                       std::to_string(ny));
     const Eigen::Index T = r->x.cols();
     if (r->u.cols() != T || (ny > 0 && r->y.cols() != T))
       throw InputError(rn + ": x has " + std::to_string(T) + " samples, u " + std::to_string(r->u.cols()) +

@@ -39,8 +39,8 @@ struct SnapshotOptions {
 };
 
 struct SnapshotSet {
-  Eigen::MatrixXd X0, X1, U0, U1, Y0;  // n_x × n_p, n_x × n_p, n_u × n_p, n_u × n_p, n_y × n_p
-  Trim trim;                           // the trims that were subtracted
+  Eigen::MatrixXd X0, X1, U0, U1, Y0;     // n_x × n_p, n_x × n_p, n_u × n_p, n_u × n_p, n_y × n_p
+  Trim trim;                              // the trims that were subtracted
   std::vector<Eigen::Index> run_offsets;  // first column of each run, plus the total at the end
   std::vector<std::string> run_names;
 

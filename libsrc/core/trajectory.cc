@@ -6,11 +6,16 @@ namespace snaprom {
 
 const char* toString(RunRole role) {
   switch (role) {
-    case RunRole::training: return "training";
-    case RunRole::validation: return "validation";
-    case RunRole::impulse: return "impulse";
-    case RunRole::adjoint: return "adjoint";
-    case RunRole::initial_state: return "initial_state";
+    case RunRole::training:
+      return "training";
+    case RunRole::validation:
+      return "validation";
+    case RunRole::impulse:
+      return "impulse";
+    case RunRole::adjoint:
+      return "adjoint";
+    case RunRole::initial_state:
+      return "initial_state";
   }
   return "training";
 }

@@ -54,9 +54,10 @@ namespace {
   if (A.size() == 0 || err <= tol) return ::testing::AssertionSuccess();
   std::ostringstream os;
   os.precision(17);
-  os << what << " (" << A.rows() << "x" << A.cols() << "): " << (relative ? "relative Frobenius error " : "max abs error ")
-     << err << " > tol " << tol << "; worst entry (" << wi << "," << wj << ") = " << A(wi, wj)
-     << " vs expected " << B(wi, wj) << "; norms " << A.norm() << " vs " << ref;
+  os << what << " (" << A.rows() << "x" << A.cols()
+     << "): " << (relative ? "relative Frobenius error " : "max abs error ") << err << " > tol " << tol
+     << "; worst entry (" << wi << "," << wj << ") = " << A(wi, wj) << " vs expected " << B(wi, wj)
+     << "; norms " << A.norm() << " vs " << ref;
   return ::testing::AssertionFailure() << os.str();
 }
 }  // namespace
@@ -106,7 +107,9 @@ std::string cliPath() {
   return SNAPROM_CLI;
 }
 
-fs::path sourceDir() { return fs::path(SNAPROM_SOURCE_DIR); }
+fs::path sourceDir() {
+  return fs::path(SNAPROM_SOURCE_DIR);
+}
 
 namespace {
 std::string slurp(const fs::path& p) {

@@ -16,10 +16,11 @@ std::filesystem::path dataDir();
 std::filesystem::path dataPath(const std::string& sub);
 
 // In a realdata test: skips with a message when the folder is absent.
-#define SNAPROM_REQUIRE_DATA(var, sub)                                                  \
-  const std::filesystem::path var = ::snaprom::test::dataPath(sub);                     \
-  if (var.empty()) GTEST_SKIP() << "reference data '" << (sub) << "' not found under "  \
-                                << "../shared/data or $SNAPROM_DATA_DIR; skipping"
+#define SNAPROM_REQUIRE_DATA(var, sub)                                \
+  const std::filesystem::path var = ::snaprom::test::dataPath(sub);   \
+  if (var.empty())                                                    \
+  GTEST_SKIP() << "reference data '" << (sub) << "' not found under " \
+               << "../shared/data or $SNAPROM_DATA_DIR; skipping"
 
 // Relative Frobenius-norm difference ‖A − B‖ / max(‖B‖, tiny) ≤ tol, or a failure that prints the
 // sizes, the worst entry (index, both values) and both norms. `what` names the quantity.

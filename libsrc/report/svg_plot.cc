@@ -1,0 +1,186 @@
+#include "report/svg_plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace snaprom::report {
+
+namespace {
+
+std::string esc(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
+    }
+  }
+  return o;
+}
+
+std::string fmt(double v) {
+  char b[32];
+  if (v != 0 && (std::abs(v) >= 1e5 || std::abs(v) < 1e-3))
+    std::snprintf(b, sizeof b, "%.3g", v);
+  else
+    std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", v);
+  return b;
+}
+
+}  // namespace
+
+std::string paletteColor(std::size_t i) {
+  static const char* p[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00",
+                            "#56B4E9", "#000000", "#F0E442", "#999999"};
+  return p[i % (sizeof p / sizeof p[0])];
+}
+
+std::vector<double> niceTicks(double lo, double hi, int target) {
+  std::vector<double> t;
+  if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi)) {
+    t.push_back(lo);
+    return t;
+  }
+  const double raw = (hi - lo) / std::max(1, target);
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double r = raw / mag;
+  const double step = (r < 1.5 ? 1 : r < 3 ? 2 : r < 7 ? 5 : 10) * mag;
+  for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + 1e-9 * step; v += step)
+    t.push_back(std::abs(v) < 1e-12 * step ? 0.0 : v);
+  return t;
+}
+
+std::string linePlot(const std::vector<Series>& series, const PlotOptions& o) {
+  const double ml = 70, mr = o.legend ? 150 : 20, mt = o.title.empty() ? 15 : 35, mb = 50;
+  const double pw = o.width - ml - mr, ph = o.height - mt - mb;
+  auto ty = [&](double y) { return o.log_y ? std::log10(y) : y; };
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  for (const auto& s : series)
+    for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || (o.log_y && s.y[i] <= 0)) continue;
+      x0 = std::min(x0, s.x[i]);
+      x1 = std::max(x1, s.x[i]);
+      y0 = std::min(y0, ty(s.y[i]));
+      y1 = std::max(y1, ty(s.y[i]));
+    }
+  if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+  if (!std::isnan(o.xmin)) x0 = o.xmin;
+  if (!std::isnan(o.xmax)) x1 = o.xmax;
+  if (!std::isnan(o.ymin)) y0 = ty(o.ymin);
+  if (!std::isnan(o.ymax)) y1 = ty(o.ymax);
+  if (x1 <= x0) x1 = x0 + 1, x0 -= 1;
+  if (y1 <= y0) y1 = y0 + (o.log_y ? 1 : std::max(1.0, std::abs(y0) * 0.1)), y0 -= (o.log_y ? 0 : 0);
+  if (o.log_y) {
+    y0 = std::floor(y0);
+    y1 = std::ceil(y1);
+  } else {
+    const double pad = 0.05 * (y1 - y0);
+    if (std::isnan(o.ymin)) y0 -= pad;
+    if (std::isnan(o.ymax)) y1 += pad;
+  }
+  auto px = [&](double x) { return ml + (x - x0) / (x1 - x0) * pw; };
+  auto py = [&](double y) { return mt + ph - (y - y0) / (y1 - y0) * ph; };
+
+  std::ostringstream s;
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << o.width << "\" height=\"" << o.height
+    << "\" viewBox=\"0 0 " << o.width << " " << o.height
+    << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+  s << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  if (!o.title.empty())
+    s << "<text x=\"" << num(ml + pw / 2)
+      << "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\" font-weight=\"bold\">" << esc(o.title)
+      << "</text>\n";
+  // Grid and ticks.
+  for (double xt : niceTicks(x0, x1)) {
+    if (xt < x0 - 1e-12 || xt > x1 + 1e-12) continue;
+    s << "<line x1=\"" << num(px(xt)) << "\" y1=\"" << num(mt) << "\" x2=\"" << num(px(xt)) << "\" y2=\""
+      << num(mt + ph) << "\" stroke=\"#e0e0e0\"/>\n";
+    s << "<text x=\"" << num(px(xt)) << "\" y=\"" << num(mt + ph + 16) << "\" text-anchor=\"middle\">"
+      << fmt(xt) << "</text>\n";
+  }
+  std::vector<double> yt;
+  if (o.log_y) {
+    const int step = std::max(1, static_cast<int>(std::ceil((y1 - y0) / 8)));
+    for (double e = y0; e <= y1 + 1e-9; e += step) yt.push_back(e);
+  } else {
+    yt = niceTicks(y0, y1);
+  }
+  for (double v : yt) {
+    if (v < y0 - 1e-12 || v > y1 + 1e-12) continue;
+    s << "<line x1=\"" << num(ml) << "\" y1=\"" << num(py(v)) << "\" x2=\"" << num(ml + pw) << "\" y2=\""
+      << num(py(v)) << "\" stroke=\"#e0e0e0\"/>\n";
+    s << "<text x=\"" << num(ml - 6) << "\" y=\"" << num(py(v) + 4) << "\" text-anchor=\"end\">"
+      << (o.log_y ? fmt(std::pow(10.0, v)) : fmt(v)) << "</text>\n";
+  }
+  s << "<rect x=\"" << num(ml) << "\" y=\"" << num(mt) << "\" width=\"" << num(pw) << "\" height=\""
+    << num(ph) << "\" fill=\"none\" stroke=\"#333\"/>\n";
+  if (!o.xlabel.empty())
+    s << "<text x=\"" << num(ml + pw / 2) << "\" y=\"" << num(o.height - 12) << "\" text-anchor=\"middle\">"
+      << esc(o.xlabel) << "</text>\n";
+  if (!o.ylabel.empty())
+    s << "<text transform=\"translate(16," << num(mt + ph / 2) << ") rotate(-90)\" text-anchor=\"middle\">"
+      << esc(o.ylabel) << "</text>\n";
+  // Series, clipped to the plot area.
+  s << "<defs><clipPath id=\"plotarea\"><rect x=\"" << num(ml) << "\" y=\"" << num(mt) << "\" width=\""
+    << num(pw) << "\" height=\"" << num(ph) << "\"/></clipPath></defs>\n<g clip-path=\"url(#plotarea)\">\n";
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const auto& se = series[k];
+    const std::string c = se.color.empty() ? paletteColor(k) : se.color;
+    std::ostringstream path;
+    bool pen = false;
+    for (std::size_t i = 0; i < std::min(se.x.size(), se.y.size()); ++i) {
+      const bool ok = std::isfinite(se.x[i]) && std::isfinite(se.y[i]) && !(o.log_y && se.y[i] <= 0);
+      if (!ok) {
+        pen = false;
+        continue;
+      }
+      path << (pen ? " L" : " M") << num(px(se.x[i])) << "," << num(py(ty(se.y[i])));
+      pen = true;
+    }
+    if (se.line && !path.str().empty())
+      s << "<path d=\"" << path.str() << "\" fill=\"none\" stroke=\"" << c << "\" stroke-width=\"1.6\""
+        << (se.dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n";
+    if (se.markers)
+      for (std::size_t i = 0; i < std::min(se.x.size(), se.y.size()); ++i)
+        if (std::isfinite(se.x[i]) && std::isfinite(se.y[i]) && !(o.log_y && se.y[i] <= 0))
+          s << "<circle cx=\"" << num(px(se.x[i])) << "\" cy=\"" << num(py(ty(se.y[i])))
+            << "\" r=\"2.5\" fill=\"" << c << "\"/>\n";
+  }
+  s << "</g>\n";
+  if (o.legend) {
+    double ly = mt + 10;
+    for (std::size_t k = 0; k < series.size(); ++k) {
+      const std::string c = series[k].color.empty() ? paletteColor(k) : series[k].color;
+      s << "<line x1=\"" << num(ml + pw + 10) << "\" y1=\"" << num(ly) << "\" x2=\"" << num(ml + pw + 34)
+        << "\" y2=\"" << num(ly) << "\" stroke=\"" << c << "\" stroke-width=\"2\""
+        << (series[k].dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n";
+      s << "<text x=\"" << num(ml + pw + 40) << "\" y=\"" << num(ly + 4) << "\">" << esc(series[k].label)
+        << "</text>\n";
+      ly += 18;
+    }
+  }
+  s << "</svg>\n";
+  return s.str();
+}
+
+}  // namespace snaprom::report

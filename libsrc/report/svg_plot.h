@@ -1,0 +1,38 @@
+#pragma once
+// Self-contained SVG line/scatter plots for reports (no external tools): axes with "nice" ticks,
+// linear or log10 y axis, several series with legend. Used by `compare`, `mpc` and `reduce` reports.
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace snaprom::report {
+
+struct Series {
+  std::string label;
+  std::vector<double> x, y;
+  std::string color;     // CSS colour; empty = from the palette
+  bool markers = false;  // draw a marker at every point
+  bool line = true;      // connect the points
+  bool dashed = false;
+};
+
+struct PlotOptions {
+  std::string title, xlabel, ylabel;
+  int width = 640, height = 400;  // pixels
+  bool log_y = false;             // log10 y axis (non-positive values are skipped)
+  bool legend = true;
+  // Axis limits; NaN = automatic.
+  double xmin = std::numeric_limits<double>::quiet_NaN(), xmax = std::numeric_limits<double>::quiet_NaN();
+  double ymin = std::numeric_limits<double>::quiet_NaN(), ymax = std::numeric_limits<double>::quiet_NaN();
+};
+
+// Returns the SVG document (UTF-8 text starting with "<svg").
+std::string linePlot(const std::vector<Series>& series, const PlotOptions& options);
+
+// Default palette colour i (colour-blind friendly, cycles).
+std::string paletteColor(std::size_t i);
+
+// "Nice" tick positions covering [lo, hi] with about `target` ticks.
+std::vector<double> niceTicks(double lo, double hi, int target = 6);
+
+}  // namespace snaprom::report
