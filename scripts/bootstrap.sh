@@ -10,7 +10,8 @@ packages=(cmake g++ make pkg-config ccache
           libeigen3-dev libspectra-dev libhdf5-dev hdf5-tools libceres-dev
           libgtest-dev libgmock-dev libbenchmark-dev libmatio-dev libcli11-dev nlohmann-json3-dev
           libopenblas-dev liblapacke-dev
-          python3-h5py python3-numpy python3-scipy python3-sklearn)
+          python3-h5py python3-numpy python3-scipy python3-sklearn
+          chromium fonts-dejavu-core)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -135,3 +135,40 @@ CliResult runCli(const std::string& args, const fs::path& cwd) {
 }
 
 }  // namespace snaprom::test
+
+namespace snaprom::test {
+
+std::string chromiumPath() {
+  for (const char* p : {"/usr/bin/chromium", "/usr/bin/chromium-browser"})
+    if (fs::exists(p)) return p;
+  return {};
+}
+
+BrowserRender renderInBrowser(const fs::path& html, const fs::path& workdir, int width, int height) {
+  BrowserRender r;
+  const std::string chrome = chromiumPath();
+  if (chrome.empty()) return r;
+  r.available = true;
+  const std::string flags =
+      " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking"
+      " --disable-component-update --disable-sync --enable-logging=stderr --v=0 --user-data-dir='" +
+      (workdir / "profile").string() + "' --window-size=" + std::to_string(width) + "," +
+      std::to_string(height);
+  const std::string url = "'file://" + fs::absolute(html).string() + "'";
+  r.screenshot = workdir / "screenshot.png";
+  const std::string log1 = (workdir / "log1").string(), log2 = (workdir / "log2").string();
+  const std::string domf = (workdir / "dom.html").string();
+  int s = std::system(
+      ("timeout 60 '" + chrome + "'" + flags + " --dump-dom " + url + " >'" + domf + "' 2>'" + log1 + "'")
+          .c_str());
+  r.exit_code = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+  s = std::system(("cd '" + workdir.string() + "' && timeout 60 '" + chrome + "'" + flags +
+                   " --screenshot='" + r.screenshot.string() + "' " + url + " >/dev/null 2>'" + log2 + "'")
+                      .c_str());
+  if (r.exit_code == 0) r.exit_code = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+  r.dom = slurp(domf);
+  r.log = slurp(log1) + slurp(log2);
+  return r;
+}
+
+}  // namespace snaprom::test

@@ -59,3 +59,19 @@ std::string cliPath();
 std::filesystem::path sourceDir();
 
 }  // namespace snaprom::test
+
+namespace snaprom::test {
+
+// Renders a local HTML file in headless Chromium (Debian's /usr/bin/chromium): the DOM after load,
+// Chromium's log lines (console messages are logged as "CONSOLE(...)"), and a PNG screenshot.
+struct BrowserRender {
+  bool available = false;  // false when chromium is not installed
+  int exit_code = -1;
+  std::string dom, log;
+  std::filesystem::path screenshot;  // PNG inside `workdir`
+};
+std::string chromiumPath();  // empty when not installed
+BrowserRender renderInBrowser(const std::filesystem::path& html, const std::filesystem::path& workdir,
+                              int width = 1200, int height = 2000);
+
+}  // namespace snaprom::test
