@@ -33,7 +33,7 @@ include(SnapromTargets)
 
 # ----------------------------------------------------------------------------- library areas
 # snaprom_area(<name> DIR <dir> DEPS <areas/targets...>) globs <dir>/*.cc.
-snaprom_area(core    DIR libsrc/core    DEPS Eigen3::Eigen OpenMP::OpenMP_CXX)
+snaprom_area(core    DIR libsrc/core    DEPS Eigen3::Eigen OpenMP::OpenMP_CXX ${SNAPROM_BLAS_LIBS})
 snaprom_area(linalg  DIR libsrc/linalg  DEPS snaprom_core Spectra::Spectra ${SNAPROM_BLAS_LIBS})
 snaprom_area(io      DIR libsrc/io      DEPS snaprom_core snaprom_linalg nlohmann_json::nlohmann_json
                                              ${SNAPROM_HDF5_TARGET} ${SNAPROM_MATIO_TARGET})
