@@ -1,0 +1,147 @@
+#include "io/streamed_operator.h"
+
+#include "core/error.h"
+
+namespace snaprom {
+
+void StreamedOperatorOptions::validate() const {
+  if (chunk_columns < 1) throw OptionError("chunk_columns", std::to_string(chunk_columns), "must be >= 1");
+}
+
+StreamedSnapshotOperator::StreamedSnapshotOperator(const DatasetReader& reader,
+                                                   std::vector<StreamedBlock> blocks,
+                                                   const StreamedOperatorOptions& options)
+    : reader_(reader), blocks_(std::move(blocks)), options_(options) {
+  options_.validate();
+  rows_ = reader.info().nx;
+  if (blocks_.empty()) throw InputError("StreamedSnapshotOperator: no blocks");
+  for (std::size_t b = 0; b < blocks_.size(); ++b) {
+    const StreamedBlock& blk = blocks_[b];
+    block_offsets_.push_back(cols_);
+    if (blk.xbar.size() != rows_)
+      throw InputError("StreamedSnapshotOperator: points/" + blk.point + ": xbar has " +
+                       std::to_string(blk.xbar.size()) + " entries, expected n_x = " + std::to_string(rows_));
+    if (blk.skip < 0) throw OptionError("skip", std::to_string(blk.skip), "must be >= 0");
+    for (const auto& name : blk.runs) {
+      const RunInfo& r = reader.run(blk.point, name);
+      if (!r.has_x) throw FileError(reader.file(), r.path + "/x", "missing dataset (the run has no states)");
+      const Eigen::Index np = r.samples - blk.skip - 1;
+      if (np < 1)
+        throw FileError(reader.file(), r.path,
+                        std::to_string(r.samples) + " samples (after skipping " + std::to_string(blk.skip) +
+                            "); need at least 2 to form a pair");
+      segments_.push_back({&r, b, blk.skip + (options_.successor ? 1 : 0), np, cols_});
+      cols_ += np;
+    }
+  }
+  block_offsets_.push_back(cols_);
+}
+
+std::vector<StreamedBlock> StreamedSnapshotOperator::blocksFor(const DatasetReader& reader,
+                                                               const std::vector<std::string>& point_ids,
+                                                               const SnapshotOptions& snapshot,
+                                                               const std::vector<RunRole>& roles,
+                                                               const StreamedOperatorOptions& options) {
+  snapshot.validate();
+  options.validate();
+  std::vector<const PointInfo*> pts;
+  if (point_ids.empty())
+    for (const auto& p : reader.info().points) pts.push_back(&p);
+  else
+    for (const auto& id : point_ids) pts.push_back(&reader.point(id));
+  const Eigen::Index nx = reader.info().nx;
+  std::vector<StreamedBlock> out;
+  for (const PointInfo* p : pts) {
+    StreamedBlock b;
+    b.point = p->id;
+    b.skip = snapshot.skip;
+    std::vector<const RunInfo*> runs;
+    for (const auto& r : p->runs)
+      for (RunRole role : roles)
+        if (r.role == role) {
+          b.runs.push_back(r.name);
+          runs.push_back(&r);
+        }
+    if (runs.empty())
+      throw FileError(reader.file(), "points/" + p->id + "/runs", "no runs with the requested roles");
+    switch (snapshot.state_trim) {
+      case TrimSource::zero:
+        b.xbar = Eigen::VectorXd::Zero(nx);
+        break;
+      case TrimSource::file:
+        if (!p->trim || p->trim->x.size() == 0)
+          throw FileError(reader.file(), "points/" + p->id + "/trim/x",
+                          "missing dataset (choose state trim 'first', 'mean' or 'zero')");
+        b.xbar = p->trim->x;
+        break;
+      case TrimSource::first:
+        b.xbar = reader.readSamples(*runs.front(), 'x', snapshot.skip, 1).col(0);
+        break;
+      case TrimSource::mean: {
+        // Column mean of X0 (seed authors' convention), one streaming pass.
+        b.xbar = Eigen::VectorXd::Zero(nx);
+        Eigen::Index count = 0;
+        Eigen::MatrixXd buf;
+        for (const RunInfo* r : runs) {
+          const Eigen::Index np = r->samples - snapshot.skip - 1;
+          for (Eigen::Index k = 0; k < np; k += options.chunk_columns) {
+            const Eigen::Index c = std::min(options.chunk_columns, np - k);
+            buf.resize(nx, c);
+            reader.readSamples(*r, 'x', snapshot.skip + k, c, buf);
+            b.xbar += buf.rowwise().sum();
+          }
+          count += std::max<Eigen::Index>(np, 0);
+        }
+        if (count > 0) b.xbar /= static_cast<double>(count);
+        break;
+      }
+    }
+    out.push_back(std::move(b));
+  }
+  return out;
+}
+
+template <typename F>
+void StreamedSnapshotOperator::forEachChunk(F&& f) const {
+  Eigen::MatrixXd buf(rows_, std::min(options_.chunk_columns, std::max<Eigen::Index>(cols_, 1)));
+  for (const Segment& s : segments_) {
+    const Eigen::VectorXd& xbar = blocks_[s.block].xbar;
+    for (Eigen::Index k = 0; k < s.count; k += options_.chunk_columns) {
+      const Eigen::Index c = std::min(options_.chunk_columns, s.count - k);
+      auto chunk = buf.leftCols(c);
+      reader_.readSamples(*s.run, 'x', s.first_sample + k, c, chunk);
+      chunk.colwise() -= xbar;
+      samples_read_ += c;
+      f(chunk, s.col + k, c);
+    }
+  }
+}
+
+void StreamedSnapshotOperator::apply(const Eigen::Ref<const Eigen::MatrixXd>& X,
+                                     Eigen::Ref<Eigen::MatrixXd> Y) const {
+  if (X.rows() != cols_ || Y.rows() != rows_ || Y.cols() != X.cols())
+    throw InputError("StreamedSnapshotOperator::apply: X is " + std::to_string(X.rows()) + "x" +
+                     std::to_string(X.cols()) + ", Y is " + std::to_string(Y.rows()) + "x" +
+                     std::to_string(Y.cols()) + " for a " + std::to_string(rows_) + "x" +
+                     std::to_string(cols_) + " operator");
+  Y.setZero();
+  forEachChunk([&](const auto& chunk, Eigen::Index col, Eigen::Index c) {
+    Y.noalias() += chunk * X.middleRows(col, c);
+  });
+  ++passes_;
+}
+
+void StreamedSnapshotOperator::applyTranspose(const Eigen::Ref<const Eigen::MatrixXd>& Y,
+                                              Eigen::Ref<Eigen::MatrixXd> X) const {
+  if (Y.rows() != rows_ || X.rows() != cols_ || Y.cols() != X.cols())
+    throw InputError("StreamedSnapshotOperator::applyTranspose: Y is " + std::to_string(Y.rows()) + "x" +
+                     std::to_string(Y.cols()) + ", X is " + std::to_string(X.rows()) + "x" +
+                     std::to_string(X.cols()) + " for a " + std::to_string(rows_) + "x" +
+                     std::to_string(cols_) + " operator");
+  forEachChunk([&](const auto& chunk, Eigen::Index col, Eigen::Index c) {
+    X.middleRows(col, c).noalias() = chunk.transpose() * Y;
+  });
+  ++passes_;
+}
+
+}  // namespace snaprom

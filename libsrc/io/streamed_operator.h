@@ -1,0 +1,80 @@
+#pragma once
+// Out-of-core snapshot matrix (SPEC §3, §12): the LinearOperator whose columns are the X0 snapshot
+// columns x_k − x̄ (k = skip … T−1 of every listed run, seed 003 eq. (3), pair by pair, never across
+// runs) of one or several grid points, read from a dataset file chunk by chunk for every apply /
+// applyTranspose. Memory is bounded by n_x · chunk_columns doubles, independent of n_s and n_g,
+// so randomized SVD (linalg/) can run on snapshot sets that do not fit in memory.
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "core/snapshot_set.h"
+#include "io/dataset_reader.h"
+#include "linalg/linear_operator.h"
+
+namespace snaprom {
+
+struct StreamedOperatorOptions {
+  // Snapshot columns held in memory at a time: memory ≈ 8 · n_x · chunk_columns bytes (256 columns
+  // of n_x = 10^5 states = 200 MB). Larger chunks mean fewer, larger BLAS-3 products.
+  Eigen::Index chunk_columns = 256;
+  // false: X0 columns x_k − x̄; true: X1 columns x_{k+1} − x̄ (same pairs).
+  bool successor = false;
+  void validate() const;  // throws OptionError naming the field
+};
+
+// The columns contributed by one grid point: the X0 (or X1) columns of `runs`, minus `xbar`.
+struct StreamedBlock {
+  std::string point;              // id under /points
+  std::vector<std::string> runs;  // run names, in this order
+  Eigen::VectorXd xbar;           // n_x (the state trim subtracted)
+  int skip = 0;                   // samples dropped at the start of every run
+};
+
+class StreamedSnapshotOperator final : public LinearOperator {
+ public:
+  // `reader` is not owned and must outlive the operator. Throws FileError for unknown points / runs,
+  // runs without states or shorter than skip + 2 samples, and InputError for a wrong xbar size.
+  StreamedSnapshotOperator(const DatasetReader& reader, std::vector<StreamedBlock> blocks,
+                           const StreamedOperatorOptions& options = {});
+
+  // Blocks for the given points (all points when empty) using the runs with one of `roles` and the
+  // state trim of `snapshot` (file, first, mean — a streaming pass over the runs — or zero), as
+  // SnapshotSet::build computes them.
+  static std::vector<StreamedBlock> blocksFor(const DatasetReader& reader,
+                                              const std::vector<std::string>& point_ids,
+                                              const SnapshotOptions& snapshot,
+                                              const std::vector<RunRole>& roles = {RunRole::training},
+                                              const StreamedOperatorOptions& options = {});
+
+  Eigen::Index rows() const override { return rows_; }
+  Eigen::Index cols() const override { return cols_; }
+  void apply(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::Ref<Eigen::MatrixXd> Y) const override;
+  void applyTranspose(const Eigen::Ref<const Eigen::MatrixXd>& Y,
+                      Eigen::Ref<Eigen::MatrixXd> X) const override;
+
+  const std::vector<StreamedBlock>& blocks() const { return blocks_; }
+  // First column of each block, plus the total at the end.
+  const std::vector<Eigen::Index>& blockOffsets() const { return block_offsets_; }
+  // Samples read from the file so far (for bandwidth accounting).
+  long samplesRead() const { return samples_read_; }
+
+ private:
+  struct Segment {
+    const RunInfo* run;
+    std::size_t block;
+    Eigen::Index first_sample, count, col;
+  };
+  template <typename F>
+  void forEachChunk(F&& f) const;
+
+  const DatasetReader& reader_;
+  std::vector<StreamedBlock> blocks_;
+  StreamedOperatorOptions options_;
+  std::vector<Segment> segments_;
+  std::vector<Eigen::Index> block_offsets_;
+  Eigen::Index rows_ = 0, cols_ = 0;
+  mutable long samples_read_ = 0;
+};
+
+}  // namespace snaprom
