@@ -1,0 +1,216 @@
+#include "mor/state_space.h"
+
+#include <cmath>
+#include <string>
+
+#include "core/error.h"
+
+namespace snaprom {
+
+namespace {
+std::string sizeStr(const Eigen::MatrixXd& m) {
+  return std::to_string(m.rows()) + " × " + std::to_string(m.cols());
+}
+void checkFinite(const Eigen::MatrixXd& m, const std::string& what) {
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      if (!std::isfinite(m(i, j)))
+        throw InputError(what + ": non-finite entry " + std::to_string(m(i, j)) + " at (" +
+                         std::to_string(i) + ", " + std::to_string(j) + ")");
+}
+}  // namespace
+
+void StateSpace::validate(const std::string& what) {
+  if (A.rows() != A.cols()) throw InputError(what + "/A: " + sizeStr(A) + ", expected square");
+  if (B.rows() != A.rows())
+    throw InputError(what + "/B: " + sizeStr(B) + ", expected " + std::to_string(A.rows()) + " rows (n_x)");
+  if (C.cols() != A.rows())
+    throw InputError(what + "/C: " + sizeStr(C) + ", expected " + std::to_string(A.rows()) +
+                     " columns (n_x)");
+  if (D.size() == 0) D = Eigen::MatrixXd::Zero(C.rows(), B.cols());
+  if (D.rows() != C.rows() || D.cols() != B.cols())
+    throw InputError(what + "/D: " + sizeStr(D) + ", expected " + std::to_string(C.rows()) + " × " +
+                     std::to_string(B.cols()) + " (n_y × n_u)");
+  if (!(dt >= 0.0) || !std::isfinite(dt))
+    throw InputError(what + ": dt = " + std::to_string(dt) + ", expected ≥ 0");
+  checkFinite(A, what + "/A");
+  checkFinite(B, what + "/B");
+  checkFinite(C, what + "/C");
+  checkFinite(D, what + "/D");
+}
+
+StateSpace fromLinearModel(const LinearModel& m, double dt, const std::string& what) {
+  if ((m.R.size() > 0 && m.R.norm() > 0) || (m.P.size() > 0 && m.P.norm() > 0))
+    throw InputError(what + ": models with algebraic terms R, P are not supported by model-based reduction");
+  StateSpace g{m.A, m.B, m.C, m.D, dt};
+  g.validate(what);
+  return g;
+}
+
+StateSpace fromLocalModel(const LocalModel& m, double dt) {
+  if (m.algebraic()) throw InputError("local model has algebraic terms L, P: not supported here");
+  StateSpace g{m.F, m.G, m.H, m.D, dt};
+  g.validate("local model");
+  return g;
+}
+
+StateSpace difference(const StateSpace& g1, const StateSpace& g2) {
+  if (g1.nu() != g2.nu() || g1.ny() != g2.ny() || g1.dt != g2.dt)
+    throw InputError("difference of systems with n_u " + std::to_string(g1.nu()) + "/" +
+                     std::to_string(g2.nu()) + ", n_y " + std::to_string(g1.ny()) + "/" +
+                     std::to_string(g2.ny()) + " or different dt");
+  const Eigen::Index n1 = g1.nx(), n2 = g2.nx();
+  StateSpace e;
+  e.dt = g1.dt;
+  e.A = Eigen::MatrixXd::Zero(n1 + n2, n1 + n2);
+  e.A.topLeftCorner(n1, n1) = g1.A;
+  e.A.bottomRightCorner(n2, n2) = g2.A;
+  e.B.resize(n1 + n2, g1.nu());
+  e.B << g1.B, g2.B;
+  e.C.resize(g1.ny(), n1 + n2);
+  e.C << g1.C, -g2.C;
+  e.D = g1.D - g2.D;
+  return e;
+}
+
+StateSpace shifted(const StateSpace& g, double sigma) {
+  StateSpace s = g;
+  if (g.continuous()) {
+    s.A.diagonal().array() -= sigma;
+  } else {
+    s.A /= (1.0 + sigma);
+    s.B /= (1.0 + sigma);
+  }
+  return s;
+}
+
+StateSpace bilinearToContinuous(const StateSpace& g) {
+  const Eigen::Index n = g.nx();
+  const Eigen::MatrixXd ApI = g.A + Eigen::MatrixXd::Identity(n, n);
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu(ApI);
+  const double rc = lu.rcond();
+  if (!(rc > 1e-14))
+    throw NumericalError("bilinear transform: A + I is singular (rcond " + std::to_string(rc) +
+                         "), A has an eigenvalue at z = −1");
+  StateSpace c;
+  c.dt = 0.0;
+  const Eigen::MatrixXd inv = lu.inverse();
+  c.A = inv * (g.A - Eigen::MatrixXd::Identity(n, n));
+  c.B = std::sqrt(2.0) * (inv * g.B);
+  c.C = std::sqrt(2.0) * (g.C * inv);
+  c.D = g.D - g.C * (inv * g.B);
+  return c;
+}
+
+double spectralAbscissaOrRadius(const StateSpace& g) {
+  if (g.nx() == 0) return g.continuous() ? -INFINITY : 0.0;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(g.A, false);
+  const Eigen::VectorXcd ev = es.eigenvalues();
+  return g.continuous() ? ev.real().maxCoeff() : ev.cwiseAbs().maxCoeff();
+}
+
+FrequencyResponse::FrequencyResponse(const StateSpace& g) : D_(g.D), dt_(g.dt) {
+  if (g.nx() > 0) {
+    Eigen::HessenbergDecomposition<Eigen::MatrixXd> hd(g.A);
+    H_ = hd.matrixH();
+    const Eigen::MatrixXd Q = hd.matrixQ();
+    Bt_ = Q.transpose() * g.B;
+    Ct_ = g.C * Q;
+  } else {
+    H_.resize(0, 0);
+    Bt_.resize(0, g.B.cols());
+    Ct_.resize(g.C.rows(), 0);
+  }
+  if (D_.size() == 0) D_ = Eigen::MatrixXd::Zero(g.C.rows(), g.B.cols());
+}
+
+Eigen::MatrixXcd FrequencyResponse::atPoint(std::complex<double> s) const {
+  using C = std::complex<double>;
+  const Eigen::Index n = H_.rows(), m = Bt_.cols();
+  Eigen::MatrixXcd G = D_.cast<C>();
+  if (n == 0) return G;
+  // (sI − H) X = B̃ by Gaussian elimination with partial pivoting on the Hessenberg structure.
+  Eigen::MatrixXcd M = -H_.cast<C>();
+  M.diagonal().array() += s;
+  Eigen::MatrixXcd X = Bt_.cast<C>();
+  for (Eigen::Index k = 0; k + 1 < n; ++k) {
+    if (std::abs(M(k + 1, k)) > std::abs(M(k, k))) {
+      M.row(k).segment(k, n - k).swap(M.row(k + 1).segment(k, n - k));
+      X.row(k).swap(X.row(k + 1));
+    }
+    if (M(k + 1, k) == C(0.0)) continue;
+    const C l = M(k + 1, k) / M(k, k);
+    M.row(k + 1).segment(k, n - k) -= l * M.row(k).segment(k, n - k);
+    X.row(k + 1) -= l * X.row(k);
+  }
+  for (Eigen::Index k = n - 1; k >= 0; --k) {
+    if (k + 1 < n) X.row(k) -= M.row(k).segment(k + 1, n - k - 1) * X.bottomRows(n - k - 1);
+    if (M(k, k) == C(0.0))
+      throw NumericalError("frequency response: sI − A is singular at s = (" + std::to_string(s.real()) +
+                           ", " + std::to_string(s.imag()) + ")");
+    X.row(k) /= M(k, k);
+  }
+  (void)m;
+  G.noalias() += Ct_.cast<C>() * X;
+  return G;
+}
+
+Eigen::MatrixXcd FrequencyResponse::at(double omega) const {
+  if (dt_ == 0.0) return atPoint(std::complex<double>(0.0, omega));
+  return atPoint(std::polar(1.0, omega * dt_));
+}
+
+double FrequencyResponse::sigmaMax(double omega) const {
+  const Eigen::MatrixXcd G = at(omega);
+  if (G.size() == 0) return 0.0;
+  if (G.rows() == 1 || G.cols() == 1) return G.norm();
+  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(G);
+  return svd.singularValues()(0);
+}
+
+BodeData bode(const StateSpace& g, const Eigen::Ref<const Eigen::VectorXd>& omega) {
+  FrequencyResponse fr(g);
+  BodeData b;
+  b.omega = omega;
+  const Eigen::Index ny = g.ny(), nu = g.nu(), nw = omega.size();
+  b.magnitude.resize(nw, ny * nu);
+  b.phase.resize(nw, ny * nu);
+  b.sigma_max.resize(nw, 1);
+  for (Eigen::Index k = 0; k < nw; ++k) {
+    const Eigen::MatrixXcd G = fr.at(omega(k));
+    for (Eigen::Index j = 0; j < nu; ++j)
+      for (Eigen::Index i = 0; i < ny; ++i) {
+        b.magnitude(k, i + ny * j) = std::abs(G(i, j));
+        double ph = std::arg(G(i, j));
+        if (k > 0) {
+          const double prev = b.phase(k - 1, i + ny * j);
+          while (ph - prev > M_PI) ph -= 2 * M_PI;
+          while (ph - prev < -M_PI) ph += 2 * M_PI;
+        }
+        b.phase(k, i + ny * j) = ph;
+      }
+    if (G.size() == 0) {
+      b.sigma_max(k, 0) = 0.0;
+    } else {
+      Eigen::JacobiSVD<Eigen::MatrixXcd> svd(G);
+      b.sigma_max(k, 0) = svd.singularValues()(0);
+    }
+  }
+  return b;
+}
+
+Eigen::VectorXd logspace(double lo, double hi, Eigen::Index n) {
+  if (!(lo > 0) || !(hi >= lo) || n < 1)
+    throw InputError("logspace: need 0 < lo ≤ hi and n ≥ 1, got lo = " + std::to_string(lo) +
+                     ", hi = " + std::to_string(hi) + ", n = " + std::to_string(n));
+  Eigen::VectorXd w(n);
+  if (n == 1) {
+    w(0) = lo;
+    return w;
+  }
+  const double a = std::log10(lo), b = std::log10(hi);
+  for (Eigen::Index k = 0; k < n; ++k) w(k) = std::pow(10.0, a + (b - a) * double(k) / double(n - 1));
+  return w;
+}
+
+}  // namespace snaprom
