@@ -397,9 +397,15 @@ LinearModel WingPlant::explicitOperators(Eigen::Index max_states) const {
   const Descriptor d = descriptor(max_states);
   Eigen::PartialPivLU<Eigen::MatrixXd> lu(d.E);
   LinearModel m;
-  m.A = lu.solve(d.F);
-  m.B = lu.solve(d.G);
-  m.R = lu.solve(d.H);
+  // One step of iterative refinement (residual in double precision) per operator.
+  auto solve = [&](const Eigen::MatrixXd& rhs) {
+    Eigen::MatrixXd X = lu.solve(rhs);
+    X += lu.solve(rhs - d.E * X);
+    return X;
+  };
+  m.A = solve(d.F);
+  m.B = solve(d.G);
+  m.R = solve(d.H);
   m.C = outputMatrix();
   m.D = D_;
   m.P = Eigen::MatrixXd::Zero(kNumOutputs, kNumInputs);
