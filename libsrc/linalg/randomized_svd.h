@@ -1,0 +1,52 @@
+#pragma once
+// Randomized truncated SVD on a matrix-free operator (Halko, Martinsson, Tropp 2011, SIAM Rev. 53:
+// Alg. 4.1 range finder with the subspace iteration of Alg. 4.4, then Alg. 5.1 direct SVD):
+//   Ω ~ N(0,1)^{n×l}, l = k + p;  Q = orth(AΩ);  q times: Q = orth(A orth(AᵀQ));
+//   B = QᵀA (via AᵀQ);  B = Ũ Σ Vᵀ;  U = Q Ũ.
+// 2q + 2 passes over the data, each a BLAS-3 product with l columns, so the same code runs on
+// in-memory, stacked multi-point and HDF5-streamed snapshot sets (linalg/linear_operator.h).
+// Expected error (HMT eq. 1.11 / Cor. 10.10): E‖A − UΣVᵀ‖ ≲ (1 + 4√(2 min(m,n)/(k−1)))^{1/(2q+1)} σ_{k+1}.
+// Deterministic for a given seed, independent of the thread count (counter-based sketch, Householder
+// orthonormalisation with a fixed order of operations).
+#include <Eigen/Dense>
+#include <cstdint>
+
+#include "linalg/linear_operator.h"
+#include "linalg/svd_result.h"
+
+namespace snaprom {
+
+struct RandomizedSvdOptions {
+  // Target rank k (number of triplets returned), 1 ≤ k ≤ min(m, n).
+  Eigen::Index rank = 10;
+  // Oversampling p: the sketch has l = min(k + p, min(m, n)) columns. HMT §4.2 recommend p = 5…10;
+  // larger p tightens the error bound at the cost of wider products.
+  Eigen::Index oversampling = 10;
+  // Subspace (power) iterations q, re-orthonormalised after every product (HMT Alg. 4.4): the error
+  // factor over σ_{k+1} shrinks like ^{1/(2q+1)}; each iteration costs two passes over the data.
+  int power_iterations = 2;
+  // Seed of the Gaussian sketch (linalg/gaussian_sketch.h). Same seed → bit-identical result.
+  std::uint64_t seed = 20111212;
+  // Power iterations on the residual A − UΣVᵀ to estimate its 2-norm after the fit (two passes
+  // each; 0 = no estimate). The estimate is a lower bound that converges from below.
+  int error_estimate_iterations = 0;
+  // Warn ("not_decayed") when σ_l / σ_k of the sketch exceeds this: the spectrum has not decayed
+  // over the oversampling columns, so the trailing triplets may be inaccurate (raise q or p).
+  double decay_warning_ratio = 0.9;
+  void validate() const;  // OptionError naming field, value and rule
+};
+
+// Throws InputError when rank > min(m, n) or the operator is empty, OptionError for bad options.
+SvdResult randomizedSvd(const LinearOperator& A, const RandomizedSvdOptions& options);
+SvdResult randomizedSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, const RandomizedSvdOptions& options);
+
+// Orthonormal basis of the column space of Y (m × l, m ≥ l) by Householder QR: the thin Q factor.
+Eigen::MatrixXd orthonormalBasis(const Eigen::Ref<const Eigen::MatrixXd>& Y);
+
+// Power-iteration estimate of ‖A − U diag(S) Vᵀ‖₂ (HMT §4.3 style a posteriori check), starting
+// from a seeded Gaussian vector; `iterations` steps of two operator passes each.
+double residualNormEstimate(const LinearOperator& A, const Eigen::Ref<const Eigen::MatrixXd>& U,
+                            const Eigen::Ref<const Eigen::VectorXd>& S,
+                            const Eigen::Ref<const Eigen::MatrixXd>& V, int iterations, std::uint64_t seed);
+
+}  // namespace snaprom

@@ -1,0 +1,290 @@
+// Randomized and exact SVD (SPEC §3, HMT 2011) on matrices with designed spectra A = U Σ Vᵀ
+// (random orthogonal factors): spectral-norm error against σ_{k+1}, orthonormality, determinism
+// across seeds and thread counts, and operator equivalence (stacked vs concatenated).
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <random>
+#include <string>
+
+#include "core/error.h"
+#include "linalg/exact_svd.h"
+#include "linalg/gaussian_sketch.h"
+#include "linalg/randomized_svd.h"
+#include "linalg/svd.h"
+#include "support/test_support.h"
+
+#ifdef EIGEN_USE_BLAS
+extern "C" void openblas_set_num_threads(int);
+#endif
+
+namespace snaprom {
+namespace {
+
+Eigen::MatrixXd randomOrthonormal(Eigen::Index m, Eigen::Index k, std::mt19937_64& g) {
+  std::normal_distribution<double> d;
+  Eigen::MatrixXd G(m, k);
+  for (Eigen::Index j = 0; j < k; ++j)
+    for (Eigen::Index i = 0; i < m; ++i) G(i, j) = d(g);
+  return orthonormalBasis(G);
+}
+
+struct Designed {
+  std::string name;
+  Eigen::Index m, n;
+  std::function<double(Eigen::Index)> sigma;  // σ_i, i = 0 … min(m,n)−1 (non-increasing)
+};
+
+Eigen::MatrixXd build(const Designed& d, Eigen::VectorXd& s, std::mt19937_64& g) {
+  const Eigen::Index r = std::min(d.m, d.n);
+  s.resize(r);
+  for (Eigen::Index i = 0; i < r; ++i) s(i) = d.sigma(i);
+  return randomOrthonormal(d.m, r, g) * s.asDiagonal() * randomOrthonormal(d.n, r, g).transpose();
+}
+
+double spectralNorm(const Eigen::MatrixXd& E) {
+  if (E.size() == 0) return 0.0;
+  return Eigen::BDCSVD<Eigen::MatrixXd>(E).singularValues()(0);
+}
+
+double orthoError(const Eigen::MatrixXd& U) {
+  return (U.transpose() * U - Eigen::MatrixXd::Identity(U.cols(), U.cols())).cwiseAbs().maxCoeff();
+}
+
+// The designed spectra of the checks in issue 2.
+std::vector<Designed> spectra() {
+  return {
+      {"fast_decay", 400, 200, [](Eigen::Index i) { return std::exp(-0.5 * double(i)); }},
+      {"slow_decay", 400, 200, [](Eigen::Index i) { return 1.0 / double(i + 1); }},
+      {"very_slow_decay", 300, 300, [](Eigen::Index i) { return 1.0 / std::sqrt(double(i + 1)); }},
+      {"repeated", 300, 150,
+       [](Eigen::Index i) { return i < 4    ? 5.0
+                                   : i < 12 ? 3.0
+                                            : 3.0 * std::exp(-0.3 * double(i - 11)); }},
+      {"repeated_across_k", 300, 150,
+       [](Eigen::Index i) { return i < 8    ? 4.0 - 0.1 * double(i)
+                                   : i < 16 ? 2.0
+                                            : 1.0 / double(i); }},
+      {"tall", 1000, 60, [](Eigen::Index i) { return std::pow(0.8, double(i)); }},
+      {"wide", 60, 1000, [](Eigen::Index i) { return std::pow(0.8, double(i)); }},
+      {"rank_deficient", 300, 200, [](Eigen::Index i) { return i < 7 ? 10.0 / double(i + 1) : 0.0; }},
+  };
+}
+
+// HMT: E‖A − UΣVᵀ‖ ≤ (1 + ε)σ_{k+1} with q = 2; issue 2 asks for ε = 0.1. An absolute floor of
+// 1e-13·σ_1 covers round-off when σ_{k+1} = 0 (rank-deficient case).
+constexpr double kErrorFactor = 1.1;
+constexpr double kRoundoff = 1e-13;
+constexpr double kOrthoTol = 1e-12;
+
+TEST(RandomizedSvd, DesignedSpectraErrorBound) {
+  const std::uint64_t seed = test::testSeed();
+  for (const Designed& d : spectra()) {
+    std::mt19937_64 g(seed + d.m * 7 + d.n);
+    Eigen::VectorXd s;
+    const Eigen::MatrixXd A = build(d, s, g);
+    for (Eigen::Index k : {Eigen::Index(5), Eigen::Index(10)}) {
+      RandomizedSvdOptions o;
+      o.rank = k;
+      o.oversampling = 10;
+      o.power_iterations = 2;
+      o.seed = seed;
+      const SvdResult r = randomizedSvd(A, o);
+      ASSERT_EQ(r.U.rows(), d.m);
+      ASSERT_EQ(r.U.cols(), k);
+      ASSERT_EQ(r.V.rows(), d.n);
+      ASSERT_EQ(r.S.size(), k);
+      EXPECT_EQ(r.passes, 2 * o.power_iterations + 2);
+      const double err = spectralNorm(A - r.U * r.S.asDiagonal() * r.V.transpose());
+      const double bound = kErrorFactor * s(k) + kRoundoff * s(0);
+      std::printf("  %-18s %4ld x %-4ld k = %2ld: ||A - U S V^T||_2 / sigma_{k+1} = %.6f\n", d.name.c_str(),
+                  long(d.m), long(d.n), long(k), s(k) > 0 ? err / s(k) : err / s(0));
+      EXPECT_LE(err, bound) << d.name << " k = " << k << ": ‖A − UΣVᵀ‖₂ = " << err << ", σ_{k+1} = " << s(k)
+                            << ", ratio " << err / s(k);
+      EXPECT_LE(orthoError(r.U), kOrthoTol) << d.name;
+      EXPECT_LE(orthoError(r.V), kOrthoTol) << d.name;
+      for (Eigen::Index i = 0; i + 1 < k; ++i) EXPECT_GE(r.S(i), r.S(i + 1)) << d.name;
+      // Each computed value is ≤ the true one (Rayleigh–Ritz from a subspace) up to round-off.
+      for (Eigen::Index i = 0; i < k; ++i) EXPECT_LE(r.S(i), s(i) * (1 + 1e-12) + kRoundoff * s(0)) << d.name;
+      if (d.name == "rank_deficient" && k > 7) {
+        ASSERT_FALSE(r.warnings.empty());
+        EXPECT_EQ(r.warnings[0].code, "rank_deficient");
+      }
+    }
+  }
+}
+
+TEST(RandomizedSvd, SameSeedSameBitsDifferentSeedSameAccuracy) {
+  std::mt19937_64 g(test::testSeed() + 3);
+  Eigen::VectorXd s;
+  const Eigen::MatrixXd A = build(spectra()[0], s, g);
+  RandomizedSvdOptions o;
+  o.rank = 10;
+  const SvdResult a = randomizedSvd(A, o), b = randomizedSvd(A, o);
+  EXPECT_TRUE((a.U.array() == b.U.array()).all());
+  EXPECT_TRUE((a.S.array() == b.S.array()).all());
+  EXPECT_TRUE((a.V.array() == b.V.array()).all());
+  o.seed += 1;
+  const SvdResult c = randomizedSvd(A, o);
+  EXPECT_FALSE((a.U.array() == c.U.array()).all());
+  EXPECT_TRUE(test::matricesNear(c.S, a.S, 1e-10, "singular values, other seed"));
+}
+
+// OpenMP threads (the sketch fill, and --threads in the CLI) never change a bit. OpenBLAS (pthread
+// build) partitions its GEMMs by its own thread count, so across BLAS thread counts the results agree
+// to round-off only; bitwise identity needs a fixed OPENBLAS_NUM_THREADS (documented limitation).
+TEST(RandomizedSvd, IndependentOfThreadCount) {
+  std::mt19937_64 g(test::testSeed() + 5);
+  const Designed d{"threads", 3000, 400, [](Eigen::Index i) { return 1.0 / (1.0 + double(i)); }};
+  Eigen::VectorXd s;
+  const Eigen::MatrixXd A = build(d, s, g);
+  RandomizedSvdOptions o;
+  o.rank = 20;
+  const int saved = omp_get_max_threads();
+  auto run = [&](int omp_threads) {
+    omp_set_num_threads(omp_threads);
+    return randomizedSvd(A, o);
+  };
+  const SvdResult one = run(1), two = run(2);
+  omp_set_num_threads(saved);
+  EXPECT_TRUE((one.S.array() == two.S.array()).all()) << (one.S - two.S).cwiseAbs().maxCoeff();
+  EXPECT_TRUE((one.U.array() == two.U.array()).all()) << (one.U - two.U).cwiseAbs().maxCoeff();
+  EXPECT_TRUE((one.V.array() == two.V.array()).all()) << (one.V - two.V).cwiseAbs().maxCoeff();
+  omp_set_num_threads(1);
+  const Eigen::MatrixXd G1 = gaussianMatrix(500, 37, 42);
+  omp_set_num_threads(2);
+  const Eigen::MatrixXd G2 = gaussianMatrix(500, 37, 42);
+  omp_set_num_threads(saved);
+  EXPECT_TRUE((G1.array() == G2.array()).all());
+  // A block of the sketch equals the same block of a larger sketch (counter-based generation).
+  EXPECT_TRUE((gaussianMatrix(100, 5, 42, 200, 30).array() == G1.block(200, 30, 100, 5).array()).all());
+#ifdef EIGEN_USE_BLAS
+  openblas_set_num_threads(1);
+  const SvdResult b1 = randomizedSvd(A, o);
+  openblas_set_num_threads(2);
+  const SvdResult b2 = randomizedSvd(A, o);
+  openblas_set_num_threads(saved);
+  // Round-off differences in the products, amplified at most by the gap σ_k/σ_{k+1} ≈ 1.05.
+  EXPECT_TRUE(test::matricesNear(b1.S, b2.S, 1e-12, "S across BLAS threads"));
+  EXPECT_TRUE(test::matricesNear(b1.U * b1.S.asDiagonal() * b1.V.transpose(),
+                                 b2.U * b2.S.asDiagonal() * b2.V.transpose(), 1e-10,
+                                 "USV^T across BLAS threads"));
+#endif
+}
+
+TEST(RandomizedSvd, StackedOperatorEqualsConcatenatedMatrix) {
+  std::mt19937_64 g(test::testSeed() + 9);
+  const Designed d{"stack", 500, 240, [](Eigen::Index i) { return std::pow(0.85, double(i)); }};
+  Eigen::VectorXd s;
+  const Eigen::MatrixXd A = build(d, s, g);
+  const Eigen::MatrixXd A1 = A.leftCols(100), A2 = A.middleCols(100, 60), A3 = A.rightCols(80);
+  const DenseOperator o1(A1), o2(A2), o3(A3);
+  const StackedOperator stacked({&o1, &o2, &o3});
+  RandomizedSvdOptions o;
+  o.rank = 12;
+  const SvdResult rs = randomizedSvd(stacked, o), rm = randomizedSvd(A, o);
+  EXPECT_EQ(rs.passes, rm.passes);
+  EXPECT_TRUE(test::matricesNear(rs.S, rm.S, 1e-12, "singular values"));
+  // Basis-invariant comparison: the rank-k approximations agree.
+  EXPECT_TRUE(test::matricesNear(rs.U * rs.S.asDiagonal() * rs.V.transpose(),
+                                 rm.U * rm.S.asDiagonal() * rm.V.transpose(), 1e-12, "U S V^T"));
+}
+
+TEST(RandomizedSvd, ResidualNormEstimateIsALowerBoundThatConverges) {
+  std::mt19937_64 g(test::testSeed() + 13);
+  Eigen::VectorXd s;
+  const Eigen::MatrixXd A = build(spectra()[0], s, g);
+  RandomizedSvdOptions o;
+  o.rank = 8;
+  o.error_estimate_iterations = 40;
+  const SvdResult r = randomizedSvd(A, o);
+  const double exact = spectralNorm(A - r.U * r.S.asDiagonal() * r.V.transpose());
+  EXPECT_LE(r.residual_norm_estimate, exact * (1 + 1e-10));
+  // σ_{k+2}/σ_{k+1} = e^{−0.5}: 40 iterations converge to far better than 1 %.
+  EXPECT_GE(r.residual_norm_estimate, 0.99 * exact);
+  EXPECT_EQ(r.passes, 6);  // the estimate's passes are not counted in the fit
+}
+
+TEST(RandomizedSvd, RejectsBadOptionsAndSizes) {
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Random(20, 10);
+  RandomizedSvdOptions o;
+  o.rank = 11;
+  EXPECT_THROW(randomizedSvd(A, o), InputError);
+  o.rank = 0;
+  EXPECT_THROW(randomizedSvd(A, o), OptionError);
+  o.rank = 3;
+  o.oversampling = -1;
+  EXPECT_THROW(randomizedSvd(A, o), OptionError);
+  o.oversampling = 10;
+  o.power_iterations = -2;
+  EXPECT_THROW(randomizedSvd(A, o), OptionError);
+  o.power_iterations = 2;
+  Eigen::MatrixXd B = A;
+  B(3, 4) = std::nan("");
+  EXPECT_THROW(randomizedSvd(B, o), InputError);
+  // l = k + p is clamped to min(m, n): k + p = 13 > 10 still gives the exact answer.
+  const SvdResult r = randomizedSvd(A, o);
+  EXPECT_EQ(r.sketch_size, 10);
+  EXPECT_TRUE(
+      test::matricesNear(r.S, Eigen::BDCSVD<Eigen::MatrixXd>(A).singularValues().head(3), 1e-13, "S"));
+}
+
+TEST(ExactSvd, MethodsAgreeWithDesignedSpectrum) {
+  std::mt19937_64 g(test::testSeed() + 17);
+  for (const Designed& d : {spectra()[1], spectra()[5], spectra()[6]}) {
+    Eigen::VectorXd s;
+    const Eigen::MatrixXd A = build(d, s, g);
+    for (auto method : {ExactSvdOptions::Method::kAuto, ExactSvdOptions::Method::kBdcSvd,
+                        ExactSvdOptions::Method::kJacobi}) {
+      ExactSvdOptions o;
+      o.method = method;
+      const SvdResult r = exactSvd(A, o);
+      EXPECT_TRUE(test::matricesNear(r.S, s, 1e-13, d.name + " singular values (" + r.method + ")"));
+      EXPECT_TRUE(
+          test::matricesNear(r.U * r.S.asDiagonal() * r.V.transpose(), A, 1e-13, d.name + " U S V^T"));
+      EXPECT_LE(orthoError(r.U), kOrthoTol);
+      EXPECT_LE(orthoError(r.V), kOrthoTol);
+    }
+  }
+  if (lapackAvailable()) {
+    EXPECT_EQ(exactSvd(Eigen::MatrixXd::Identity(3, 3)).method, "gesdd");
+  }
+  ExactSvdOptions o;
+  o.rank = 2;
+  const SvdResult r = exactSvd(Eigen::MatrixXd::Random(7, 5), o);
+  EXPECT_EQ(r.U.cols(), 2);
+  EXPECT_EQ(r.V.cols(), 2);
+  o.rank = 6;
+  EXPECT_THROW(exactSvd(Eigen::MatrixXd::Random(7, 5), o), InputError);
+}
+
+TEST(SvdFrontEnd, ChoosesMethodBySizeAndMaterialisesOperators) {
+  SvdOptions o;
+  o.rank = 10;
+  EXPECT_EQ(chooseSvdMethod(1000, 150, o), SvdOptions::Method::kExact);  // min ≤ exact_below
+  EXPECT_EQ(chooseSvdMethod(20000, 2000, o), SvdOptions::Method::kRandomized);
+  EXPECT_EQ(chooseSvdMethod(20000, 60, o), SvdOptions::Method::kExact);
+  o.rank = 0;
+  EXPECT_EQ(chooseSvdMethod(20000, 2000, o), SvdOptions::Method::kExact);  // all triplets
+  std::mt19937_64 g(test::testSeed() + 19);
+  Eigen::VectorXd s;
+  const Eigen::MatrixXd A = build(spectra()[0], s, g);
+  const DenseOperator op(A);
+  o.rank = 6;
+  const SvdResult ro = svd(op, o), rm = svd(A, o);
+  EXPECT_NE(ro.method, "randomized");
+  EXPECT_TRUE(test::matricesNear(ro.S, s.head(6), 1e-13, "operator exact S"));
+  EXPECT_TRUE(test::matricesNear(rm.S, s.head(6), 1e-13, "matrix exact S"));
+  o.method = SvdOptions::Method::kRandomized;
+  EXPECT_EQ(svd(op, o).method, "randomized");
+  o.method = SvdOptions::Method::kExact;
+  o.max_dense_entries = 100;
+  EXPECT_THROW(svd(op, o), InputError);
+}
+
+}  // namespace
+}  // namespace snaprom
