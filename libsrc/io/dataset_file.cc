@@ -22,7 +22,7 @@ namespace {
 
 std::string pointId(const GridPoint& p, std::size_t i) {
   if (!p.id.empty()) return p.id;
-  char buf[16];
+  char buf[32];
   std::snprintf(buf, sizeof buf, "P%03zu", i);
   return buf;
 }

@@ -1,0 +1,291 @@
+#include "io/mat_file.h"
+
+#include <matio.h>
+
+#include <cstring>
+#include <filesystem>
+#include <mutex>
+
+#include "core/error.h"
+#include "io/h5.h"
+
+namespace snaprom {
+
+namespace {
+
+thread_local std::string g_last_matio_message;
+
+void captureLog(int /*level*/, char* message) {
+  g_last_matio_message = message ? message : "";
+}
+
+void initMatio() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    h5::silenceErrors();  // matio's v7.3 code goes through HDF5
+    Mat_LogInitFunc("snaprom", captureLog);
+  });
+}
+
+std::string lastMatioMessage() {
+  std::string m = std::move(g_last_matio_message);
+  g_last_matio_message.clear();
+  return m.empty() ? "" : " (matio: " + m + ")";
+}
+
+struct VarDeleter {
+  void operator()(matvar_t* v) const {
+    if (v) Mat_VarFree(v);
+  }
+};
+using VarPtr = std::unique_ptr<matvar_t, VarDeleter>;
+
+const char* className(matio_classes c) {
+  switch (c) {
+    case MAT_C_CELL:
+      return "cell";
+    case MAT_C_STRUCT:
+      return "struct";
+    case MAT_C_OBJECT:
+      return "object";
+    case MAT_C_CHAR:
+      return "char";
+    case MAT_C_SPARSE:
+      return "sparse";
+    case MAT_C_FUNCTION:
+      return "function handle";
+    case MAT_C_OPAQUE:
+      return "opaque object";
+    default:
+      return "numeric";
+  }
+}
+
+template <typename T>
+void copyAs(const void* data, std::size_t n, double* out) {
+  const T* p = static_cast<const T*>(data);
+  for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<double>(p[i]);
+}
+
+Eigen::MatrixXd toMatrix(const matvar_t* v, const std::string& file, const std::string& name) {
+  if (v->class_type == MAT_C_SPARSE || v->class_type == MAT_C_CELL || v->class_type == MAT_C_STRUCT ||
+      v->class_type == MAT_C_CHAR || v->class_type == MAT_C_OBJECT || v->class_type == MAT_C_FUNCTION ||
+      v->class_type == MAT_C_OPAQUE || v->class_type == MAT_C_EMPTY)
+    throw FileError(file, name,
+                    std::string("is a ") + className(v->class_type) +
+                        " variable, expected a real numeric array (double, single or integer)");
+  if (v->isComplex) throw FileError(file, name, "is complex, expected a real array");
+  std::size_t rows = v->rank >= 1 ? v->dims[0] : 1, cols = 1;
+  for (int d = 1; d < v->rank; ++d) {
+    if (d >= 2 && v->dims[d] != 1)
+      throw FileError(file, name, "has " + std::to_string(v->rank) + " dimensions, expected a 2-D array");
+    if (d == 1) cols = v->dims[1];
+  }
+  Eigen::MatrixXd M(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
+  const std::size_t n = rows * cols;
+  if (n == 0) return M;
+  if (!v->data) throw FileError(file, name, "has no data" + lastMatioMessage());
+  switch (v->data_type) {
+    case MAT_T_DOUBLE:
+      std::memcpy(M.data(), v->data, n * sizeof(double));
+      break;
+    case MAT_T_SINGLE:
+      copyAs<float>(v->data, n, M.data());
+      break;
+    case MAT_T_INT8:
+      copyAs<mat_int8_t>(v->data, n, M.data());
+      break;
+    case MAT_T_UINT8:
+      copyAs<mat_uint8_t>(v->data, n, M.data());
+      break;
+    case MAT_T_INT16:
+      copyAs<mat_int16_t>(v->data, n, M.data());
+      break;
+    case MAT_T_UINT16:
+      copyAs<mat_uint16_t>(v->data, n, M.data());
+      break;
+    case MAT_T_INT32:
+      copyAs<mat_int32_t>(v->data, n, M.data());
+      break;
+    case MAT_T_UINT32:
+      copyAs<mat_uint32_t>(v->data, n, M.data());
+      break;
+    case MAT_T_INT64:
+      copyAs<mat_int64_t>(v->data, n, M.data());
+      break;
+    case MAT_T_UINT64:
+      copyAs<mat_uint64_t>(v->data, n, M.data());
+      break;
+    default:
+      throw FileError(file, name, "has an unsupported data type " + std::to_string(v->data_type));
+  }
+  return M;
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> parts;
+  std::size_t a = 0;
+  while (true) {
+    const std::size_t b = s.find('.', a);
+    parts.push_back(s.substr(a, b == std::string::npos ? std::string::npos : b - a));
+    if (b == std::string::npos) break;
+    a = b + 1;
+  }
+  return parts;
+}
+
+std::string joinNames(const std::vector<std::string>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
+  return s.empty() ? "<none>" : s;
+}
+
+std::vector<std::string> fieldNames(matvar_t* v) {
+  std::vector<std::string> out;
+  const unsigned n = Mat_VarGetNumberOfFields(v);
+  char* const* names = Mat_VarGetStructFieldnames(v);
+  for (unsigned i = 0; names && i < n; ++i) out.emplace_back(names[i] ? names[i] : "");
+  return out;
+}
+
+}  // namespace
+
+struct MatFile::Impl {
+  mat_t* mat = nullptr;
+  ~Impl() {
+    if (mat) Mat_Close(mat);
+  }
+};
+
+MatFile::MatFile(const std::string& path) : path_(path), impl_(std::make_unique<Impl>()) {
+  initMatio();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw FileError(path, "", "no such file");
+  impl_->mat = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
+  if (!impl_->mat) throw FileError(path, "", "not a MATLAB .mat file (v4, v5 or v7.3)" + lastMatioMessage());
+}
+
+MatFile::~MatFile() = default;
+
+std::string MatFile::version() const {
+  switch (Mat_GetVersion(impl_->mat)) {
+    case MAT_FT_MAT73:
+      return "v7.3";
+    case MAT_FT_MAT5:
+      return "v5";
+    case MAT_FT_MAT4:
+      return "v4";
+    default:
+      return "unknown";
+  }
+}
+
+std::vector<std::string> MatFile::variables() const {
+  size_t n = 0;
+  char** dir = Mat_GetDir(impl_->mat, &n);
+  std::vector<std::string> out;
+  for (size_t i = 0; dir && i < n; ++i)
+    if (dir[i]) out.emplace_back(dir[i]);
+  return out;
+}
+
+Eigen::MatrixXd MatFile::read(const std::string& name) const {
+  const auto parts = split(name);
+  VarPtr top(Mat_VarRead(impl_->mat, parts[0].c_str()));
+  if (!top)
+    throw FileError(path_, name,
+                    "variable '" + parts[0] + "' not found (variables: " + joinNames(variables()) + ")");
+  matvar_t* cur = top.get();
+  std::string where = parts[0];
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    if (cur->class_type != MAT_C_STRUCT)
+      throw FileError(path_, name,
+                      "'" + where + "' is a " + className(cur->class_type) + " variable, not a struct");
+    matvar_t* f = Mat_VarGetStructFieldByName(cur, parts[i].c_str(), 0);
+    if (!f)
+      throw FileError(
+          path_, name,
+          "variable '" + name + "' not found: struct " + where + " has fields " + joinNames(fieldNames(cur)));
+    cur = f;
+    where += "." + parts[i];
+  }
+  return toMatrix(cur, path_, name);
+}
+
+bool MatFile::has(const std::string& name) const {
+  try {
+    read(name);
+    return true;
+  } catch (const FileError&) {
+    return false;
+  }
+}
+
+// ------------------------------------------------------------------------------------------ writer
+
+struct MatWriter::Impl {
+  mat_t* mat = nullptr;
+  ~Impl() {
+    if (mat) Mat_Close(mat);
+  }
+};
+
+MatWriter::MatWriter(const std::string& path, bool v73) : path_(path), impl_(std::make_unique<Impl>()) {
+  initMatio();
+  impl_->mat = Mat_CreateVer(path.c_str(), nullptr, v73 ? MAT_FT_MAT73 : MAT_FT_MAT5);
+  if (!impl_->mat)
+    throw FileError(
+        path, "", std::string("cannot create ") + (v73 ? "v7.3" : "v5") + " .mat file" + lastMatioMessage());
+}
+
+MatWriter::~MatWriter() = default;
+
+namespace {
+matvar_t* makeVar(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& M, MatClass cls) {
+  size_t dims[2] = {static_cast<size_t>(M.rows()), static_cast<size_t>(M.cols())};
+  const Eigen::MatrixXd D = M;
+  switch (cls) {
+    case MatClass::single: {
+      const Eigen::MatrixXf F = D.cast<float>();
+      return Mat_VarCreate(name, MAT_C_SINGLE, MAT_T_SINGLE, 2, dims, const_cast<float*>(F.data()), 0);
+    }
+    case MatClass::int32: {
+      const Eigen::Matrix<mat_int32_t, Eigen::Dynamic, Eigen::Dynamic> I =
+          D.array().round().cast<mat_int32_t>();
+      return Mat_VarCreate(name, MAT_C_INT32, MAT_T_INT32, 2, dims, const_cast<mat_int32_t*>(I.data()), 0);
+    }
+    case MatClass::double_:
+    default:
+      return Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, const_cast<double*>(D.data()), 0);
+  }
+}
+}  // namespace
+
+void MatWriter::add(const std::string& name, const Eigen::Ref<const Eigen::MatrixXd>& M, MatClass cls) {
+  VarPtr v(makeVar(name.c_str(), M, cls));
+  if (!v || Mat_VarWrite(impl_->mat, v.get(), MAT_COMPRESSION_NONE) != 0)
+    throw FileError(path_, name, "cannot write variable" + lastMatioMessage());
+}
+
+void MatWriter::addStruct(const std::string& name,
+                          const std::vector<std::pair<std::string, Eigen::MatrixXd>>& fields) {
+  std::vector<const char*> names;
+  for (const auto& f : fields) names.push_back(f.first.c_str());
+  size_t dims[2] = {1, 1};
+  VarPtr s(Mat_VarCreateStruct(name.c_str(), 2, dims, names.data(), static_cast<unsigned>(names.size())));
+  if (!s) throw FileError(path_, name, "cannot create struct" + lastMatioMessage());
+  for (const auto& f : fields)
+    Mat_VarSetStructFieldByName(s.get(), f.first.c_str(), 0, makeVar(nullptr, f.second, MatClass::double_));
+  if (Mat_VarWrite(impl_->mat, s.get(), MAT_COMPRESSION_NONE) != 0)
+    throw FileError(path_, name, "cannot write struct" + lastMatioMessage());
+}
+
+void MatWriter::close() {
+  if (impl_->mat && Mat_Close(impl_->mat) != 0) {
+    impl_->mat = nullptr;
+    throw FileError(path_, "", "cannot close .mat file" + lastMatioMessage());
+  }
+  impl_->mat = nullptr;
+}
+
+}  // namespace snaprom

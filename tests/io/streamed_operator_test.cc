@@ -1,0 +1,162 @@
+// Streamed X0 operator (io/streamed_operator.h): apply / applyTranspose equal the in-memory products
+// with the X0 of core SnapshotSet (seed 003 eq. (3)), for several points and runs, every trim source
+// and chunk sizes that do not divide the run lengths.
+#include "io/streamed_operator.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/error.h"
+#include "io/dataset_file.h"
+#include "support/test_support.h"
+
+namespace snaprom {
+namespace {
+
+Eigen::MatrixXd gauss(Eigen::Index r, Eigen::Index c, std::mt19937_64& g, double offset = 0.0) {
+  std::normal_distribution<double> n;
+  Eigen::MatrixXd M(r, c);
+  for (Eigen::Index j = 0; j < c; ++j)
+    for (Eigen::Index i = 0; i < r; ++i) M(i, j) = offset + n(g);
+  return M;
+}
+
+struct Fixture {
+  test::TempDir tmp;
+  std::string path = (tmp / "stream.h5").string();
+  Dataset d;
+  Fixture() {
+    std::mt19937_64 g(test::testSeed());
+    d.dt = 0.01;
+    d.parameter_names = {"V"};
+    const Eigen::Index nx = 40;
+    for (int i = 0; i < 3; ++i) {
+      GridPoint p;
+      p.id = "P" + std::to_string(i);
+      p.rho = Eigen::VectorXd::Constant(1, 10.0 * i);
+      for (int k = 0; k < 2; ++k) {
+        Trajectory t;
+        t.name = "run" + std::to_string(k);
+        t.x = gauss(nx, 57 + 13 * k + i, g, 3.0 + i);  // offset: trims matter
+        t.u = gauss(2, t.x.cols(), g);
+        t.y = gauss(1, t.x.cols(), g);
+        p.runs.push_back(t);
+      }
+      p.runs.push_back(p.runs[0]);
+      p.runs.back().name = "val";
+      p.runs.back().role = RunRole::validation;
+      p.trim = Trim{gauss(nx, 1, g), Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(1)};
+      d.points.push_back(p);
+    }
+    writeDataset(d, path);
+  }
+  // Column stack of the in-memory X0 of the given points (training runs only).
+  Eigen::MatrixXd stackedX0(const SnapshotOptions& o, bool successor = false) const {
+    std::vector<Eigen::MatrixXd> blocks;
+    Eigen::Index cols = 0;
+    for (const auto& p : d.points) {
+      const auto s =
+          SnapshotSet::build(p.runsWithRole(RunRole::training), p.trim ? &*p.trim : nullptr, o, p.id);
+      blocks.push_back(successor ? s.X1 : s.X0);
+      cols += s.pairs();
+    }
+    Eigen::MatrixXd M(blocks.front().rows(), cols);
+    Eigen::Index c = 0;
+    for (const auto& b : blocks) {
+      M.middleCols(c, b.cols()) = b;
+      c += b.cols();
+    }
+    return M;
+  }
+};
+
+// Summation order differs from the in-memory product only by chunking: relative errors of a few
+// ulps times sqrt(#terms) ≈ 1e-15; 1e-12 leaves room for BLAS kernels.
+constexpr double kTol = 1e-12;
+
+void checkProducts(const LinearOperator& op, const Eigen::MatrixXd& X0, std::mt19937_64& g) {
+  ASSERT_EQ(op.rows(), X0.rows());
+  ASSERT_EQ(op.cols(), X0.cols());
+  const Eigen::MatrixXd X = gauss(X0.cols(), 5, g), Y = gauss(X0.rows(), 4, g);
+  Eigen::MatrixXd AX(op.rows(), 5), AtY(op.cols(), 4);
+  op.apply(X, AX);
+  op.applyTranspose(Y, AtY);
+  EXPECT_TRUE(test::matricesNear(AX, X0 * X, kTol, "streamed X0 * X"));
+  EXPECT_TRUE(test::matricesNear(AtY, X0.transpose() * Y, kTol, "streamed X0^T * Y"));
+}
+
+TEST(StreamedOperator, EqualsInMemoryX0ForEveryTrimSource) {
+  Fixture f;
+  const DatasetReader reader(f.path);
+  std::mt19937_64 g(11);
+  for (TrimSource ts : {TrimSource::mean, TrimSource::file, TrimSource::first, TrimSource::zero}) {
+    for (Eigen::Index chunk : {1, 7, 64, 1000}) {
+      SCOPED_TRACE(std::string("trim ") + toString(ts) + ", chunk " + std::to_string(chunk));
+      SnapshotOptions o;
+      o.state_trim = ts;
+      o.input_trim = o.output_trim = TrimSource::zero;
+      StreamedOperatorOptions so;
+      so.chunk_columns = chunk;
+      const StreamedSnapshotOperator op(
+          reader, StreamedSnapshotOperator::blocksFor(reader, {}, o, {RunRole::training}, so), so);
+      checkProducts(op, f.stackedX0(o), g);
+      EXPECT_EQ(op.blockOffsets().size(), 4u);
+      EXPECT_EQ(op.passes(), 2);
+    }
+  }
+}
+
+TEST(StreamedOperator, SkipSuccessorAndPointSelection) {
+  Fixture f;
+  const DatasetReader reader(f.path);
+  std::mt19937_64 g(12);
+  SnapshotOptions o;
+  o.state_trim = TrimSource::mean;
+  o.input_trim = o.output_trim = TrimSource::zero;
+  o.skip = 3;
+  StreamedOperatorOptions so;
+  so.chunk_columns = 9;
+  so.successor = true;
+  const StreamedSnapshotOperator op(
+      reader, StreamedSnapshotOperator::blocksFor(reader, {}, o, {RunRole::training}, so), so);
+  checkProducts(op, f.stackedX0(o, true), g);
+  // One point only: the columns of P1's X0.
+  const auto blocks = StreamedSnapshotOperator::blocksFor(reader, {"P1"}, o);
+  const StreamedSnapshotOperator one(reader, blocks);
+  const auto s = SnapshotSet::build(f.d.points[1].runsWithRole(RunRole::training), nullptr, o);
+  checkProducts(one, s.X0, g);
+  EXPECT_TRUE(test::matricesNear(blocks[0].xbar, s.trim.x, 1e-14, "streamed mean trim"));
+}
+
+TEST(StreamedOperator, MemoryIsBoundedByTheChunkNotTheRun) {
+  // samplesRead counts what was read: each apply reads every column once, in chunks.
+  Fixture f;
+  const DatasetReader reader(f.path);
+  SnapshotOptions o;
+  o.state_trim = TrimSource::zero;
+  StreamedOperatorOptions so;
+  so.chunk_columns = 5;
+  const StreamedSnapshotOperator op(
+      reader, StreamedSnapshotOperator::blocksFor(reader, {}, o, {RunRole::training}, so), so);
+  Eigen::MatrixXd X = Eigen::MatrixXd::Ones(op.cols(), 1), Y(op.rows(), 1);
+  op.apply(X, Y);
+  EXPECT_EQ(op.samplesRead(), op.cols());
+}
+
+TEST(StreamedOperator, BadInputs) {
+  Fixture f;
+  const DatasetReader reader(f.path);
+  StreamedBlock b{"P0", {"run0"}, Eigen::VectorXd::Zero(3), 0};
+  EXPECT_THROW(StreamedSnapshotOperator(reader, {b}), InputError);
+  b.xbar = Eigen::VectorXd::Zero(40);
+  b.runs = {"nope"};
+  EXPECT_THROW(StreamedSnapshotOperator(reader, {b}), FileError);
+  StreamedOperatorOptions so;
+  so.chunk_columns = 0;
+  b.runs = {"run0"};
+  EXPECT_THROW(StreamedSnapshotOperator(reader, {b}, so), OptionError);
+}
+
+}  // namespace
+}  // namespace snaprom
