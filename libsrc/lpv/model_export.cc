@@ -1,0 +1,186 @@
+#include "lpv/model_export.h"
+
+#include <cctype>
+#include <cstdio>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace snaprom {
+
+namespace {
+
+using ojson = nlohmann::ordered_json;
+
+ojson rows(const Eigen::MatrixXd& m) {
+  ojson a = ojson::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    ojson r = ojson::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) r.push_back(m(i, j));
+    a.push_back(std::move(r));
+  }
+  return a;
+}
+
+ojson vec(const Eigen::VectorXd& v) {
+  ojson a = ojson::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
+}
+
+std::string num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+ojson modelToJson(const ModelFileContent& c, const JsonExportOptions& o) {
+  const LpvModel& m = c.lpv;
+  ojson j;
+  j["format"] = "snaprom-model";
+  j["version"] = 1;
+  j["method"] = m.method;
+  j["order"] = c.effectiveOrder();
+  j["dt"] = m.dt;
+  j["algebraic"] = c.hasLpv() && m.algebraic();
+  j["interpolation"] = toString(m.interpolation);
+  j["out_of_grid"] = toString(m.out_of_grid);
+  j["created_by"] = c.created_by.empty() ? "snaprom" : c.created_by;
+  ojson opts = ojson::object();
+  if (!m.options_json.empty()) {
+    try {
+      opts = ojson::parse(m.options_json);
+    } catch (const nlohmann::json::exception&) {
+      opts = m.options_json;  // keep the string when it is not JSON
+    }
+  }
+  j["options"] = opts;
+  j["grid"]["parameter_names"] = m.grid.parameterNames();
+  j["grid"]["rho"] = rows(m.grid.points());
+  if (o.include_basis && m.hasBasis()) j["basis"]["V"] = rows(m.V);
+  if (c.hasLpv()) {
+    const bool alg = m.algebraic();
+    ojson pts = ojson::object();
+    for (std::size_t k = 0; k < m.points.size(); ++k) {
+      const LocalModel& p = m.points[k];
+      ojson g;
+      g["index"] = k;
+      g["rho"] = vec(m.grid.point(static_cast<Eigen::Index>(k)));
+      g["F"] = rows(p.F);
+      g["G"] = rows(p.G);
+      g["L"] = rows(alg ? p.L : Eigen::MatrixXd::Zero(p.nz(), p.nu()));
+      g["H"] = rows(p.H);
+      g["D"] = rows(p.D);
+      g["P"] = rows(alg ? p.P : Eigen::MatrixXd::Zero(p.ny(), p.nu()));
+      g["zbar"] = vec(p.zbar);
+      g["ubar"] = vec(p.ubar);
+      g["ybar"] = vec(p.ybar);
+      if (o.include_state_trims && p.xbar.size() > 0) g["xbar"] = vec(p.xbar);
+      if (o.include_test_spaces && p.W.size() > 0) g["W"] = rows(p.W);
+      if (p.hsv.size() > 0) g["hsv"] = vec(p.hsv);
+      if (!p.diagnostics.empty()) g["diagnostics"] = p.diagnostics;
+      pts[m.pointId(static_cast<Eigen::Index>(k))] = std::move(g);
+    }
+    j["points"] = std::move(pts);
+  }
+  if (!c.bank.empty()) {
+    ojson b = ojson::object();
+    for (std::size_t k = 0; k < c.bank.size(); ++k) {
+      const auto& e = c.bank[k];
+      ojson g;
+      g["index"] = k;
+      g["rho"] = vec(e.rho);
+      for (const auto& [name, a] : e.arrays) g[name] = a.cols() == 1 ? vec(a.col(0)) : rows(a);
+      if (!e.attributes.empty()) g["attributes"] = e.attributes;
+      char id[32];
+      std::snprintf(id, sizeof id, "P%03d", static_cast<int>(k));
+      b[e.id.empty() ? std::string(id) : e.id] = std::move(g);
+    }
+    j["bank"] = std::move(b);
+  }
+  return j;
+}
+
+void CHeaderOptions::validate() const {
+  bool ok = !prefix.empty() && (std::isalpha(static_cast<unsigned char>(prefix[0])) || prefix[0] == '_');
+  for (char ch : prefix) ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
+  if (!ok) throw OptionError("prefix", prefix, "must be a C identifier ([A-Za-z_][A-Za-z0-9_]*)");
+}
+
+std::string modelToCHeader(const ModelFileContent& c, const CHeaderOptions& o) {
+  o.validate();
+  if (!c.hasLpv())
+    throw InputError("C header export needs local models; this '" + c.lpv.method +
+                     "' file holds a bank of independent models only");
+  const LpvModel& m = c.lpv;
+  m.validate();
+  std::string P = o.prefix;
+  for (auto& ch : P) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  const std::string& p = o.prefix;
+  const Eigen::Index ng = m.grid.size(), nz = m.nz(), nu = m.nu(), ny = m.ny(), nr = m.grid.dimension();
+  const bool alg = m.algebraic();
+  std::ostringstream os;
+  os << "/* LPV reduced-order model exported by snaprom" << (o.source.empty() ? "" : " from " + o.source)
+     << ".\n"
+     << " * method " << m.method << ", n_z = " << nz << ", n_u = " << nu << ", n_y = " << ny
+     << ", n_g = " << ng << ", dt = " << num(m.dt) << ", interpolation " << toString(m.interpolation) << ".\n"
+     << " * Local model j (seed 003 eq. (20)), deviations ~u = u - ubar[j], ~y = y - ybar[j]:\n"
+     << " *   z+ = F[j] z + G[j] ~u + L[j] ~u+ ,  ~y = H[j] z + D[j] ~u + P[j] ~u+\n"
+     << " * and, between grid points, z+ also gets zbar(rho_k) - zbar(rho_k+1).\n"
+     << " * Arrays are row-major: " << p << "_F[j][r][c] = F_j(r, c). */\n";
+  os << "#ifndef " << P << "_MODEL_H\n#define " << P << "_MODEL_H\n\n";
+  os << "#define " << P << "_NZ " << nz << "\n#define " << P << "_NU " << nu << "\n#define " << P << "_NY "
+     << ny << "\n#define " << P << "_NG " << ng << "\n#define " << P << "_NRHO " << nr << "\n#define " << P
+     << "_ALGEBRAIC " << (alg ? 1 : 0) << "\n";
+  if (o.include_basis && m.hasBasis()) os << "#define " << P << "_NX " << m.V.rows() << "\n";
+  os << "\nstatic const double " << p << "_dt = " << num(m.dt) << ";\n";
+  auto matrix = [&](const Eigen::MatrixXd& a) {
+    std::string s = "{";
+    for (Eigen::Index i = 0; i < a.rows(); ++i) {
+      s += i ? ",\n    {" : "{";
+      for (Eigen::Index j = 0; j < a.cols(); ++j) s += (j ? ", " : "") + num(a(i, j));
+      s += "}";
+    }
+    return s + "}";
+  };
+  auto vector = [&](const Eigen::VectorXd& v) {
+    std::string s = "{";
+    for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v(i));
+    return s + "}";
+  };
+  os << "static const double " << p << "_grid_rho[" << ng << "][" << nr << "] = " << matrix(m.grid.points())
+     << ";\n";
+  auto perPoint = [&](const char* name, Eigen::Index r, Eigen::Index cc, auto get) {
+    os << "static const double " << p << "_" << name << "[" << ng << "][" << r << "][" << cc << "] = {\n";
+    for (Eigen::Index j = 0; j < ng; ++j)
+      os << "  " << matrix(get(m.points[j])) << (j + 1 < ng ? ",\n" : "\n");
+    os << "};\n";
+  };
+  auto perPointVec = [&](const char* name, Eigen::Index n, auto get) {
+    os << "static const double " << p << "_" << name << "[" << ng << "][" << n << "] = {\n";
+    for (Eigen::Index j = 0; j < ng; ++j)
+      os << "  " << vector(get(m.points[j])) << (j + 1 < ng ? ",\n" : "\n");
+    os << "};\n";
+  };
+  const Eigen::MatrixXd Lz = Eigen::MatrixXd::Zero(nz, nu), Pz = Eigen::MatrixXd::Zero(ny, nu);
+  perPoint("F", nz, nz, [](const LocalModel& q) -> const Eigen::MatrixXd& { return q.F; });
+  perPoint("G", nz, nu, [](const LocalModel& q) -> const Eigen::MatrixXd& { return q.G; });
+  perPoint("L", nz, nu, [&](const LocalModel& q) -> const Eigen::MatrixXd& { return alg ? q.L : Lz; });
+  perPoint("H", ny, nz, [](const LocalModel& q) -> const Eigen::MatrixXd& { return q.H; });
+  perPoint("D", ny, nu, [](const LocalModel& q) -> const Eigen::MatrixXd& { return q.D; });
+  perPoint("P", ny, nu, [&](const LocalModel& q) -> const Eigen::MatrixXd& { return alg ? q.P : Pz; });
+  perPointVec("zbar", nz, [](const LocalModel& q) -> const Eigen::VectorXd& { return q.zbar; });
+  perPointVec("ubar", nu, [](const LocalModel& q) -> const Eigen::VectorXd& { return q.ubar; });
+  perPointVec("ybar", ny, [](const LocalModel& q) -> const Eigen::VectorXd& { return q.ybar; });
+  if (o.include_state_trims && m.points.front().xbar.size() > 0)
+    perPointVec("xbar", m.points.front().xbar.size(),
+                [](const LocalModel& q) -> const Eigen::VectorXd& { return q.xbar; });
+  if (o.include_basis && m.hasBasis())
+    os << "static const double " << p << "_V[" << m.V.rows() << "][" << nz << "] = " << matrix(m.V) << ";\n";
+  os << "\n#endif /* " << P << "_MODEL_H */\n";
+  return os.str();
+}
+
+}  // namespace snaprom
