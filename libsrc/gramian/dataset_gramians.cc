@@ -1,0 +1,148 @@
+#include "gramian/dataset_gramians.h"
+
+#include "core/error.h"
+
+namespace snaprom {
+
+const char* toString(GramianSource s) {
+  switch (s) {
+    case GramianSource::automatic:
+      return "automatic";
+    case GramianSource::runs:
+      return "runs";
+    case GramianSource::identified:
+      return "identified";
+    case GramianSource::model:
+      return "model";
+  }
+  return "automatic";
+}
+
+GramianSource gramianSourceFromString(const std::string& s) {
+  if (s == "automatic" || s == "auto") return GramianSource::automatic;
+  if (s == "runs" || s == "empirical") return GramianSource::runs;
+  if (s == "identified" || s == "identified_model") return GramianSource::identified;
+  if (s == "model" || s == "exact") return GramianSource::model;
+  throw OptionError("gramian", s, "expected automatic, runs, identified or model");
+}
+
+void DatasetGramianOptions::validate() const {
+  impulse.validate();
+  initial_state.validate();
+  identified.validate();
+  model.validate();
+}
+
+namespace {
+
+bool hasStates(const std::vector<const Trajectory*>& runs) {
+  if (runs.empty()) return false;
+  for (const auto* r : runs)
+    if (!r->hasStates()) return false;
+  return true;
+}
+
+bool pointHasRuns(const GridPoint& p) {
+  return hasStates(p.runsWithRole(RunRole::impulse)) &&
+         (hasStates(p.runsWithRole(RunRole::adjoint)) || hasStates(p.runsWithRole(RunRole::initial_state)));
+}
+
+// Directions d_l = (x_0 − x̄)/a_l of the initial-state runs, one column per channel l.
+Eigen::MatrixXd directionsOf(const std::vector<const Trajectory*>& runs, const Eigen::VectorXd& xbar,
+                             const std::string& what) {
+  int p = 0;
+  for (const auto* r : runs) p = std::max(p, r->channel + 1);
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(xbar.size(), p);
+  std::vector<bool> seen(p, false);
+  for (const auto* r : runs) {
+    if (r->channel < 0)
+      throw InputError(what + "/runs/" + r->name + ": initial_state run without a channel (direction index)");
+    if (r->amplitude == 0.0)
+      throw InputError(what + "/runs/" + r->name + ": initial_state run with amplitude 0");
+    if (seen[r->channel]) continue;
+    T.col(r->channel) = (r->x.col(0) - xbar) / r->amplitude;
+    seen[r->channel] = true;
+  }
+  return T;
+}
+
+}  // namespace
+
+bool datasetHasGramianRuns(const Dataset& dataset) {
+  if (dataset.points.empty()) return false;
+  for (const auto& p : dataset.points)
+    if (!pointHasRuns(p)) return false;
+  return true;
+}
+
+DatasetGramians gramiansForDataset(const Dataset& dataset, const std::vector<SnapshotSet>& snapshots,
+                                   const DatasetGramianOptions& options) {
+  options.validate();
+  if (snapshots.size() != dataset.points.size())
+    throw InputError("gramians: " + std::to_string(snapshots.size()) + " snapshot sets for " +
+                     std::to_string(dataset.points.size()) + " grid points");
+  DatasetGramians out;
+  GramianSource src = options.source;
+  if (src == GramianSource::automatic) {
+    if (datasetHasGramianRuns(dataset)) {
+      src = GramianSource::runs;
+      out.reason = "every point has impulse and observability (adjoint or initial-state) runs";
+    } else {
+      src = GramianSource::identified;
+      out.reason = "no impulse/initial-state runs at every point: Gramians of an IOROM model of order " +
+                   std::to_string(options.identified.order) +
+                   " identified at each point (seed authors' route)";
+    }
+  } else {
+    out.reason = std::string("requested: ") + toString(src);
+  }
+  out.used = src;
+  out.points.reserve(dataset.points.size());
+  for (std::size_t j = 0; j < dataset.points.size(); ++j) {
+    const GridPoint& p = dataset.points[j];
+    const SnapshotSet& s = snapshots[j];
+    const std::string what = "points/" + p.id;
+    GramianFactors g;
+    switch (src) {
+      case GramianSource::runs: {
+        if (!pointHasRuns(p))
+          throw InputError(what +
+                           ": no impulse runs with states and adjoint/initial_state runs for --gramian runs");
+        const Eigen::VectorXd xbar = (p.trim && p.trim->x.size() == s.nx()) ? p.trim->x : s.trim.x;
+        const Eigen::VectorXd ybar = (p.trim && p.trim->y.size() == s.ny()) ? p.trim->y : s.trim.y;
+        GramianFactorPart c = factorFromImpulseRuns(p.runsWithRole(RunRole::impulse), xbar, options.impulse,
+                                                    what + " impulse runs");
+        GramianFactorPart o;
+        const auto adj = p.runsWithRole(RunRole::adjoint);
+        if (hasStates(adj)) {
+          o = factorFromImpulseRuns(adj, Eigen::VectorXd::Zero(xbar.size()), options.impulse,
+                                    what + " adjoint runs");
+        } else {
+          const auto ini = p.runsWithRole(RunRole::initial_state);
+          const Eigen::MatrixXd T = directionsOf(ini, xbar, what);
+          o = observabilityFromInitialStateRuns(ini, T, ybar, options.initial_state,
+                                                what + " initial-state runs");
+        }
+        g = makeGramianFactors(std::move(c), std::move(o), "runs", options.impulse.check, what);
+        break;
+      }
+      case GramianSource::identified:
+        g = gramianFactorsFromIdentifiedModel(s, options.identified, what);
+        break;
+      case GramianSource::model: {
+        if (!p.model) throw InputError(what + "/model: no stored operators for --gramian model");
+        ModelGramianOptions mo = options.model;
+        mo.discrete = dataset.dt > 0;
+        g = gramianFactorsFromModel(p.model->A, p.model->B, p.model->C, p.model->R, mo, what);
+        break;
+      }
+      case GramianSource::automatic:
+        break;
+    }
+    for (const auto& w : g.warnings) out.warnings.push_back({w.code, p.id + ": " + w.message});
+    out.points.push_back(std::move(g));
+  }
+  return out;
+}
+
+}  // namespace snaprom

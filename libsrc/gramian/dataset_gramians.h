@@ -1,0 +1,50 @@
+#pragma once
+// Gramian factors for every grid point of a dataset, choosing the source the way a user expects
+// (issue 4, SPEC §4): the dataset's own impulse runs (controllability) and adjoint or
+// initial-state runs (observability) when every point has them; otherwise an IOROM model
+// identified at each point with the seed authors' settings (order 40, POD of that point's X0, L left
+// out of the Gramians), so that BMD on their files reproduces their method; or the stored exact
+// operators (points/<id>/model).
+#include <string>
+#include <vector>
+
+#include "core/dataset.h"
+#include "core/snapshot_set.h"
+#include "gramian/gramian_factors.h"
+#include "gramian/impulse_gramian.h"
+#include "gramian/initial_state_gramian.h"
+#include "gramian/model_gramian.h"
+
+namespace snaprom {
+
+enum class GramianSource { automatic, runs, identified, model };
+const char* toString(GramianSource s);
+GramianSource gramianSourceFromString(const std::string& s);  // automatic|runs|identified|model
+
+struct DatasetGramianOptions {
+  GramianSource source = GramianSource::automatic;
+  ImpulseGramianOptions impulse;             // L_c from impulse runs (and L_o from adjoint runs)
+  InitialStateGramianOptions initial_state;  // L_o from initial-state runs (Lall et al.)
+  IdentifiedGramianOptions identified;       // the authors' route (order 40)
+  ModelGramianOptions model;                 // exact operators
+  void validate() const;
+};
+
+struct DatasetGramians {
+  std::vector<GramianFactors> points;             // in dataset point order
+  GramianSource used = GramianSource::automatic;  // the source actually used
+  std::string reason;                             // why that source (for reports)
+  Warnings warnings;                              // per-point warnings, prefixed with the point id
+};
+
+// `snapshots[j]` are the training snapshot sets of dataset.points[j] (their trims are used as x̄
+// and ȳ of the perturbation runs when the file stores none). Throws InputError when an explicit
+// source is unavailable (naming the point and the missing runs / model), NumericalError when an
+// identified model is unstable.
+DatasetGramians gramiansForDataset(const Dataset& dataset, const std::vector<SnapshotSet>& snapshots,
+                                   const DatasetGramianOptions& options = {});
+
+// True when every point has impulse runs and adjoint or initial-state runs with states.
+bool datasetHasGramianRuns(const Dataset& dataset);
+
+}  // namespace snaprom
