@@ -1,0 +1,236 @@
+#include "rom/dmdc.h"
+
+#include <algorithm>
+#include <limits>
+#include <sstream>
+
+#include "core/error.h"
+#include "gramian/dense_numerics.h"
+
+namespace snaprom {
+
+const char* toString(DmdcTruncation t) {
+  switch (t) {
+    case DmdcTruncation::order_plus_offset:
+      return "order_plus_offset";
+    case DmdcTruncation::fixed:
+      return "fixed";
+    case DmdcTruncation::gavish_donoho:
+      return "gavish_donoho";
+  }
+  return "order_plus_offset";
+}
+
+DmdcTruncation dmdcTruncationFromString(const std::string& s) {
+  if (s == "order_plus_offset") return DmdcTruncation::order_plus_offset;
+  if (s == "fixed") return DmdcTruncation::fixed;
+  if (s == "gavish_donoho") return DmdcTruncation::gavish_donoho;
+  throw OptionError("truncation_rule", s, "expected order_plus_offset, fixed or gavish_donoho");
+}
+
+const char* toString(DmdcOutput o) {
+  switch (o) {
+    case DmdcOutput::head:
+      return "head";
+    case DmdcOutput::known_map:
+      return "known_map";
+    case DmdcOutput::none:
+      return "none";
+  }
+  return "head";
+}
+
+DmdcOutput dmdcOutputFromString(const std::string& s) {
+  if (s == "head") return DmdcOutput::head;
+  if (s == "known_map") return DmdcOutput::known_map;
+  if (s == "none") return DmdcOutput::none;
+  throw OptionError("output", s, "expected head, known_map or none");
+}
+
+void DmdcOptions::validate() const {
+  if (order < 0) throw OptionError("order", std::to_string(order), "must be >= 0 (0: Gavish–Donoho on X1)");
+  if (truncation_rule == DmdcTruncation::fixed && truncation < 1)
+    throw OptionError("truncation", std::to_string(truncation), "must be >= 1 with truncation_rule = fixed");
+  if (truncation_offset < 0)
+    throw OptionError("truncation_offset", std::to_string(truncation_offset), "must be >= 0");
+  if (!(gd_beta >= 0 && gd_beta <= 1))
+    throw OptionError("gd_beta", std::to_string(gd_beta), "must be in [0, 1]");
+  if (output == DmdcOutput::known_map && output_C.size() == 0)
+    throw OptionError("output", "known_map", "needs output_C (n_y × n_x)");
+}
+
+namespace {
+int numericalRank(const Eigen::VectorXd& s, Eigen::Index rows, Eigen::Index cols) {
+  const double tol = static_cast<double>(std::max(rows, cols)) * std::numeric_limits<double>::epsilon() *
+                     (s.size() ? s(0) : 0.0);
+  int r = 0;
+  while (r < s.size() && s(r) > tol) ++r;
+  return r;
+}
+double betaOf(double gd_beta, Eigen::Index rows, Eigen::Index cols) {
+  if (gd_beta > 0) return gd_beta;
+  return static_cast<double>(std::min(rows, cols)) / static_cast<double>(std::max(rows, cols));
+}
+}  // namespace
+
+DmdcPoint::DmdcPoint(const SnapshotSet& s, const DmdcOptions& options, std::string what)
+    : s_(s), o_(options), what_(std::move(what)) {
+  o_.validate();
+  const Eigen::Index nx = s.nx(), nu = s.nu(), np = s.pairs();
+  if (np < 1) throw InputError(what_ + ": no snapshot pairs");
+  if (!s.X0.allFinite() || !s.X1.allFinite() || !s.U0.allFinite() || !s.U1.allFinite())
+    throw InputError(what_ + ": snapshot matrices contain NaN or Inf");
+  if (o_.output == DmdcOutput::known_map && (o_.output_C.cols() != nx))
+    throw InputError(what_ + ": output_C has " + std::to_string(o_.output_C.cols()) +
+                     " columns, expected n_x = " + std::to_string(nx));
+  Eigen::MatrixXd Omega(nx + nu * (o_.algebraic ? 2 : 1), np);
+  Omega.topRows(nx) = s.X0;
+  Omega.middleRows(nx, nu) = s.U0;
+  if (o_.algebraic) Omega.bottomRows(nu) = s.U1;
+  auto svdO = internal::thinSvd(Omega, true);  // eq. (4)
+  omega_.U = std::move(svdO.U);
+  omega_.V = std::move(svdO.V);
+  omega_.s = std::move(svdO.s);
+  omega_.rank = numericalRank(omega_.s, Omega.rows(), Omega.cols());
+  auto svdX = internal::thinSvd(s.X1, false);  // eq. (5)
+  x1_.U = std::move(svdX.U);
+  x1_.s = std::move(svdX.s);
+  x1_.rank = numericalRank(x1_.s, s.X1.rows(), s.X1.cols());
+}
+
+int DmdcPoint::gavishDonohoOmegaRank() const {
+  return internal::gavishDonohoRank(omega_.s, betaOf(o_.gd_beta, omega_.U.rows(), omega_.V.rows()));
+}
+
+int DmdcPoint::gavishDonohoX1Rank() const {
+  return internal::gavishDonohoRank(x1_.s, betaOf(o_.gd_beta, s_.X1.rows(), s_.X1.cols()));
+}
+
+DmdcLocal DmdcPoint::fit(int nz, RomResult& res) const {
+  if (nz == 0) nz = gavishDonohoX1Rank();
+  if (nz < 1) throw InputError(what_ + ": DMDc order n_z = " + std::to_string(nz) + " (must be >= 1)");
+  if (nz > x1_.rank)
+    throw InputError(what_ + ": DMDc order n_z = " + std::to_string(nz) + " exceeds the numerical rank " +
+                     std::to_string(x1_.rank) + " of X1 (" + std::to_string(s_.X1.rows()) + " x " +
+                     std::to_string(s_.X1.cols()) + ")");
+  int r = 0;
+  switch (o_.truncation_rule) {
+    case DmdcTruncation::order_plus_offset:
+      r = nz + o_.truncation_offset;
+      break;
+    case DmdcTruncation::fixed:
+      r = o_.truncation;
+      break;
+    case DmdcTruncation::gavish_donoho:
+      r = gavishDonohoOmegaRank();
+      break;
+  }
+  if (r > omega_.rank) {
+    std::ostringstream os;
+    os << what_ << ": Ω truncation r̃ = " << r << " exceeds the numerical rank " << omega_.rank
+       << " of [X0; U0" << (o_.algebraic ? "; U1" : "") << "]; r̃ = " << omega_.rank << " used";
+    res.warnings.push_back({"truncation_clipped", os.str()});
+    r = omega_.rank;
+  }
+  if (r < 1) throw InputError(what_ + ": Ω = [X0; U0; U1] has rank 0");
+  if (r <= nz) {
+    std::ostringstream os;
+    os << what_ << ": Ω truncation r̃ = " << r << " is not larger than n_z = " << nz
+       << " (seed 003 Sec. 2.2 asks r̃ > n_z)";
+    res.warnings.push_back({"truncation_below_order", os.str()});
+  }
+  const Eigen::Index nx = s_.nx(), nu = s_.nu(), ny = s_.ny();
+  DmdcLocal out;
+  out.order = nz;
+  out.truncation_rank = r;
+  out.omega_sv = omega_.s;
+  out.x1_sv = x1_.s;
+  out.Uhat = x1_.U.leftCols(nz);
+  const auto& Uh = out.Uhat;
+  // M = Ûᵀ X1 Ṽ Σ̃⁻¹ (n_z × r̃), then the blocks of Ũᵀ (eqs. (6)–(8) right to left).
+  const Eigen::MatrixXd M =
+      ((Uh.transpose() * s_.X1) * omega_.V.leftCols(r)) * omega_.s.head(r).cwiseInverse().asDiagonal();
+  const auto Ut = omega_.U.leftCols(r);
+  LocalModel& m = out.model;
+  m.F = M * (Ut.topRows(nx).transpose() * Uh);
+  m.G = M * Ut.middleRows(nx, nu).transpose();
+  if (o_.algebraic) m.L = M * Ut.bottomRows(nu).transpose();
+  const Eigen::MatrixXd Z0 = Uh.transpose() * s_.X0;
+  // State-equation residual in reduced coordinates.
+  {
+    const Eigen::MatrixXd Z1 = Uh.transpose() * s_.X1;
+    Eigen::MatrixXd pred = m.F * Z0 + m.G * s_.U0;
+    if (o_.algebraic) pred += m.L * s_.U1;
+    const double n1 = Z1.norm();
+    res.regression_residual.push_back(n1 > 0 ? (Z1 - pred).norm() / n1 : 0.0);
+  }
+  switch (o_.output) {
+    case DmdcOutput::head: {
+      Eigen::MatrixXd Phi(nz + nu * (o_.algebraic ? 2 : 1), s_.pairs());
+      Phi.topRows(nz) = Z0;
+      Phi.middleRows(nz, nu) = s_.U0;
+      if (o_.algebraic) Phi.bottomRows(nu) = s_.U1;
+      const auto ls = internal::solveLeastSquares(Phi, s_.Y0, o_.regression_rtol);
+      m.H = ls.Theta.leftCols(nz);
+      m.D = ls.Theta.middleCols(nz, nu);
+      if (o_.algebraic) m.P = ls.Theta.rightCols(nu);
+      res.regression_rank.push_back(ls.rank);
+      res.regression_columns.push_back(static_cast<int>(Phi.rows()));
+      if (ls.rank < Phi.rows()) {
+        std::ostringstream os;
+        os << what_ << ": output-head regression is rank deficient (rank " << ls.rank << " of " << Phi.rows()
+           << ")";
+        res.warnings.push_back({"rank_deficient", os.str()});
+      }
+      break;
+    }
+    case DmdcOutput::known_map:
+      if (o_.output_C.rows() != ny)
+        throw InputError(what_ + ": output_C has " + std::to_string(o_.output_C.rows()) +
+                         " rows, expected n_y = " + std::to_string(ny));
+      m.H = o_.output_C * Uh;
+      m.D = o_.output_D.size() ? o_.output_D : Eigen::MatrixXd::Zero(ny, nu);
+      if (o_.algebraic) m.P = o_.output_P.size() ? o_.output_P : Eigen::MatrixXd::Zero(ny, nu);
+      break;
+    case DmdcOutput::none:
+      m.H = Eigen::MatrixXd::Zero(ny, nz);
+      m.D = Eigen::MatrixXd::Zero(ny, nu);
+      if (o_.algebraic) m.P = Eigen::MatrixXd::Zero(ny, nu);
+      break;
+  }
+  m.xbar = s_.trim.x;
+  m.ubar = s_.trim.u;
+  m.ybar = s_.trim.y;
+  m.zbar = Uh.transpose() * s_.trim.x;
+  const double rho = internal::spectralRadius(m.F);
+  m.diagnostics["spectral_radius"] = rho;
+  m.diagnostics["truncation_rank"] = r;
+  res.truncation_rank.push_back(r);
+  res.spectral_radius.push_back(rho);
+  res.point_singular_values.push_back(omega_.s);
+  if (!(rho < 1.0)) {
+    std::ostringstream os;
+    os << what_ << ": local DMDc model is not Schur stable (spectral radius " << rho << ")";
+    res.warnings.push_back({"unstable_local_model", os.str()});
+  }
+  if (!m.F.allFinite() || !m.G.allFinite() || !m.H.allFinite())
+    throw NumericalError(what_ + ": DMDc produced NaN or Inf");
+  return out;
+}
+
+DmdcLocal fitDmdc(const SnapshotSet& snapshots, const DmdcOptions& options, RomResult* result) {
+  RomResult local;
+  RomResult& res = result ? *result : local;
+  res.method = options.algebraic ? "admdc" : "dmdc";
+  res.algebraic = options.algebraic;
+  DmdcLocal out;
+  {
+    ScopedTimer t(res.timings, "dmdc");
+    DmdcPoint p(snapshots, options);
+    out = p.fit(options.order, res);
+  }
+  res.order = out.order;
+  return out;
+}
+
+}  // namespace snaprom

@@ -1,0 +1,131 @@
+#include "rom/iorom.h"
+
+#include <algorithm>
+#include <limits>
+#include <sstream>
+
+#include "core/error.h"
+#include "gramian/dense_numerics.h"
+
+namespace snaprom {
+
+const char* toString(IoromBasis b) {
+  return b == IoromBasis::stacked ? "stacked" : "incremental";
+}
+
+IoromBasis ioromBasisFromString(const std::string& s) {
+  if (s == "stacked") return IoromBasis::stacked;
+  if (s == "incremental") return IoromBasis::incremental;
+  throw OptionError("basis", s, "expected stacked or incremental");
+}
+
+void IoromOptions::validate() const {
+  if (order < 1) throw OptionError("order", std::to_string(order), "must be >= 1");
+}
+
+namespace {
+
+// Q (n_x × r) and the singular values of the stacked X0 (or the incremental approximation).
+struct Basis {
+  Eigen::MatrixXd Q;
+  Eigen::VectorXd sv;
+  int numerical_rank = 0;
+};
+
+Basis computeBasis(const RomData& data, IoromBasis kind, int r) {
+  Basis b;
+  const Eigen::Index nx = data.nx();
+  if (kind == IoromBasis::stacked) {
+    Eigen::Index total = 0;
+    for (const auto& s : data.points) total += s.pairs();
+    Eigen::MatrixXd X(nx, total);
+    Eigen::Index c = 0;
+    for (const auto& s : data.points) {
+      X.middleCols(c, s.pairs()) = s.X0;
+      c += s.pairs();
+    }
+    const auto svd = internal::thinSvd(X, false);
+    b.sv = svd.s;
+    b.Q = svd.U.leftCols(std::min<Eigen::Index>(r, svd.U.cols()));
+    const double tol = static_cast<double>(std::max(X.rows(), X.cols())) *
+                       std::numeric_limits<double>::epsilon() * (b.sv.size() ? b.sv(0) : 0.0);
+    while (b.numerical_rank < b.sv.size() && b.sv(b.numerical_rank) > tol) ++b.numerical_rank;
+  } else {
+    Eigen::MatrixXd US(nx, 0);  // Q S of the running truncated SVD
+    for (const auto& s : data.points) {
+      Eigen::MatrixXd M(nx, US.cols() + s.pairs());
+      M << US, s.X0;
+      const auto svd = internal::thinSvd(M, false);
+      const Eigen::Index keep = std::min<Eigen::Index>(r, svd.s.size());
+      US = svd.U.leftCols(keep) * svd.s.head(keep).asDiagonal();
+      b.Q = svd.U.leftCols(keep);
+      b.sv = svd.s;
+    }
+    const double tol = 1e3 * std::numeric_limits<double>::epsilon() * (b.sv.size() ? b.sv(0) : 0.0);
+    while (b.numerical_rank < b.sv.size() && b.sv(b.numerical_rank) > tol) ++b.numerical_rank;
+  }
+  return b;
+}
+
+RomFit fitWithBasis(const RomData& data, const IoromOptions& o, const Basis& b, int nz,
+                    const std::vector<Eigen::MatrixXd>& QX0, const std::vector<Eigen::MatrixXd>& QX1) {
+  RomFit fit;
+  RomResult& res = fit.result;
+  res.method = "iorom";
+  res.order = nz;
+  res.algebraic = o.algebraic;
+  res.basis_singular_values = b.sv;
+  ScopedTimer timer(res.timings, "regression");
+  LpvModel& m = fit.model;
+  m.method = "iorom";
+  m.grid = data.grid;
+  m.V = b.Q.leftCols(nz);
+  for (std::size_t j = 0; j < data.points.size(); ++j) {
+    const auto& s = data.points[j];
+    LocalModel lm = internal::regressLocalModel(QX0[j].topRows(nz), QX1[j].topRows(nz), s, o.algebraic,
+                                                o.regression_rtol, internal::pointName(data, j), res);
+    lm.zbar = m.V.transpose() * s.trim.x;  // z̄_j = Qᵀ x̄_j (seed 003 Sec. 2.3)
+    m.points.push_back(std::move(lm));
+  }
+  m.warnings = res.warnings;
+  return fit;
+}
+
+}  // namespace
+
+RomSweep fitIoromSweep(const RomData& data, const IoromOptions& options, const std::vector<int>& orders) {
+  options.validate();
+  internal::checkOrders(orders);
+  data.validate();
+  RomSweep sweep;
+  sweep.orders = orders;
+  const int rmax = *std::max_element(orders.begin(), orders.end());
+  Basis b;
+  {
+    ScopedTimer t(sweep.timings, "pod_basis");
+    b = computeBasis(data, options.basis, rmax);
+  }
+  if (rmax > b.numerical_rank)
+    throw InputError("iorom: order n_z = " + std::to_string(rmax) + " exceeds the numerical rank " +
+                     std::to_string(b.numerical_rank) +
+                     " of the stacked snapshot matrix X0 (n_x = " + std::to_string(data.nx()) + ")");
+  std::vector<Eigen::MatrixXd> QX0, QX1;
+  {
+    ScopedTimer t(sweep.timings, "projection");
+    for (const auto& s : data.points) {
+      QX0.push_back(b.Q.transpose() * s.X0);
+      QX1.push_back(b.Q.transpose() * s.X1);
+    }
+  }
+  for (int nz : orders) sweep.fits.push_back(fitWithBasis(data, options, b, nz, QX0, QX1));
+  return sweep;
+}
+
+RomFit fitIorom(const RomData& data, const IoromOptions& options) {
+  RomSweep s = fitIoromSweep(data, options, {options.order});
+  RomFit f = std::move(s.fits.front());
+  f.result.timings.insert(f.result.timings.begin(), s.timings.begin(), s.timings.end());
+  return f;
+}
+
+}  // namespace snaprom
