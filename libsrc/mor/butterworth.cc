@@ -8,7 +8,8 @@
 namespace snaprom {
 
 StateSpace butterworth(int order, double wc, Eigen::Index channels, double dt) {
-  if (order < 1 || order > 12) throw OptionError("butterworth.order", std::to_string(order), "must be in [1, 12]");
+  if (order < 1 || order > 12)
+    throw OptionError("butterworth.order", std::to_string(order), "must be in [1, 12]");
   if (!(wc > 0)) throw OptionError("butterworth.cutoff", std::to_string(wc), "must be > 0 rad/s");
   if (channels < 1) throw OptionError("butterworth.channels", std::to_string(channels), "must be ≥ 1");
   if (dt > 0 && !(wc * dt < M_PI))
@@ -33,7 +34,8 @@ StateSpace butterworth(int order, double wc, Eigen::Index channels, double dt) {
   B *= wa;
   StateSpace f{A, B, C, Eigen::MatrixXd::Zero(1, 1), 0.0};
   if (dt > 0) {
-    // Tustin: Ad = (I − aA)⁻¹(I + aA), Bd = √(2a)(I − aA)⁻¹B, Cd = √(2a) C (I − aA)⁻¹, Dd = D + a C(I − aA)⁻¹B.
+    // Tustin: Ad = (I − aA)⁻¹(I + aA), Bd = √(2a)(I − aA)⁻¹B, Cd = √(2a) C (I − aA)⁻¹, Dd = D + a C(I −
+    // aA)⁻¹B.
     const double a = 0.5 * dt;
     const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(N, N);
     const Eigen::MatrixXd M = (I - a * f.A).inverse();

@@ -55,7 +55,7 @@ struct GramianFactors {
 };
 
 struct ObliquePointReport {
-  Eigen::VectorXd hsv;              // Hankel singular values of the stable part
+  Eigen::VectorXd hsv;               // Hankel singular values of the stable part
   Eigen::Index n_unstable_full = 0;  // unstable/marginal modes of the full model (kept)
   Eigen::Index order_needed = 0;     // stable order meeting epsilon at this point
   double tail_energy = 0;            // trace(Σ₂²) for the chosen stable order
@@ -63,13 +63,13 @@ struct ObliquePointReport {
   double max_real_reduced = 0;       // max Re λ (continuous) or max |λ| (discrete) of the reduced model
   double max_real_full = 0;
   Eigen::Index n_unstable_reduced = 0;
-  double lyapunov_residual = 0;      // worst relative residual of the two Lyapunov equations
+  double lyapunov_residual = 0;  // worst relative residual of the two Lyapunov equations
 };
 
 struct ObliqueProjectionResult {
-  LpvModel reduced;                  // method "oblique_projection", V = fixed basis, W per point
-  Eigen::MatrixXd V;                 // n_x × n_z
-  std::vector<Eigen::MatrixXd> W;    // per point, W_kᵀ V = I
+  LpvModel reduced;                // method "oblique_projection", V = fixed basis, W per point
+  Eigen::MatrixXd V;               // n_x × n_z
+  std::vector<Eigen::MatrixXd> W;  // per point, W_kᵀ V = I
   Eigen::Index order = 0, n_unstable = 0;
   std::string order_reason;
   Eigen::VectorXd basis_singular_values;  // of the stacked per-point bases (Prop. 3)
