@@ -4,7 +4,7 @@ install(TARGETS snaprom ${SNAPROM_AREAS} EXPORT snapromTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/snaprom)
 foreach(_dir libsrc/core libsrc/io libsrc/linalg libsrc/gramian libsrc/rom libsrc/lpv libsrc/mor
-             libsrc/mpc libsrc/signals libsrc/report)
+             libsrc/mpc libsrc/signals libsrc/report libsrc/studies)
   get_filename_component(_leaf ${_dir} NAME)
   install(DIRECTORY ${_dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/snaprom/${_leaf}
           FILES_MATCHING PATTERN "*.h" PATTERN "internal" EXCLUDE)

@@ -9,7 +9,7 @@ namespace snaprom {
 
 using Progress = std::function<void(const std::string& stage, std::size_t done, std::size_t total)>;
 
-inline void report(const Progress& p, const std::string& stage, std::size_t done, std::size_t total) {
+inline void reportProgress(const Progress& p, const std::string& stage, std::size_t done, std::size_t total) {
   if (p) p(stage, done, total);
 }
 

@@ -181,7 +181,7 @@ struct Writer {
   const Progress* progress;
   std::size_t done = 0, total = 0;
 
-  void tick() { report(*progress, "writing dataset", ++done, total); }
+  void tick() { reportProgress(*progress, "writing dataset", ++done, total); }
 
   void run(const h5::Group& g, const Trajectory& t, bool sweep) {
     g.setAttribute("role", std::string(toString(t.role)));

@@ -388,7 +388,7 @@ void DatasetReader::checkFinite(std::size_t chunk_bytes, const Progress& progres
         readSamples(*r, s, k, c, buf.leftCols(c));
       }
     }
-    report(progress, "NaN/Inf check", ++done, all.size());
+    reportProgress(progress, "NaN/Inf check", ++done, all.size());
   }
   for (const auto& p : info_.points)
     if (p.has_model) readModel(p);

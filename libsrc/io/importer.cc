@@ -417,7 +417,7 @@ ImportResult importWithMapping(const json& m, const std::string& base_dir, const
       p.runs.push_back(std::move(t));
     }
     d.points.push_back(std::move(p));
-    report(progress, "importing", i + 1, pts.size());
+    reportProgress(progress, "importing", i + 1, pts.size());
   }
   if (d.channels.inputs.empty() && static_cast<Eigen::Index>(derived_inputs.size()) == d.nu())
     d.channels.inputs = derived_inputs;
