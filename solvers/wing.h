@@ -144,7 +144,15 @@ struct WingEigenResult {
 };
 WingEigenResult eigenAnalysis(const WingPlant& plant);
 
+// The `nev` largest-magnitude eigenvalues of A, matrix-free (Spectra Arnoldi on the structured
+// step; no dense A), sorted by decreasing |λ|: a cheap stability check at any n_x. Throws
+// NumericalError if Arnoldi does not converge.
+Eigen::VectorXcd largestEigenvalues(const WingPlant& plant, int nev = 4);
+
 struct FlutterOptions {
+  // Growth rate from the dense eigenvalues of the explicit A (n_x ≤ 5000), or from the largest
+  // eigenvalue by matrix-free Arnoldi (default; much faster, any n_x).
+  bool dense = false;
   double v_min = 20.0;  // search interval (m/s)
   double v_max = 120.0;
   double v_step = 5.0;      // coarse scan step before bisection

@@ -5,6 +5,8 @@
 #include <numeric>
 #include <sstream>
 
+#include <Spectra/GenEigsSolver.h>
+
 #include "core/error.h"
 #include "solvers/wing.h"
 
@@ -50,6 +52,44 @@ std::string WingEigenResult::summary() const {
   return os.str();
 }
 
+namespace {
+// Spectra operator concept (rows, cols, perform_op) over the structured step with u = 0.
+class StepOperator {
+ public:
+  using Scalar = double;
+  explicit StepOperator(const WingPlant& p) : p_(p), u_(Eigen::VectorXd::Zero(6)) {}
+  Eigen::Index rows() const { return p_.nx(); }
+  Eigen::Index cols() const { return p_.nx(); }
+  void perform_op(const double* in, double* out) const {
+    Eigen::Map<const Eigen::VectorXd> x(in, p_.nx());
+    Eigen::Map<Eigen::VectorXd> y(out, p_.nx());
+    p_.step(x, u_, u_, y);
+  }
+
+ private:
+  const WingPlant& p_;
+  Eigen::VectorXd u_;
+};
+}  // namespace
+
+Eigen::VectorXcd largestEigenvalues(const WingPlant& plant, int nev) {
+  if (nev < 1 || nev > plant.nx() - 3)
+    throw OptionError("nev", std::to_string(nev), "must lie in [1, n_x - 3]");
+  StepOperator op(plant);
+  const Eigen::Index ncv = std::min<Eigen::Index>(plant.nx(), std::max(4 * nev + 20, 40));
+  Spectra::GenEigsSolver<StepOperator> es(op, nev, ncv);
+  es.init();  // Spectra's fixed-seed start vector: repeatable
+  es.compute(Spectra::SortRule::LargestMagn, 5000, 1e-12);
+  if (es.info() != Spectra::CompInfo::Successful)
+    throw NumericalError("largestEigenvalues: Arnoldi did not converge at V = " +
+                         std::to_string(plant.speed()));
+  Eigen::VectorXcd lam = es.eigenvalues();
+  std::sort(
+      lam.data(), lam.data() + lam.size(),
+      [](const std::complex<double>& a, const std::complex<double>& b) { return std::abs(a) > std::abs(b); });
+  return lam;
+}
+
 void FlutterOptions::validate() const {
   if (!(v_min > 0.0)) throw OptionError("v_min", std::to_string(v_min), "must be > 0");
   if (!(v_max > v_min)) throw OptionError("v_max", std::to_string(v_max), "must be > v_min");
@@ -59,9 +99,10 @@ void FlutterOptions::validate() const {
 
 namespace {
 // max Re s over all roots (the growth rate; > 0 means unstable) and the frequency of that root.
-std::pair<double, double> growth(const WingConfig& cfg, double V) {
-  const WingEigenResult e = eigenAnalysis(WingPlant(cfg, V));
-  const std::complex<double> s = e.s[0];
+std::pair<double, double> growth(const WingConfig& cfg, double V, bool dense) {
+  const WingPlant p(cfg, V);
+  const std::complex<double> lam = dense ? eigenAnalysis(p).lambda[0] : largestEigenvalues(p)[0];
+  const std::complex<double> s = std::log(lam) / p.dt();
   return {s.real(), std::abs(s.imag())};
 }
 }  // namespace
@@ -72,7 +113,7 @@ FlutterResult flutterSpeed(const WingConfig& cfg, const FlutterOptions& opt) {
   FlutterResult r;
   ScopedTimer t(r.timings, "flutter_search");
   double v_prev = opt.v_min;
-  auto g_prev = growth(cfg, v_prev);
+  auto g_prev = growth(cfg, v_prev, opt.dense);
   r.scan_speed.push_back(v_prev);
   r.scan_growth.push_back(g_prev.first);
   if (g_prev.first > 0.0) {
@@ -81,7 +122,7 @@ FlutterResult flutterSpeed(const WingConfig& cfg, const FlutterOptions& opt) {
     return r;
   }
   for (double V = opt.v_min + opt.v_step; V <= opt.v_max + 1e-12; V += opt.v_step) {
-    const auto g = growth(cfg, V);
+    const auto g = growth(cfg, V, opt.dense);
     r.scan_speed.push_back(V);
     r.scan_growth.push_back(g.first);
     if (g.first > 0.0) {
@@ -90,7 +131,7 @@ FlutterResult flutterSpeed(const WingConfig& cfg, const FlutterOptions& opt) {
         // regula falsi safeguarded by bisection
         double mid = lo - glo * (hi - lo) / (ghi - glo);
         if (!(mid > lo + 0.1 * (hi - lo) && mid < hi - 0.1 * (hi - lo))) mid = 0.5 * (lo + hi);
-        const auto gm = growth(cfg, mid);
+        const auto gm = growth(cfg, mid, opt.dense);
         if (gm.first > 0.0) {
           hi = mid;
           ghi = gm.first;

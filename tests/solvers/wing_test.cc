@@ -274,6 +274,9 @@ TEST(WingPlant, V7SpectralRadiiOnTheGrid) {
     const WingEigenResult e = eigenAnalysis(WingPlant(WingConfig(), V[i]));
     EXPECT_NEAR(e.spectral_radius, rho[i], 1e-5) << "V = " << V[i];
     EXPECT_LT(e.spectral_radius, 1.0);
+    // matrix-free Arnoldi on the structured step gives the same dominant root
+    const Eigen::VectorXcd lam = largestEigenvalues(WingPlant(WingConfig(), V[i]));
+    EXPECT_NEAR(std::abs(lam[0]), e.spectral_radius, 1e-10) << "V = " << V[i];
     if (i == 0) {  // bending-like least-damped root: 9.94 Hz, ζ = 0.068 at V = 20
       EXPECT_NEAR(e.critical_frequency / (2.0 * kPi), 9.94, 0.005 + 1e-3 * 9.94);
       EXPECT_NEAR(e.critical_damping, 0.068, 0.0005 + 1e-3 * 0.068);
