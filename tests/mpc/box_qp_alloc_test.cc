@@ -9,6 +9,7 @@
 #include <random>
 
 #include "mpc/box_qp.h"
+#include "mpc/mpc_controller.h"
 #include "support/test_support.h"
 
 namespace {
@@ -66,6 +67,51 @@ TEST(BoxQpAlloc, PerStepPathDoesNotAllocate) {
   const long after = g_allocations.load();
   EXPECT_EQ(after - before, 0) << "heap allocations in 50 MPC-like steps";
   EXPECT_GT(active, 0) << "the steps must exercise active bounds";
+}
+
+TEST(MpcControllerAlloc, OwnBackendStepDoesNotAllocate) {
+  // n_z = 14, one controlled input of two, N_c = 10, ρ moving every step (re-interpolation, new Θ).
+  std::mt19937_64 rng(test::testSeed() + 1);
+  std::normal_distribution<double> g;
+  auto rnd = [&](Eigen::Index r, Eigen::Index c) {
+    Eigen::MatrixXd m(r, c);
+    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = g(rng);
+    return m;
+  };
+  LpvModel model;
+  model.dt = 0.006;
+  model.grid = Grid::fromValues({20.0, 30.0, 40.0, 50.0}, "V");
+  for (int j = 0; j < 4; ++j) {
+    LocalModel p;
+    const Eigen::MatrixXd F = rnd(14, 14);
+    p.F = F * (0.9 / F.eigenvalues().cwiseAbs().maxCoeff());
+    p.G = rnd(14, 2);
+    p.L = rnd(14, 2);
+    p.H = rnd(2, 14);
+    p.D = rnd(2, 2);
+    p.P = rnd(2, 2);
+    p.zbar = rnd(14, 1);
+    p.ubar = Eigen::VectorXd::Zero(2);
+    p.ybar = rnd(2, 1);
+    model.points.push_back(p);
+  }
+  MpcControllerOptions opt;
+  opt.prediction.controlled = {1};
+  opt.weights = MpcWeights::scalar({0}, 1300.0, 10.0, 0.1, 1, 1);
+  opt.u_min = Eigen::VectorXd::Constant(1, -0.1);
+  opt.u_max = Eigen::VectorXd::Constant(1, 0.1);
+  MpcController mpc(model, opt);
+  Eigen::MatrixXd rho(1, 1), d;
+  Eigen::VectorXd z = rnd(14, 1), u_prev = Eigen::VectorXd::Zero(2), r = rnd(10, 1), u0(1);
+  rho(0, 0) = 27.0;
+  mpc.step(rho, z, u_prev, d, r, u0);  // first call may size lazily-allocated internals
+  const long before = g_allocations.load();
+  for (int step = 0; step < 50; ++step) {
+    rho(0, 0) = 27.0 + 0.4 * step;
+    mpc.step(rho, z, u_prev, d, r, u0);
+    u_prev(1) = u0(0);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0) << "heap allocations in 50 MPC steps";
 }
 
 }  // namespace
