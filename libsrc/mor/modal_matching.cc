@@ -20,6 +20,8 @@ void ModalMatchingOptions::validate() const {
     throw OptionError("modal_matching.band",
                       "[" + std::to_string(band_low) + ", " + std::to_string(band_high) + "]",
                       "need 0 ≤ band_low ≤ band_high");
+  if (!(repeat_tol >= 0 && repeat_tol < 1e-2))
+    throw OptionError("modal_matching.repeat_tol", std::to_string(repeat_tol), "must be in [0, 0.01)");
   if (reference_point < -1)
     throw OptionError("modal_matching.reference_point", std::to_string(reference_point), "must be ≥ −1");
   modal.validate();
@@ -177,10 +179,29 @@ ModalMatchingResult modalMatching(const std::vector<StateSpace>& points0, const 
   }
   const auto& md = res.decompositions;
   // Step 1: one subset per eigenvalue at the first point.
-  std::vector<MatchedSubset> S(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    S[i].members.assign(ng, {});
-    S[i].members[0] = {i};
+  auto repeated = [&](std::size_t k, Eigen::Index a, Eigen::Index b) {
+    const cd la = md[k].lambda(a), lb = md[k].lambda(b);
+    return std::abs(la - lb) <= opt.repeat_tol * std::max(1.0, std::abs(la));
+  };
+  std::vector<MatchedSubset> S;
+  {
+    UnionFind uf0(n);
+    for (Eigen::Index a = 0; a < n; ++a)
+      for (Eigen::Index b = a + 1; b < n; ++b)
+        if (repeated(0, a, b)) uf0.unite(a, b);
+    std::map<Eigen::Index, std::vector<Eigen::Index>> g0;
+    for (Eigen::Index i = 0; i < n; ++i) g0[uf0.find(i)].push_back(i);
+    for (auto& [root, mem] : g0) {
+      (void)root;
+      MatchedSubset m;
+      m.members.assign(ng, {});
+      m.members[0] = mem;
+      if (mem.size() > 1) {
+        m.kind = SubsetKind::special;
+        m.reason = "repeated";
+      }
+      S.push_back(std::move(m));
+    }
   }
   {
     ScopedTimer t(res.timings, "matching");
@@ -213,6 +234,9 @@ ModalMatchingResult modalMatching(const std::vector<StateSpace>& points0, const 
       }
       res.metrics.push_back(M);
       UnionFind uf(ns + n);
+      for (Eigen::Index a = 0; a < n; ++a)
+        for (Eigen::Index b = a + 1; b < n; ++b)
+          if (repeated(k + 1, a, b)) uf.unite(ns + a, ns + b);
       Eigen::Index nspecial_entries = 0;
       for (Eigen::Index s = 0; s < ns; ++s)
         for (Eigen::Index j = 0; j < n; ++j) {

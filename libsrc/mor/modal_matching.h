@@ -30,6 +30,9 @@ namespace snaprom {
 struct ModalMatchingOptions {
   // Decision tolerance of eq. (24) (seed 000 Sec. 4 uses 0.1).
   double tol = 0.1;
+  // Eigenvalues closer than repeat_tol · max(1, |λ|) at one point are repeated roots: their eigenvectors
+  // are not unique (eq. 13), so their subsets are merged regardless of the metric.
+  double repeat_tol = 1e-8;
   // Kept subsets: those whose mean natural frequency |λ| over the grid lies in [band_low, band_high]
   // rad/s, unless `keep` lists subset indices explicitly.
   double band_low = 0.0;

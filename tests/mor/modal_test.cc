@@ -1,0 +1,346 @@
+// Modal decomposition, Hungarian assignment, pole–residue norms and modal costs, modal alignment of
+// shuffled grids (seed 001 Sec. 2.2 test), modal matching of crossing / repeated / complex–real
+// trajectories (seed 000 Fig. 5) with consistent V_r, W_r, AGSSD and CMCA on synthetic grids.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include "core/error.h"
+#include "linalg/lyapunov.h"
+#include "mor/agssd.h"
+#include "mor/cmca.h"
+#include "mor/hungarian.h"
+#include "mor/modal_alignment.h"
+#include "mor/modal_matching.h"
+#include "mor/norms.h"
+#include "support/test_support.h"
+
+namespace snaprom {
+namespace {
+
+Eigen::MatrixXd randn(Eigen::Index r, Eigen::Index c, std::mt19937_64& g) {
+  std::normal_distribution<double> n;
+  Eigen::MatrixXd M(r, c);
+  for (Eigen::Index j = 0; j < c; ++j)
+    for (Eigen::Index i = 0; i < r; ++i) M(i, j) = n(g);
+  return M;
+}
+
+TEST(Hungarian, MatchesBruteForce) {
+  std::mt19937_64 gen(test::testSeed());
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 6;
+    const Eigen::MatrixXd C = randn(n, n, gen).cwiseAbs();
+    std::vector<int> perm(n);
+    std::iota(perm.begin(), perm.end(), 0);
+    double best = 1e300;
+    do {
+      double s = 0;
+      for (int i = 0; i < n; ++i) s += C(i, perm[i]);
+      best = std::min(best, s);
+    } while (std::next_permutation(perm.begin(), perm.end()));
+    const AssignmentResult a = solveAssignment(C);
+    EXPECT_NEAR(a.total_cost, best, 1e-12);
+    std::vector<Eigen::Index> cols = a.row_to_col;
+    std::sort(cols.begin(), cols.end());
+    for (int i = 0; i < n; ++i) EXPECT_EQ(cols[i], i);
+  }
+  // Rectangular: 2 rows, 3 columns.
+  Eigen::MatrixXd R(2, 3);
+  R << 5, 1, 9, 1, 2, 9;
+  const AssignmentResult a = solveAssignment(R);
+  EXPECT_EQ(a.row_to_col[0], 1);
+  EXPECT_EQ(a.row_to_col[1], 0);
+  EXPECT_THROW(solveAssignment(R.transpose()), InputError);
+}
+
+StateSpace randomStable(Eigen::Index n, Eigen::Index nu, Eigen::Index ny, std::mt19937_64& g, double dt = 0) {
+  StateSpace s;
+  s.A = randn(n, n, g) / std::sqrt(double(n));
+  Eigen::EigenSolver<Eigen::MatrixXd> es(s.A, false);
+  if (dt == 0) {
+    s.A.diagonal().array() -= es.eigenvalues().real().maxCoeff() + 0.5;
+  } else {
+    s.A *= 0.9 / es.eigenvalues().cwiseAbs().maxCoeff();
+  }
+  s.B = randn(n, nu, g);
+  s.C = randn(ny, n, g);
+  s.D = dt == 0 ? Eigen::MatrixXd::Zero(ny, nu) : randn(ny, nu, g);
+  s.dt = dt;
+  return s;
+}
+
+TEST(ModalDecomposition, BiorthogonalRealFormAndPoleResidueNorms) {
+  std::mt19937_64 gen(test::testSeed() + 1);
+  for (double dt : {0.0, 0.1}) {
+    const StateSpace g = randomStable(12, 2, 3, gen, dt);
+    const ModalDecomposition md = modalDecomposition(g.A);
+    EXPECT_LT(md.biorthogonality_error, 1e-10);
+    // A = Σ λ v wᵀ (seed 000 eq. 8).
+    const Eigen::MatrixXcd Arec = md.V * md.lambda.asDiagonal() * md.W.transpose();
+    EXPECT_LT((Arec.real() - g.A).norm(), 1e-10 * g.A.norm());
+    EXPECT_LT(Arec.imag().norm(), 1e-10 * g.A.norm());
+    const RealModalForm f = realModalForm(g, md);
+    EXPECT_TRUE(test::matricesNear(f.T * f.Tinv, Eigen::MatrixXd::Identity(12, 12), 1e-10, "T T⁻¹"));
+    EXPECT_TRUE(test::matricesNear(f.Tinv * g.A * f.T, f.system.A, 1e-10, "block-diagonal modal A"));
+    // Transfer function invariance.
+    FrequencyResponse f1(g), f2(f.system);
+    for (double w : {0.0, 0.3, 2.0}) EXPECT_LT((f1.at(w) - f2.at(w)).norm(), 1e-10 * f1.at(w).norm());
+    // Pole–residue H2 equals the Lyapunov H2 (exact identity, round-off only).
+    const PoleResidue pr = poleResidue(g, md);
+    EXPECT_NEAR(h2Norm(pr) / h2Norm(g), 1.0, 1e-10) << "dt = " << dt;
+    // Σ modal costs = ‖G‖²₂ without D (seed 001 eq. 19).
+    StateSpace g0 = g;
+    g0.D.setZero();
+    EXPECT_NEAR(modalCosts(poleResidue(g0, md, {}, false)).sum() / std::pow(h2Norm(g0), 2), 1.0, 1e-10);
+    // σ-shifted pole–residue H2 equals the Lyapunov H2 of shifted().
+    EXPECT_NEAR(h2Norm(shifted(pr, 0.05)) / h2NormShifted(g, 0.05), 1.0, 1e-10);
+    // Real realization of a pole–residue system has the same transfer function.
+    FrequencyResponse f3(toStateSpace(pr));
+    EXPECT_LT((f1.at(0.7) - f3.at(0.7)).norm(), 1e-10 * f1.at(0.7).norm());
+  }
+}
+
+TEST(Norms, FirstOrderAnalytic) {
+  // G(s) = c b / (s + a): H2² = (cb)²/(2a), H∞ = |cb|/a at ω = 0.
+  const double a = 2.0, b = 3.0, c = 0.5;
+  StateSpace g{Eigen::MatrixXd::Constant(1, 1, -a), Eigen::MatrixXd::Constant(1, 1, b),
+               Eigen::MatrixXd::Constant(1, 1, c), Eigen::MatrixXd::Zero(1, 1), 0.0};
+  EXPECT_NEAR(h2Norm(g), std::sqrt(c * c * b * b / (2 * a)), 1e-14);
+  const HinfResult h = hinfNorm(g);
+  EXPECT_NEAR(h.value, c * b / a, 1e-12);
+  // Discrete x⁺ = 0.5x + u, y = x: H∞ = 1/(1 − 0.5) = 2 at ω = 0; H2² = 1/(1 − 0.25).
+  StateSpace d{Eigen::MatrixXd::Constant(1, 1, 0.5), Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1),
+               Eigen::MatrixXd::Zero(1, 1), 0.1};
+  EXPECT_NEAR(hinfNorm(d).value, 2.0, 1e-10);
+  EXPECT_NEAR(h2Norm(d), std::sqrt(1 / 0.75), 1e-13);
+  // Lightly damped discrete resonance: level sets agree with a dense sweep from above.
+  std::mt19937_64 gen(test::testSeed() + 2);
+  const StateSpace r = randomStable(8, 2, 2, gen, 0.05);
+  const HinfResult hr = hinfNorm(r);
+  FrequencyResponse fr(r);
+  double sweep = 0;
+  for (int k = 0; k <= 20000; ++k) sweep = std::max(sweep, fr.sigmaMax(M_PI / 0.05 * k / 20000.0));
+  EXPECT_GE(hr.value, sweep * (1 - 1e-12));
+  EXPECT_LE(hr.value, sweep * 1.01);
+  EXPECT_NEAR(fr.sigmaMax(hr.peak_frequency), hr.value, 1e-9 * hr.value);
+  // ν-gap: identical systems 0, and κ ∈ [0, 1].
+  const NuGapResult ng = nuGapPerFrequency(r, r, logspace(0.1, 10, 5));
+  EXPECT_LT(ng.max, 1e-12);
+  StateSpace r2 = r;
+  r2.B *= 1.1;
+  const NuGapResult ng2 = nuGapPerFrequency(r, r2, logspace(0.1, 10, 5));
+  EXPECT_GT(ng2.max, 1e-3);
+  EXPECT_LE(ng2.max, 1.0);
+}
+
+// A grid of modal systems: complex modes with frequencies that cross over the grid, real modes, all
+// smoothly varying; then modes shuffled randomly within each point and hidden by a random similarity.
+struct SyntheticGrid {
+  std::vector<StateSpace> points;
+  std::vector<std::vector<int>> label;  // label[i][block b] = true mode index of block b at point i
+  Grid grid;
+};
+
+SyntheticGrid shuffledGrid(int p, std::mt19937_64& gen, bool shuffle) {
+  SyntheticGrid s;
+  const int nc = 5, nr = 2, nu = 2, ny = 3;
+  const int n = 2 * nc + nr;
+  std::vector<double> rho(p);
+  for (int i = 0; i < p; ++i) rho[i] = double(i) / (p - 1);
+  s.grid = Grid::fromValues(rho);
+  const Eigen::MatrixXd B0 = randn(n, nu, gen), B1 = randn(n, nu, gen), C0 = randn(ny, n, gen),
+                        C1 = randn(ny, n, gen);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int i = 0; i < p; ++i) {
+    const double r = rho[i];
+    // Mode m: ω_m(ρ) = 2 + m ± crossing slopes; ζ = 0.05.
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+    std::vector<int> order(nc + nr);
+    std::iota(order.begin(), order.end(), 0);
+    if (shuffle) std::shuffle(order.begin(), order.end(), gen);
+    Eigen::MatrixXd B(n, nu), C(ny, n);
+    int off = 0;
+    for (int b : order) {
+      if (b < nc) {
+        const double w = 2.0 + b + (b % 2 ? 1.5 : -1.5) * r, z = 0.05 + 0.02 * b;
+        A.block(off, off, 2, 2) << -z * w, w, -w, -z * w;
+        B.middleRows(off, 2) = B0.middleRows(2 * b, 2) + r * B1.middleRows(2 * b, 2);
+        C.middleCols(off, 2) = C0.middleCols(2 * b, 2) + r * C1.middleCols(2 * b, 2);
+        off += 2;
+      } else {
+        const int q = b - nc;
+        A(off, off) = -(1.0 + 3.0 * q) - 0.5 * r;
+        B.row(off) = B0.row(2 * nc + q) + r * B1.row(2 * nc + q);
+        C.col(off) = C0.col(2 * nc + q) + r * C1.col(2 * nc + q);
+        off += 1;
+      }
+    }
+    const Eigen::MatrixXd T = randn(n, n, gen) + 3.0 * Eigen::MatrixXd::Identity(n, n);
+    const Eigen::MatrixXd Ti = T.inverse();
+    s.points.push_back(StateSpace{T * A * Ti, T * B, C * Ti, Eigen::MatrixXd::Zero(ny, nu), 0.0});
+    s.label.push_back(order);
+  }
+  return s;
+}
+
+TEST(ModalAlignment, ShuffledModesAreRealignedExactly) {
+  std::mt19937_64 gen(test::testSeed() + 3);
+  const SyntheticGrid s = shuffledGrid(12, gen, true);
+  const ModalAlignmentResult al = alignModes(s.points, s.grid);
+  // Identify the true label of every aligned mode by its eigenvalue (construction is known).
+  auto trueLabel = [&](int i, std::complex<double> l) {
+    const double r = s.grid.value(i);
+    int best = -1;
+    double bd = 1e300;
+    for (int b = 0; b < 7; ++b) {
+      std::complex<double> lb;
+      if (b < 5) {
+        const double w = 2.0 + b + (b % 2 ? 1.5 : -1.5) * r, z = 0.05 + 0.02 * b;
+        lb = {-z * w, w};
+      } else {
+        lb = {-(1.0 + 3.0 * (b - 5)) - 0.5 * r, 0.0};
+      }
+      if (std::abs(lb - l) < bd) {
+        bd = std::abs(lb - l);
+        best = b;
+      }
+    }
+    return best;
+  };
+  const std::size_t m = al.order[0].size();
+  ASSERT_EQ(m, 7u);
+  for (std::size_t j = 0; j < m; ++j) {
+    const int l0 = trueLabel(0, al.mode(0, j).lambda);
+    for (int i = 1; i < 12; ++i)
+      EXPECT_EQ(trueLabel(i, al.mode(i, j).lambda), l0) << "mode " << j << " point " << i;
+  }
+  // Sorting by natural frequency alone would mis-pair the crossing modes: the alignment must not be
+  // the identity at every step.
+  bool nontrivial = false;
+  for (int i = 1; i < 12; ++i)
+    for (std::size_t j = 0; j < m; ++j) nontrivial |= al.order[i][j] != static_cast<Eigen::Index>(j);
+  EXPECT_TRUE(nontrivial);
+  // Aligned realizations: same transfer function as the original at every point.
+  for (int i = 0; i < 12; ++i) {
+    FrequencyResponse a(s.points[i]), b(al.aligned[i]);
+    EXPECT_LT((a.at(1.3) - b.at(1.3)).norm(), 1e-9 * a.at(1.3).norm());
+  }
+  // AGSSD: fewer points for larger δ, and dropped points interpolate within δ (interpolation criterion).
+  Eigen::Index prev = 1000;
+  for (double delta : {0.05, 0.2, 1.0, 5.0}) {
+    AgssdOptions ao;
+    ao.delta = delta;
+    ao.criterion = AgssdCriterion::interpolation;
+    const AgssdResult r = agssd(al, s.grid, ao);
+    EXPECT_LE(static_cast<Eigen::Index>(r.kept.size()), prev) << r.summary();
+    prev = r.kept.size();
+    EXPECT_EQ(r.kept.front(), 0);
+    EXPECT_EQ(r.kept.back(), 11);
+    EXPECT_LE(r.max_interpolation_error, delta) << r.summary();
+  }
+  // CMCA: composite costs sum to Σ_i ‖G^i‖²₂ (all modes stable, σ = 0).
+  const CmcaResult c = cmca(al, s.points);
+  double tot = 0;
+  for (int i = 0; i < 12; ++i) tot += std::pow(h2Norm(s.points[i]), 2);
+  EXPECT_NEAR(c.composite.sum() / tot, 1.0, 1e-9);
+  EXPECT_EQ(c.ranking.size(), 7u);
+}
+
+// Seed 000 Fig. 5: repeated roots, crossing real trajectories, a complex pair becoming two real poles.
+SyntheticGrid specialGrid(int p, std::mt19937_64& gen) {
+  SyntheticGrid s;
+  std::vector<double> rho(p);
+  for (int i = 0; i < p; ++i) rho[i] = double(i) / (p - 1);
+  s.grid = Grid::fromValues(rho);
+  const int n = 9, nu = 2, ny = 2;
+  const Eigen::MatrixXd B0 = randn(n, nu, gen), C0 = randn(ny, n, gen), B1 = randn(n, nu, gen);
+  const Eigen::MatrixXd T0 = randn(n, n, gen) + 4.0 * Eigen::MatrixXd::Identity(n, n),
+                        T1 = 0.3 * randn(n, n, gen);
+  for (int i = 0; i < p; ++i) {
+    const double r = rho[i];
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+    A(0, 0) = A(1, 1) = -20.0;  // repeated actuator poles (identical at every point)
+    A(2, 2) = -1.0 - 2.0 * r;   // crossing real trajectories: meet at ρ = 0.5
+    A(3, 3) = -3.0 + 2.0 * r;
+    const double c = 1.0 + 3.0 * r;  // [0 1; −4 −c]: complex for c < 4, real for c > 4 (ρ > 1)
+    A.block(4, 4, 2, 2) << 0, 1, -4.0, -(c + 2.2 * r);  // c + 2.2ρ crosses 4 at ρ ≈ 0.58
+    A.block(6, 6, 2, 2) << -0.5, 8.0, -8.0, -0.5;       // an ordinary pair
+    A(8, 8) = -50.0;                                    // a fast real mode
+    const Eigen::MatrixXd T = T0 + r * T1;
+    s.points.push_back(StateSpace{T * A * T.inverse(), T * (B0 + r * B1), C0 * T.inverse(),
+                                  Eigen::MatrixXd::Zero(ny, nu), 0.0});
+  }
+  return s;
+}
+
+TEST(ModalMatching, SpecialTrajectoriesAreMergedWithConsistentBases) {
+  std::mt19937_64 gen(test::testSeed() + 4);
+  const int p = 13;  // ρ = 0.5 is a grid point: the crossing happens exactly on the grid
+  const SyntheticGrid s = specialGrid(p, gen);
+  ModalMatchingOptions o;
+  o.band_high = 30.0;  // drop the fast real mode at 50 rad/s
+  const ModalMatchingResult r = modalMatching(s.points, s.grid, o);
+  EXPECT_TRUE(r.consistent) << r.summary();
+  // Subsets: {repeated −20 ×2}, {crossing −1−2ρ / −3+2ρ}, {complex→real pair}, {ordinary pair}, {−50}.
+  ASSERT_EQ(r.subsets.size(), 5u) << r.summary();
+  std::vector<Eigen::Index> ranks;
+  int special = 0;
+  for (const auto& m : r.subsets) {
+    ranks.push_back(m.rank);
+    special += m.kind == SubsetKind::special;
+  }
+  std::sort(ranks.begin(), ranks.end());
+  EXPECT_EQ(ranks, (std::vector<Eigen::Index>{1, 2, 2, 2, 2})) << r.summary();
+  EXPECT_GE(special, 3) << r.summary();
+  EXPECT_LT(r.max_biorthogonality_error, 1e-9);
+  // Kept: everything but the 50 rad/s mode → 8 states. The reduced model at each point is the exact
+  // spectral truncation: G_r(s) = Σ_kept c b/(s − λ) (basis invariant).
+  ASSERT_EQ(r.reduced.nz(), 8);
+  for (int i = 0; i < p; ++i) {
+    const ModalDecomposition& md = r.decompositions[i];
+    std::vector<Eigen::Index> idx;
+    for (Eigen::Index a = 0; a < md.lambda.size(); ++a)
+      if (std::abs(md.lambda(a) + 50.0) > 1e-6) idx.push_back(a);
+    const StateSpace exact = toStateSpace(poleResidue(s.points[i], md, idx, false));
+    FrequencyResponse fe(exact), fr(fromLocalModel(r.reduced.points[i], 0.0));
+    for (double w : {0.0, 1.0, 7.9, 20.0})
+      EXPECT_LT((fe.at(w) - fr.at(w)).norm(), 1e-8 * fe.at(w).norm()) << "point " << i << " ω " << w;
+    EXPECT_TRUE(
+        test::matricesNearAbs(r.Wr[i].transpose() * r.Vr[i], Eigen::MatrixXd::Identity(8, 8), 1e-9, "WᵀV"));
+  }
+  // Continuity of V_r(ρ) = Π_r(ρ) V_0: steps shrink with the grid step (no jumps at the special points).
+  double maxStep = 0;
+  for (int i = 0; i + 1 < p; ++i)
+    maxStep = std::max(maxStep, (r.Vr[i + 1] - r.Vr[i]).norm() / r.Vr[i].norm());
+  EXPECT_LT(maxStep, 0.2);
+  // Modal residualization keeps the DC gain of the full model exactly (eq. 32).
+  o.residualize = true;
+  const ModalMatchingResult rr = modalMatching(s.points, s.grid, o);
+  for (int i = 0; i < p; i += 4) {
+    FrequencyResponse ff(s.points[i]), fr(fromLocalModel(rr.reduced.points[i], 0.0));
+    EXPECT_LT((ff.at(0.0) - fr.at(0.0)).norm(), 1e-9 * ff.at(0.0).norm());
+  }
+}
+
+TEST(ModalMatching, RankOneMetricIsTheOneNormRatio) {
+  std::mt19937_64 gen(test::testSeed() + 5);
+  const StateSpace a = randomStable(6, 1, 1, gen), b = randomStable(6, 1, 1, gen);
+  const ModalDecomposition ma = modalDecomposition(a.A), mb = modalDecomposition(b.A);
+  const Eigen::MatrixXd M = rankOneMatchingMetric(ma, mb);
+  auto one = [](const Eigen::MatrixXcd& X) { return X.cwiseAbs().colwise().sum().maxCoeff(); };
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) {
+      const Eigen::MatrixXcd Pi = ma.V.col(i) * ma.W.col(i).transpose();
+      const Eigen::MatrixXcd Pj = mb.V.col(j) * mb.W.col(j).transpose();
+      EXPECT_NEAR(M(i, j), one(Pi * Pj * Pi) / one(Pi), 1e-10 * std::max(1.0, M(i, j)));  // eq. (23)
+    }
+  // Same point: Kronecker delta (eq. 17).
+  EXPECT_TRUE(
+      test::matricesNearAbs(rankOneMatchingMetric(ma, ma), Eigen::MatrixXd::Identity(6, 6), 1e-10, "δ_ij"));
+}
+
+}  // namespace
+}  // namespace snaprom
