@@ -12,6 +12,33 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
+// y += α A x by column axpys: coefficient-wise Eigen expressions only, so no BLAS gemv call (whose
+// thread start-up dominates the small per-step products on a loaded machine). Large matrices are
+// split into fixed row blocks over OpenMP threads; each entry is the same ordered sum for any
+// thread count.
+void addMatVec(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::VectorXd>& x,
+               Eigen::Ref<Eigen::VectorXd> y, double alpha = 1.0) {
+  const Eigen::Index m = A.rows(), n = A.cols();
+  if (m == 0 || n == 0) return;
+  if (static_cast<double>(m) * static_cast<double>(n) <= 4e6) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double xj = alpha * x[j];
+      if (xj != 0.0) y += xj * A.col(j);
+    }
+    return;
+  }
+  constexpr Eigen::Index kBlock = 256;
+  const Eigen::Index nb = (m + kBlock - 1) / kBlock;
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index b = 0; b < nb; ++b) {
+    const Eigen::Index r0 = b * kBlock, len = std::min(kBlock, m - r0);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double xj = alpha * x[j];
+      if (xj != 0.0) y.segment(r0, len) += xj * A.col(j).segment(r0, len);
+    }
+  }
+}
+
 double sgn(double y) {
   return y > 0.0 ? 1.0 : (y < 0.0 ? -1.0 : 0.0);
 }
@@ -166,12 +193,18 @@ void WingPlant::assemble() {
   S_.row(2) = (rho * Au.cwiseProduct(yc)).transpose();
 
   luAb_.compute(lat_.Ab);
+  {  // A_b⁻¹ with one refinement step, applied per step by addMatVec (PLANT.md §2.5 step 3)
+    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(K, K);
+    AbInv_ = luAb_.solve(I);
+    AbInv_ += luAb_.solve(I - lat_.Ab * AbInv_);
+  }
   Ga_ = -luAb_.solve(0.25 * dt * dt * Wq_ + 0.5 * dt * Wv_);
   if (nq > 0) {
     Eigen::MatrixXd Ms = Eigen::MatrixXd::Identity(nq, nq);
     Ms.diagonal() += dt * cfg_.damping_ratio * omega_ + 0.25 * dt * dt * omega_.cwiseAbs2();
     Ms -= (QG_ + Qd_) * Ga_;
     luStruct_.compute(Ms);
+    MsInv_ = luStruct_.inverse();
   }
 
   // Output rows (PLANT.md §2.6), y = Cq q + Cg Γ_b + Cs σ + D u.
@@ -228,26 +261,30 @@ void WingPlant::step(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Re
   const Eigen::VectorXd qs = q + dt * v + 0.25 * dt * dt * a;
   const Eigen::VectorXd vs = v + 0.5 * dt * a;
   // 3. predicted bound circulation
-  Eigen::VectorXd rhs = -(lat_.Aw * gwn);
-  rhs.noalias() -= Wq_ * qs;
-  rhs.noalias() -= Wv_ * vs;
-  rhs.noalias() -= Wu_ * uk1;
-  rhs.noalias() -= Wud_ * ((uk1 - uk) / dt);
-  const Eigen::VectorXd g = luAb_.solve(rhs);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(K);
+  addMatVec(lat_.Aw, gwn, rhs, -1.0);
+  addMatVec(Wq_, qs, rhs, -1.0);
+  addMatVec(Wv_, vs, rhs, -1.0);
+  addMatVec(Wu_, uk1, rhs, -1.0);
+  addMatVec(Wud_, (uk1 - uk) / dt, rhs, -1.0);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(K);
+  addMatVec(AbInv_, rhs, g);
   Eigen::VectorXd an(nq);
   if (nq > 0) {
     // 4. n_q × n_q Newmark system
     Eigen::VectorXd b =
         -(2.0 * cfg_.damping_ratio) * omega_.cwiseProduct(vs) - omega_.cwiseAbs2().cwiseProduct(qs);
-    b.noalias() += QG_ * g;
-    b.noalias() += Qd_ * (g - gb);
+    addMatVec(QG_, g, b);
+    addMatVec(Qd_, g - gb, b);
     b += Qr_ * uk1[kYawRate];
-    an = luStruct_.solve(b);
+    an.setZero();
+    addMatVec(MsInv_, b, an);
   }
   // 5. correct
-  const Eigen::VectorXd sig = S_ * gb;
+  Eigen::VectorXd sig = Eigen::VectorXd::Zero(3);
+  addMatVec(S_, gb, sig);
   xn.segment(L.bound, K) = g;
-  if (nq > 0) xn.segment(L.bound, K).noalias() += Ga_ * an;
+  addMatVec(Ga_, an, xn.segment(L.bound, K));
   xn.segment(L.q, nq) = qs + 0.25 * dt * dt * an;
   xn.segment(L.v, nq) = vs + 0.5 * dt * an;
   xn.segment(L.a, nq) = an;
@@ -274,10 +311,11 @@ Eigen::VectorXd WingPlant::output(const Eigen::Ref<const Eigen::VectorXd>& x,
   if (x.size() != lay_.nx || uk.size() != kNumInputs)
     throw InputError("WingPlant::output: x has " + std::to_string(x.size()) + " entries (n_x = " +
                      std::to_string(lay_.nx) + "), u has " + std::to_string(uk.size()) + " (n_u = 6)");
-  Eigen::VectorXd y = Cg_ * x.segment(lay_.bound, lay_.K);
-  y.noalias() += Cs_ * x.segment(lay_.sigma, 3);
-  if (lay_.nq > 0) y.noalias() += Cq_ * x.segment(lay_.q, lay_.nq);
-  y.noalias() += D_ * uk;
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(kNumOutputs);
+  addMatVec(Cg_, x.segment(lay_.bound, lay_.K), y);
+  addMatVec(Cs_, x.segment(lay_.sigma, 3), y);
+  addMatVec(Cq_, x.segment(lay_.q, lay_.nq), y);
+  addMatVec(D_, uk, y);
   return y;
 }
 

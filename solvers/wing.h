@@ -124,6 +124,7 @@ class WingPlant {
   Eigen::VectorXd omega_;  // n_q, both halves
   Eigen::MatrixXd S_;      // 3 × K unsteady-load memory weights (lift, pitch, roll)
   Eigen::PartialPivLU<Eigen::MatrixXd> luAb_, luStruct_;
+  Eigen::MatrixXd AbInv_, MsInv_;     // factorised once per V; applied as matrix-vector products
   Eigen::MatrixXd Ga_;                // K × n_q, −A_b⁻¹(¼dt² W_q + ½dt W_v)
   Eigen::MatrixXd Cq_, Cg_, Cs_, D_;  // output rows on q, Γ_b, σ; feedthrough (column r)
 

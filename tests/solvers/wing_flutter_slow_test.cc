@@ -31,7 +31,9 @@ TEST(WingFlutterSlow, V7RefFlutterAndStabilityOnTheGrid) {
   const FlutterResult r = flutterSpeed(WingConfig(), o);
   ASSERT_TRUE(r.found) << r.summary();
   for (size_t i = 0; i < r.scan_speed.size(); ++i) {
-    if (r.scan_speed[i] <= 50.0 + 1e-9) EXPECT_LT(r.scan_growth[i], 0.0) << "V = " << r.scan_speed[i];
+    if (r.scan_speed[i] <= 50.0 + 1e-9) {
+      EXPECT_LT(r.scan_growth[i], 0.0) << "V = " << r.scan_speed[i];
+    }
   }
   // PLANT.md V7 [P]: 70.78 m/s at 88.8 rad/s; pass band 70.8 ± 0.3.
   EXPECT_NEAR(r.speed, 70.8, 0.3);
