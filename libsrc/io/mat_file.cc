@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <mutex>
 
 #include "core/error.h"
@@ -152,7 +153,11 @@ std::vector<std::string> fieldNames(matvar_t* v) {
 
 struct MatFile::Impl {
   mat_t* mat = nullptr;
+  // Top-level variables already read: Mat_VarRead of a struct reads all its fields, so importing
+  // several fields of one struct reads it once.
+  std::map<std::string, VarPtr> cache;
   ~Impl() {
+    cache.clear();
     if (mat) Mat_Close(mat);
   }
 };
