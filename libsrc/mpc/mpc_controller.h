@@ -46,10 +46,12 @@ class MpcController {
  public:
   // Keeps a reference to `model`.
   MpcController(const LpvModel& model, MpcControllerOptions options);
+  // Any condensed prediction (e.g. the aDMDc bank); options.prediction is then ignored.
+  MpcController(std::unique_ptr<PredictionModel> prediction, MpcControllerOptions options);
 
-  const Predictor& predictor() const { return pred_; }
+  const PredictionModel& predictor() const { return *pred_; }
   const MpcCost& cost() const { return cost_; }
-  int horizon() const { return pred_.horizon(); }
+  int horizon() const { return pred_->horizon(); }
   Eigen::Index trackedSize() const { return cost_.trackedSize(); }
 
   // rho: n_rho × 1 (frozen at the current ρ) or n_rho × (N+1) (schedule ρ_{−1}, ρ_0 … ρ_{N−1}).
@@ -69,8 +71,9 @@ class MpcController {
 
  private:
   MpcControllerOptions options_;
-  Predictor pred_;
+  std::unique_ptr<PredictionModel> pred_;
   MpcCost cost_;
+  void init();
   std::unique_ptr<BoxQpSolver> own_;
   std::unique_ptr<CeresBoxQpSolver> ceres_;
   Eigen::VectorXd y_free_, r_dev_, u_prev_dev_, lb_, ub_, plan_, warm_;

@@ -35,7 +35,8 @@ void MpcWeights::validate(Eigen::Index ny, Eigen::Index nc) const {
   check("M_delta", M_delta, nc);
 }
 
-MpcCost::MpcCost(const Predictor& predictor, MpcWeights weights) : pr_(predictor), w_(std::move(weights)) {
+MpcCost::MpcCost(const PredictionModel& predictor, MpcWeights weights)
+    : pr_(predictor), w_(std::move(weights)) {
   ny_ = pr_.ny();
   nc_ = pr_.nc();
   N_ = pr_.horizon();

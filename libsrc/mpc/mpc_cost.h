@@ -31,7 +31,7 @@ struct MpcWeights {
 class MpcCost {
  public:
   // Keeps a reference to `predictor`. Allocates all workspaces.
-  MpcCost(const Predictor& predictor, MpcWeights weights);
+  MpcCost(const PredictionModel& predictor, MpcWeights weights);
 
   Eigen::Index size() const { return n_; }          // N·n_c decision variables
   Eigen::Index trackedSize() const { return nt_; }  // n_t
@@ -52,7 +52,7 @@ class MpcCost {
   double evaluate(const Eigen::Ref<const Eigen::VectorXd>& V) const;
 
  private:
-  const Predictor& pr_;
+  const PredictionModel& pr_;
   MpcWeights w_;
   std::vector<int> outputs_;
   int N_;

@@ -44,39 +44,63 @@ struct PredictionOptions {
   void validate(Eigen::Index nu) const;
 };
 
-class Predictor {
+// What the cost and the controller need from a condensed prediction (LPV model: Predictor; aDMDc
+// bank: BankPredictor in mpc/bank_prediction.h).
+class PredictionModel {
+ public:
+  virtual ~PredictionModel() = default;
+  virtual int horizon() const = 0;
+  virtual Eigen::Index ny() const = 0;
+  virtual Eigen::Index nu() const = 0;
+  virtual Eigen::Index nc() const = 0;
+  virtual Eigen::Index stateSize() const = 0;  // length of z_prev in freeResponse()
+  virtual const std::vector<int>& controlled() const = 0;
+  virtual bool freeze(const Eigen::Ref<const Eigen::VectorXd>& rho) = 0;
+  virtual bool schedule(const Eigen::Ref<const Eigen::MatrixXd>& rho) = 0;
+  virtual const Eigen::MatrixXd& theta() const = 0;
+  virtual void freeResponse(const Eigen::Ref<const Eigen::VectorXd>& z_prev,
+                            const Eigen::Ref<const Eigen::VectorXd>& u_prev,
+                            const Eigen::Ref<const Eigen::MatrixXd>& d,
+                            Eigen::Ref<Eigen::VectorXd> y_free) = 0;
+  virtual const Eigen::VectorXd& ybar() const = 0;
+  virtual const Eigen::VectorXd& ubar() const = 0;
+  virtual const Eigen::VectorXd& ubarPrev() const = 0;
+};
+
+class Predictor : public PredictionModel {
  public:
   // Keeps a reference to `model` (must outlive the predictor). Allocates all workspaces.
   Predictor(const LpvModel& model, PredictionOptions options = {});
 
-  int horizon() const { return N_; }
+  int horizon() const override { return N_; }
   Eigen::Index nz() const { return nz_; }
-  Eigen::Index ny() const { return ny_; }
-  Eigen::Index nu() const { return nu_; }
-  Eigen::Index nc() const { return nc_; }  // controlled channels
-  const std::vector<int>& controlled() const { return controlled_; }
+  Eigen::Index ny() const override { return ny_; }
+  Eigen::Index nu() const override { return nu_; }
+  Eigen::Index nc() const override { return nc_; }  // controlled channels
+  Eigen::Index stateSize() const override { return nz_; }
+  const std::vector<int>& controlled() const override { return controlled_; }
 
   // Frozen-parameter prediction: ρ_{−1} = ρ_0 = … = ρ_{N−1} = rho. Returns true if rho lies outside
   // the grid (clamped / extrapolated per the model's policy; error policy throws InputError).
-  bool freeze(const Eigen::Ref<const Eigen::VectorXd>& rho);
+  bool freeze(const Eigen::Ref<const Eigen::VectorXd>& rho) override;
   bool freeze(double rho);
   // Along a known schedule: rho is n_rho × (N+1), columns ρ_{−1}, ρ_0, …, ρ_{N−1}.
-  bool schedule(const Eigen::Ref<const Eigen::MatrixXd>& rho);
+  bool schedule(const Eigen::Ref<const Eigen::MatrixXd>& rho) override;
 
   // Θ: (N·n_y) × (N·n_c), block (k, j) = ∂ỹ_k/∂ũ_j. Valid after freeze()/schedule().
-  const Eigen::MatrixXd& theta() const { return theta_; }
+  const Eigen::MatrixXd& theta() const override { return theta_; }
   // ỹ_free (N·n_y) for V = 0 from z_{−1} (n_z), u_{−1} (n_u, absolute) and the disturbance channels
   // d (n_u × (N+1) absolute, columns k = 0 … N; rows of controlled channels ignored; an empty matrix
   // holds u_{−1}). Includes every trim offset of the schedule.
   void freeResponse(const Eigen::Ref<const Eigen::VectorXd>& z_prev,
                     const Eigen::Ref<const Eigen::VectorXd>& u_prev,
-                    const Eigen::Ref<const Eigen::MatrixXd>& d, Eigen::Ref<Eigen::VectorXd> y_free);
+                    const Eigen::Ref<const Eigen::MatrixXd>& d, Eigen::Ref<Eigen::VectorXd> y_free) override;
   // Stacked output trims ȳ(ρ_k) (N·n_y; absolute outputs = Ỹ + ybar) and controlled input trims
   // ū(ρ_k) (N·n_c; absolute inputs = V + ubar) of the current schedule; ū(ρ_{−1}) of the controlled
   // channels (for Δũ_0 = ũ_0 − ũ_{−1}).
-  const Eigen::VectorXd& ybar() const { return ybar_; }
-  const Eigen::VectorXd& ubar() const { return ubar_; }
-  const Eigen::VectorXd& ubarPrev() const { return ubar_prev_; }
+  const Eigen::VectorXd& ybar() const override { return ybar_; }
+  const Eigen::VectorXd& ubar() const override { return ubar_; }
+  const Eigen::VectorXd& ubarPrev() const override { return ubar_prev_; }
   // Local model of horizon step k (−1 … N−1) for the current schedule.
   const LocalModel& model(int k) const { return *slot_[static_cast<std::size_t>(k + 1)]; }
 

@@ -1,0 +1,74 @@
+// aDMDc bank prediction Θ V + ỹ_free + ȳ equals running every member in parallel step by step and
+// interpolating the outputs (seed 003 Sec. 2.2) to 1e-12, frozen and along a schedule.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "mpc/bank_prediction.h"
+#include "support/test_support.h"
+
+namespace snaprom {
+namespace {
+
+TEST(BankPrediction, EqualsParallelMembersWithInterpolatedOutputs) {
+  std::mt19937_64 rng(test::testSeed());
+  std::normal_distribution<double> g;
+  auto rnd = [&](Eigen::Index r, Eigen::Index c) {
+    Eigen::MatrixXd m(r, c);
+    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = g(rng);
+    return m;
+  };
+  const std::vector<double> vals = {20.0, 30.0, 40.0, 50.0};
+  std::vector<LocalModel> members;
+  for (int j = 0; j < 4; ++j) {
+    LocalModel p;
+    const Eigen::MatrixXd F = rnd(4, 4);
+    p.F = F * (0.9 / F.eigenvalues().cwiseAbs().maxCoeff());
+    p.G = rnd(4, 2);
+    p.L = rnd(4, 2);
+    p.H = rnd(2, 4);
+    p.D = rnd(2, 2);
+    p.P = rnd(2, 2);
+    p.ubar = 0.2 * rnd(2, 1);
+    p.ybar = rnd(2, 1);
+    p.zbar = Eigen::VectorXd::Zero(4);
+    members.push_back(p);
+  }
+  PredictionOptions opt;
+  opt.horizon = 8;
+  opt.controlled = {0};
+  BankPredictor bank(Grid::fromValues(vals), members, opt);
+  const int N = opt.horizon;
+  for (int mode = 0; mode < 2; ++mode) {
+    Eigen::MatrixXd rho(1, N + 1);
+    for (int k = 0; k <= N; ++k) rho(0, k) = mode == 0 ? 33.0 : 27.0 + 1.5 * k;
+    if (mode == 0)
+      bank.freeze(rho.col(0));
+    else
+      bank.schedule(rho);
+    const Eigen::VectorXd z0 = rnd(16, 1), u_prev = rnd(2, 1), V = rnd(N, 1);
+    Eigen::VectorXd yf(N * 2);
+    bank.freeResponse(z0, u_prev, Eigen::MatrixXd(), yf);
+    const Eigen::VectorXd y = bank.theta() * V + yf + bank.ybar();
+    // Reference: absolute inputs, every member advanced, outputs interpolated with the weights at ρ_k.
+    Eigen::MatrixXd u(2, N + 2);
+    u.col(0) = u_prev;
+    for (int k = 0; k <= N; ++k) {
+      u(1, k + 1) = u_prev(1);
+      const int kk = std::min(k, N - 1);
+      u(0, k + 1) = V(kk) + bank.ubar()(kk);
+    }
+    Eigen::VectorXd z = z0, yref(N * 2), yk(2);
+    for (int k = 0; k < N; ++k) {
+      bank.advance(z, u.col(k), u.col(k + 1));
+      bank.output(rho(0, mode == 0 ? 0 : k + 1), z, u.col(k + 1), u.col(k + 2), yk);
+      yref.segment(k * 2, 2) = yk;
+    }
+    if (mode == 0) bank.freeze(rho.col(0));
+    EXPECT_TRUE(test::matricesNear(y, yref, 1e-12, mode == 0 ? "bank frozen" : "bank schedule"));
+  }
+}
+
+}  // namespace
+}  // namespace snaprom
