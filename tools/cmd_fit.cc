@@ -1,0 +1,282 @@
+// `snaprom fit`: regress an LPV reduced model (BMD, IOROM) or a bank of local models (DMDc, aDMDc)
+// from a dataset's training runs (SPEC §5, §11) and write model files (SPEC §2.3).
+// With --orders A:B the factorizations are shared and one file per order is written:
+// M.h5 → M_nz01.h5 … M_nz30.h5 (each a complete model file), plus a summary table.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "command.h"
+#include "core/error.h"
+#include "gramian/dataset_gramians.h"
+#include "io/atomic_file.h"
+#include "io/dataset_file.h"
+#include "io/snapshot_conventions.h"
+#include "lpv/lpv_diagnostics.h"
+#include "lpv/model_file.h"
+#include "model_bank.h"
+#include "rom/admdc.h"
+#include "rom/bmd.h"
+#include "rom/iorom.h"
+
+namespace snaprom::cli {
+namespace {
+
+struct Args {
+  std::string method, orders, gramian = "automatic", interpolation = "linear", out_of_grid = "error";
+  std::string input, output;
+  int order = 0;
+  bool algebraic = false, no_algebraic = false, no_basis = false, hsv_weighting = false;
+  double hsv_threshold = 0.0;
+  std::string role = "training";
+};
+
+std::vector<int> parseOrders(const std::string& s) {
+  std::vector<int> out;
+  auto bad = [&](const std::string& why) {
+    throw OptionError("orders", s, why + " (expected A:B, A:B:STEP or N,M,...)");
+  };
+  try {
+    if (s.find(':') != std::string::npos) {
+      std::vector<int> p;
+      std::stringstream ss(s);
+      std::string t;
+      while (std::getline(ss, t, ':')) p.push_back(std::stoi(t));
+      if (p.size() < 2 || p.size() > 3) bad("wrong number of fields");
+      const int step = p.size() == 3 ? p[2] : 1;
+      if (step < 1 || p[0] < 1 || p[1] < p[0]) bad("need 1 <= A <= B and STEP >= 1");
+      for (int k = p[0]; k <= p[1]; k += step) out.push_back(k);
+    } else {
+      std::stringstream ss(s);
+      std::string t;
+      while (std::getline(ss, t, ',')) out.push_back(std::stoi(t));
+    }
+  } catch (const std::logic_error&) {
+    bad("not integers");
+  }
+  for (int k : out)
+    if (k < 1) bad("orders must be >= 1");
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  if (out.empty()) bad("empty");
+  return out;
+}
+
+std::string orderPath(const std::string& out, int nz, int width) {
+  const std::filesystem::path p(out);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "_nz%0*d", width, nz);
+  return (p.parent_path() / (p.stem().string() + buf + p.extension().string())).string();
+}
+
+void annotate(LpvModel& m, const RomResult& r) {
+  for (std::size_t j = 0; j < m.points.size(); ++j) {
+    auto& d = m.points[j].diagnostics;
+    if (j < r.spectral_radius.size()) d.emplace("spectral_radius", r.spectral_radius[j]);
+    if (j < r.regression_residual.size()) d.emplace("regression_residual", r.regression_residual[j]);
+    if (j < r.regression_rank.size()) d.emplace("regression_rank", r.regression_rank[j]);
+    if (j < r.truncation_rank.size()) d.emplace("truncation_rank", r.truncation_rank[j]);
+  }
+}
+
+struct Row {
+  int nz = 0;
+  double residual = 0, radius = 0;
+  int unstable = 0;
+  std::size_t warnings = 0;
+  std::string file;
+  double jump = 0;
+};
+
+Runner setup(CLI::App& sub, Context& ctx) {
+  auto a = std::make_shared<Args>();
+  sub.add_option("--method", a->method, "regressor: dmdc, admdc, iorom, bmd")
+      ->check(CLI::IsMember({"dmdc", "admdc", "iorom", "bmd"}));
+  sub.add_option("--order", a->order,
+                 "reduced order n_z (bmd: 0 = from --hsv-threshold; admdc: 0 = Gavish-Donoho)")
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--orders", a->orders,
+                 "sweep of orders A:B[:STEP] or N,M,...; one file per order (M_nzNN.h5)");
+  sub.add_option("--gramian", a->gramian, "bmd Gramian source: automatic, runs, identified, model")
+      ->check(CLI::IsMember({"automatic", "runs", "identified", "model"}));
+  sub.add_flag("--algebraic", a->algebraic, "with the algebraic L, P terms (default for admdc, iorom, bmd)");
+  sub.add_flag("--no-algebraic", a->no_algebraic, "without L, P (default for dmdc)");
+  sub.add_flag("--no-basis", a->no_basis,
+               "do not store the basis V / Uhat (smaller files; no lifted states)");
+  sub.add_flag("--hsv-weighting", a->hsv_weighting,
+               "bmd: weight the basis blocks by their HSVs (seed 002 eq. 25)");
+  sub.add_option("--hsv-threshold", a->hsv_threshold,
+                 "bmd with --order 0: keep HSVs above this fraction of the largest");
+  sub.add_option("--interpolation", a->interpolation,
+                 "interpolation stored in the model: linear, monotone_cubic")
+      ->check(CLI::IsMember({"linear", "monotone_cubic", "pchip"}));
+  sub.add_option("--out-of-grid", a->out_of_grid,
+                 "out-of-grid policy stored in the model: error, clamp, extrapolate")
+      ->check(CLI::IsMember({"error", "clamp", "extrapolate"}));
+  sub.add_option("--role", a->role, "runs used for training (role)");
+  sub.add_option("input", a->input, "dataset file (.h5)")->required();
+  sub.add_option("-o,--output", a->output, "model file (.h5)")->required();
+  return [a, &ctx]() {
+    if (a->method.empty()) throw OptionError("method", "\"\"", "--method dmdc|admdc|iorom|bmd is required");
+    if (a->algebraic && a->no_algebraic)
+      throw OptionError("algebraic", "both", "give --algebraic or --no-algebraic");
+    if (a->order > 0 && !a->orders.empty())
+      throw OptionError("orders", a->orders, "give --order or --orders, not both");
+    const bool algebraic = a->algebraic || (!a->no_algebraic && a->method != "dmdc");
+    std::vector<int> orders;
+    if (!a->orders.empty()) orders = parseOrders(a->orders);
+    if (orders.empty() && a->order == 0 && (a->method == "iorom" || a->method == "dmdc"))
+      throw OptionError("order", "0", "--order N (N >= 1) or --orders A:B is required for " + a->method);
+    if (orders.empty() && a->order == 0 && a->method == "bmd" && !(a->hsv_threshold > 0))
+      throw OptionError("order", "0", "bmd needs --order N, --orders A:B or --hsv-threshold F");
+    checkOutputPath(a->output, {a->input});
+    const RunRole role = runRoleFromString(a->role);
+
+    ctx.info("reading " + a->input);
+    ReadOptions ro;
+    ro.sweeps = false;
+    ro.models = a->method == "bmd";
+    const Dataset ds = readDataset(a->input, ro);
+    const SnapshotOptions so = snapshotOptionsFromAttributes(ds);
+    const RomData data = RomData::fromDataset(ds, so, role);
+    auto prog = ctx.progress();
+
+    nlohmann::json opts = {{"method", a->method},
+                           {"algebraic", algebraic},
+                           {"dataset", a->input},
+                           {"role", a->role},
+                           {"snapshot",
+                            {{"state_trim", toString(so.state_trim)},
+                             {"input_trim", toString(so.input_trim)},
+                             {"output_trim", toString(so.output_trim)},
+                             {"output_lag", so.output_lag},
+                             {"skip", so.skip}}}};
+    std::vector<std::pair<LpvModel, RomResult>> lpvFits;
+    std::vector<AdmdcFit> bankFits;
+    Warnings shared;
+    const std::vector<int> want = orders.empty() ? std::vector<int>{a->order} : orders;
+    reportProgress(prog, "fit " + a->method, 0, 1);
+    if (a->method == "iorom") {
+      IoromOptions o;
+      o.order = want.front();
+      o.algebraic = algebraic;
+      if (orders.empty()) {
+        RomFit f = fitIorom(data, o);
+        lpvFits.emplace_back(std::move(f.model), std::move(f.result));
+      } else {
+        RomSweep s = fitIoromSweep(data, o, orders);
+        shared = s.warnings;
+        for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
+      }
+    } else if (a->method == "bmd") {
+      DatasetGramianOptions go;
+      go.source = gramianSourceFromString(a->gramian);
+      go.identified.nz_hint = *std::max_element(want.begin(), want.end());
+      const DatasetGramians g = gramiansForDataset(ds, data.points, go);
+      ctx.info("gramians: " + std::string(toString(g.used)) + " (" + g.reason + ")");
+      for (const auto& w : g.warnings) ctx.warn(w.message);
+      opts["gramian"] = toString(g.used);
+      opts["gramian_reason"] = g.reason;
+      opts["hsv_weighting"] = a->hsv_weighting;
+      BmdOptions o;
+      o.order = want.front();
+      o.algebraic = algebraic;
+      o.hsv_weighting = a->hsv_weighting;
+      o.hsv_threshold = a->hsv_threshold;
+      if (orders.empty()) {
+        RomFit f = fitBmd(data, g.points, o);
+        lpvFits.emplace_back(std::move(f.model), std::move(f.result));
+      } else {
+        RomSweep s = fitBmdSweep(data, g.points, o, orders);
+        shared = s.warnings;
+        for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
+      }
+    } else {
+      DmdcOptions o;
+      o.order = want.front();
+      o.algebraic = algebraic;
+      if (orders.empty()) {
+        bankFits.push_back(fitAdmdc(data, o));
+      } else {
+        AdmdcSweep s = fitAdmdcSweep(data, o, orders);
+        shared = s.warnings;
+        for (auto& f : s.fits) bankFits.push_back(std::move(f));
+      }
+    }
+    reportProgress(prog, "fit " + a->method, 1, 1);
+    for (const auto& w : shared) ctx.warn(w.message);
+
+    const int width = orders.empty() ? 0 : static_cast<int>(std::to_string(orders.back()).size());
+    const std::string created = std::string("snaprom ") + SNAPROM_VERSION + " fit";
+    std::vector<Row> rows;
+    ModelWriteOptions wo;
+    wo.write_basis = !a->no_basis;
+    wo.inputs = {a->input};
+    auto finish = [&](LpvModel& m, const RomResult& r, ModelFileContent* bank) {
+      Row row;
+      row.nz = r.order;
+      row.file = orders.empty() ? a->output : orderPath(a->output, r.order, width);
+      m.interpolation = interpolationFromString(a->interpolation);
+      m.out_of_grid = outOfGridFromString(a->out_of_grid);
+      nlohmann::json oj = opts;
+      oj["order"] = r.order;
+      m.options_json = oj.dump();
+      annotate(m, r);
+      for (double v : r.regression_residual) row.residual = std::max(row.residual, v);
+      for (double v : r.spectral_radius) {
+        row.radius = std::max(row.radius, v);
+        row.unstable += v > 1.0 + 1e-9;
+      }
+      row.warnings = r.warnings.size();
+      if (!bank) {
+        const LpvDiagnostics d = diagnose(m);
+        row.jump = d.max_relative_jump;
+        ModelFileContent c;
+        c.lpv = m;
+        c.created_by = created;
+        writeModelFile(c, row.file, wo);
+      } else {
+        bank->lpv = m;
+        bank->created_by = created;
+        writeModelFile(*bank, row.file, wo);
+      }
+      for (const auto& w : r.warnings)
+        if (w.code != "not_lpv" || rows.empty())
+          ctx.warn("n_z = " + std::to_string(r.order) + ": " + w.message);
+      rows.push_back(row);
+    };
+    for (auto& [m, r] : lpvFits) finish(m, r, nullptr);
+    for (auto& f : bankFits) {
+      ModelFileContent c = bankContent(f, !a->no_basis);
+      finish(f.model, f.result, &c);
+    }
+
+    if (ctx.json) {
+      nlohmann::json j = nlohmann::json::array();
+      for (const auto& r : rows)
+        j.push_back({{"order", r.nz},
+                     {"file", r.file},
+                     {"max_regression_residual", r.residual},
+                     {"max_spectral_radius", r.radius},
+                     {"unstable_points", r.unstable},
+                     {"max_neighbour_jump", r.jump},
+                     {"warnings", r.warnings}});
+      printJson({{"method", a->method}, {"algebraic", algebraic}, {"models", j}});
+    } else {
+      std::printf("%-5s %-14s %-14s %-9s %-12s %-8s %s\n", "n_z", "residual(max)", "spec.radius", "unstable",
+                  "jump(max)", "warnings", "file");
+      for (const auto& r : rows)
+        std::printf("%-5d %-14.4e %-14.6f %-9d %-12.4g %-8zu %s\n", r.nz, r.residual, r.radius, r.unstable,
+                    r.jump, r.warnings, r.file.c_str());
+    }
+    return 0;
+  };
+}
+
+Registrar reg("fit", "fit a reduced model (dmdc, admdc, iorom, bmd) to a dataset and write model file(s)",
+              setup);
+
+}  // namespace
+}  // namespace snaprom::cli
