@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
 #include <limits>
 #include <vector>
 
 #include "core/error.h"
+#include "linalg/lyapunov.h"
 
 namespace snaprom::internal {
 
@@ -99,65 +99,20 @@ LeastSquares solveLeastSquares(const Eigen::Ref<const Eigen::MatrixXd>& Phi,
   return out;
 }
 
-namespace {
-enum class Kind { stein, lyapunov };
-
-Eigen::MatrixXd bartelsStewart(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                               const Eigen::Ref<const Eigen::MatrixXd>& Q, Kind kind) {
-  const Eigen::Index n = A.rows();
-  if (A.cols() != n || Q.rows() != n || Q.cols() != n)
-    throw InputError("Lyapunov/Stein: A is " + std::to_string(A.rows()) + "x" + std::to_string(A.cols()) +
-                     ", Q is " + std::to_string(Q.rows()) + "x" + std::to_string(Q.cols()) +
-                     "; both must be square of the same size");
-  if (n == 0) return Eigen::MatrixXd(0, 0);
-  using C = std::complex<double>;
-  Eigen::ComplexSchur<Eigen::MatrixXcd> cs(A.cast<C>());
-  if (cs.info() != Eigen::Success)
-    throw NumericalError("Lyapunov/Stein: Schur decomposition did not converge");
-  const Eigen::MatrixXcd& T = cs.matrixT();
-  const Eigen::MatrixXcd& U = cs.matrixU();
-  const Eigen::MatrixXcd Qt = U.adjoint() * Q.cast<C>() * U;
-  Eigen::MatrixXcd Y = Eigen::MatrixXcd::Zero(n, n);
-  const double scale = std::max(1.0, T.cwiseAbs().maxCoeff());
-  const double sing_tol = 1e3 * std::numeric_limits<double>::epsilon() * scale * scale;
-  for (Eigen::Index j = n - 1; j >= 0; --j) {
-    Eigen::VectorXcd acc = Eigen::VectorXcd::Zero(n);
-    for (Eigen::Index l = j + 1; l < n; ++l) acc += std::conj(T(j, l)) * Y.col(l);
-    Eigen::MatrixXcd M;
-    Eigen::VectorXcd rhs;
-    const C tjj = std::conj(T(j, j));
-    if (kind == Kind::stein) {
-      // Y_j − conj(T_jj) T Y_j = Q̃_j + T Σ_{l>j} conj(T_jl) Y_l
-      M = -tjj * T;
-      M.diagonal().array() += 1.0;
-      rhs = Qt.col(j) + T * acc;
-    } else {
-      // (T + conj(T_jj) I) Y_j = −Q̃_j − Σ_{l>j} conj(T_jl) Y_l
-      M = T;
-      M.diagonal().array() += tjj;
-      rhs = -Qt.col(j) - acc;
-    }
-    const double dmin = M.diagonal().cwiseAbs().minCoeff();
-    if (!(dmin > sing_tol))
-      throw NumericalError(std::string(kind == Kind::stein ? "Stein" : "Lyapunov") +
-                           " equation is singular or nearly so (eigenvalue pair with " +
-                           (kind == Kind::stein ? "λ_i·conj(λ_j) = 1" : "λ_i + conj(λ_j) = 0") +
-                           ", smallest pivot " + std::to_string(dmin) + ")");
-    Y.col(j) = M.triangularView<Eigen::Upper>().solve(rhs);
-  }
-  Eigen::MatrixXd X = (U * Y * U.adjoint()).real();
-  return 0.5 * (X + X.transpose());
-}
-}  // namespace
-
+// Both forward to linalg/lyapunov.h (real-Schur Bartels–Stewart, residual-checked). Stability is
+// checked by the callers (model_gramian.cc names the point and the spectral radius).
 Eigen::MatrixXd solveStein(const Eigen::Ref<const Eigen::MatrixXd>& A,
                            const Eigen::Ref<const Eigen::MatrixXd>& Q) {
-  return bartelsStewart(A, Q, Kind::stein);
+  LyapunovOptions o;
+  o.require_stable = false;
+  return solveDiscreteLyapunov(A, Q, o).X;
 }
 
 Eigen::MatrixXd solveLyapunov(const Eigen::Ref<const Eigen::MatrixXd>& A,
                               const Eigen::Ref<const Eigen::MatrixXd>& Q) {
-  return bartelsStewart(A, Q, Kind::lyapunov);
+  LyapunovOptions o;
+  o.require_stable = false;
+  return solveContinuousLyapunov(A, Q, o).X;
 }
 
 Eigen::MatrixXd psdFactor(const Eigen::Ref<const Eigen::MatrixXd>& X, double rtol, double* min_ratio) {

@@ -34,9 +34,9 @@ struct LeastSquares {
 LeastSquares solveLeastSquares(const Eigen::Ref<const Eigen::MatrixXd>& Phi,
                                const Eigen::Ref<const Eigen::MatrixXd>& T, double rtol = -1.0);
 
-// Discrete Stein equation X = A X Aᵀ + Q and continuous Lyapunov equation A X + X Aᵀ + Q = 0 by
-// Bartels–Stewart on the complex Schur form of A (O(n³)). Throw NumericalError when the equation
-// is singular (λ_i λ̄_j = 1, resp. λ_i + λ̄_j = 0). The result is symmetrised.
+// Discrete Stein equation X = A X Aᵀ + Q and continuous Lyapunov equation A X + X Aᵀ + Q = 0
+// (linalg/lyapunov.h, Bartels–Stewart, O(n³)). Throw NumericalError when the equation is singular
+// (λ_i λ_j = 1, resp. λ_i + λ_j = 0). The result is symmetrised.
 Eigen::MatrixXd solveStein(const Eigen::Ref<const Eigen::MatrixXd>& A,
                            const Eigen::Ref<const Eigen::MatrixXd>& Q);
 Eigen::MatrixXd solveLyapunov(const Eigen::Ref<const Eigen::MatrixXd>& A,
