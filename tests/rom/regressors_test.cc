@@ -246,6 +246,34 @@ TEST_F(Exactness, SweepsEqualSingleFits) {
   }
 }
 
+TEST(BmdOrder, FromHsvThresholdTakesTheLargestCountOverTheGrid) {
+  const Fixture f = makeFixture(test::testSeed(10));
+  std::vector<GramianFactors> gr;
+  for (const auto& p : f.plants) {
+    GramianFactors g = gramianFactorsFromModel(p.A, p.B, p.C, p.R);
+    g.Lc = f.T * g.Lc;
+    g.Lo = f.T * g.Lo;
+    gr.push_back(g);
+  }
+  const double thr = 0.05;
+  int expected = 0;
+  for (const auto& g : gr) {
+    int c = 0;
+    for (Eigen::Index i = 0; i < g.hsv.size(); ++i) c += g.hsv(i) > thr * g.hsv(0);
+    expected = std::max(expected, c);
+  }
+  EXPECT_EQ(bmdOrderFromHsv(gr, thr), expected);
+  BmdOptions o;
+  o.order = 0;
+  o.hsv_threshold = thr;
+  const RomFit fit = fitBmd(f.data, gr, o);
+  EXPECT_EQ(fit.model.nz(), expected);
+  EXPECT_EQ(fit.result.order, expected);
+  EXPECT_FALSE(fit.result.summary().empty());
+  EXPECT_EQ(fit.result.spectral_radius.size(), f.plants.size());
+  for (double r : fit.result.spectral_radius) EXPECT_LT(r, 1.0);
+}
+
 TEST(RegressorBadInput, OrderAboveDataRank) {
   const Fixture f = makeFixture(test::testSeed(7));
   IoromOptions io;
