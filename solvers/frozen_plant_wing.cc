@@ -1,0 +1,66 @@
+// FrozenPlant adapter of the 3-D wing (solvers/wing.h). Kept in its own translation unit: wing.h
+// brings solvers/linear_model.h, whose LinearModel must not meet core/dataset.h's.
+#include <nlohmann/json.hpp>
+
+#include "solvers/frozen_plant.h"
+#include "solvers/wing.h"
+
+namespace snaprom {
+namespace {
+
+class WingFrozen final : public FrozenPlant {
+ public:
+  WingFrozen(const WingConfig& cfg, double V) : p_(cfg, V) {}
+  double speed() const override { return p_.speed(); }
+  double dt() const override { return p_.dt(); }
+  Eigen::Index nx() const override { return p_.nx(); }
+  Eigen::Index nu() const override { return p_.nu(); }
+  Eigen::Index ny() const override { return p_.ny(); }
+  void step(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& uk,
+            const Eigen::Ref<const Eigen::VectorXd>& uk1, Eigen::Ref<Eigen::VectorXd> xnext) const override {
+    p_.step(x, uk, uk1, xnext);
+  }
+  Eigen::VectorXd output(const Eigen::Ref<const Eigen::VectorXd>& x,
+                         const Eigen::Ref<const Eigen::VectorXd>& uk,
+                         const Eigen::Ref<const Eigen::VectorXd>& uk1) const override {
+    return p_.output(x, uk, uk1);
+  }
+  PlantMatrices explicitOperators() const override {
+    const auto m = p_.explicitOperators();
+    return {m.A, m.B, m.R, m.C, m.D, m.P};
+  }
+  std::vector<std::string> stateNames() const override { return p_.stateNames(); }
+  std::vector<std::pair<std::string, double>> pointInfo() const override {
+    return {{"CL_trim", p_.trim().CL}, {"CDi_trim", p_.trim().CDi}};
+  }
+
+ private:
+  WingPlant p_;
+};
+
+WingConfig parse(const nlohmann::json& j) {
+  WingConfig c = (j.is_null() || j.empty()) ? WingConfig{} : WingConfig::fromJson(j);
+  c.validate();
+  return c;
+}
+
+}  // namespace
+
+PlantFamily wingFamily(const nlohmann::json& j) {
+  const WingConfig c = parse(j);
+  PlantFamily f;
+  f.name = "wing";
+  f.inputs = WingPlant::inputNames();
+  f.outputs = WingPlant::outputNames();
+  f.mean_chord = c.chord;
+  f.dt = c.cfl_one ? 0.0 : c.dt;
+  f.nx = c.stateSize();
+  f.config_json = c.toJson().dump();
+  return f;
+}
+
+std::unique_ptr<FrozenPlant> makeWingPlant(const nlohmann::json& j, double speed) {
+  return std::make_unique<WingFrozen>(parse(j), speed);
+}
+
+}  // namespace snaprom
