@@ -303,8 +303,15 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
     std::vector<int> orders = options.orders;
     if (std::find(orders.begin(), orders.end(), options.detail_order) == orders.end())
       orders.push_back(options.detail_order);
-    sweeps.push_back(fitMethodSweep(options.methods[m], full.data, need_bmd ? &gram : nullptr, orders,
-                                    options.method_options));
+    try {
+      sweeps.push_back(fitMethodSweep(options.methods[m], full.data, need_bmd ? &gram : nullptr, orders,
+                                      options.method_options));
+    } catch (const InputError& e) {
+      // A method that cannot be fitted at any requested order is left out, not fatal.
+      res.skipped.push_back(std::string(toString(options.methods[m])) + ": not fitted: " + e.what());
+      res.warnings.push_back({"method_skipped", std::string(toString(options.methods[m])) + ": " + e.what()});
+      continue;
+    }
     res.fit_seconds[toString(options.methods[m])] = sweeps.back().fit_seconds;
     for (auto& w : sweeps.back().warnings) res.warnings.push_back(w);
   }
@@ -413,9 +420,17 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
         const GridPoint& p = d.points[j];
         std::vector<const Trajectory*> runs = p.runsWithRole(RunRole::validation);
         if (runs.empty()) runs = p.runsWithRole(RunRole::training);
-        for (const auto& mth : options.methods) {
-          const MethodSweep s =
-              fitMethodSweep(mth, sub.data, need_bmd ? &g : nullptr, options.orders, options.method_options);
+        for (const auto& s0 : sweeps) {
+          const Method mth = s0.method;
+          MethodSweep s;
+          try {
+            s = fitMethodSweep(mth, sub.data, need_bmd ? &g : nullptr, options.orders,
+                               options.method_options);
+          } catch (const InputError& e) {
+            res.warnings.push_back(
+                {"method_skipped", std::string(toString(mth)) + " on a sub-grid: " + e.what()});
+            continue;
+          }
           for (const auto* r : runs) {
             Case c{p.id + "/" + r->name, signalOf(r->name), r, frozenRho(p.rho, r->u.cols())};
             res.curves.push_back(
@@ -457,9 +472,17 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
         std::vector<GramianFactors> g;
         for (std::size_t i : idx)
           if (need_bmd) g.push_back(gram[i]);
-        for (const auto& mth : options.methods) {
-          const MethodSweep s =
-              fitMethodSweep(mth, sub.data, need_bmd ? &g : nullptr, options.orders, options.method_options);
+        for (const auto& s0 : sweeps) {
+          const Method mth = s0.method;
+          MethodSweep s;
+          try {
+            s = fitMethodSweep(mth, sub.data, need_bmd ? &g : nullptr, options.orders,
+                               options.method_options);
+          } catch (const InputError& e) {
+            res.warnings.push_back(
+                {"method_skipped", std::string(toString(mth)) + " on a sub-grid: " + e.what()});
+            continue;
+          }
           Case c = *prbs;
           c.name = cname.str();
           res.curves.push_back(evaluate(s, c, sub.data, lag, "S3", options.detail_order, nullptr, nullptr));
