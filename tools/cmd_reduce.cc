@@ -1,0 +1,322 @@
+// `snaprom reduce`: model-based reduction of a gridded LPV model (SPEC §10) read from the dataset's
+// points/*/model/ groups (continuous time when the dataset's dt = 0):
+//   --method oblique  parameter-varying oblique projection (seed 002), optional Butterworth weights;
+//   --method modal    oblique-projection modal matching (seed 000), band / list selection, optional
+//                     residualization and balanced truncation afterwards (--order);
+//   --method align    modal alignment (seed 001), AGSSD grid thinning (--delta), CMCA mode selection
+//                     (--modes N).
+// Writes the model file and, with --report DIR, CSV tables (poles before/after, ν-gap over frequency
+// at grid points and midpoints, σ_max Bode data) plus a Markdown summary.
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "command.h"
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include "io/dataset_file.h"
+#include "lpv/model_file.h"
+#include "mor/agssd.h"
+#include "mor/cmca.h"
+#include "mor/modal_alignment.h"
+#include "mor/modal_matching.h"
+#include "mor/norms.h"
+#include "mor/oblique_projection.h"
+#include "mor/reduction_check.h"
+
+namespace snaprom::cli {
+namespace {
+
+struct Args {
+  std::string method, input, output, report, band, keep, input_filter, output_filter, distance = "h2";
+  int order = 0, modes = 0;
+  double epsilon = 1e-6, tol = 0.1, delta = 0.0, sigma = -1.0, wmin = 0.01, wmax = 1000.0;
+  bool no_hsv_weighting = false, residualize = false;
+};
+
+std::pair<double, double> parsePair(const std::string& s, const std::string& field) {
+  const auto c = s.find(':');
+  try {
+    if (c == std::string::npos) throw std::invalid_argument("no colon");
+    return {std::stod(s.substr(0, c)), std::stod(s.substr(c + 1))};
+  } catch (const std::logic_error&) {
+    throw OptionError(field, s, "expected A:B (two numbers)");
+  }
+}
+
+void writeCsv(const std::filesystem::path& p, const std::string& content) {
+  std::ofstream f(p);
+  if (!f) throw FileError(p.string(), "", "cannot write report file");
+  f << content;
+}
+
+Runner setup(CLI::App& sub, Context& ctx) {
+  auto a = std::make_shared<Args>();
+  sub.add_option("--method", a->method, "oblique, modal or align")
+      ->check(CLI::IsMember({"oblique", "modal", "align"}));
+  sub.add_option(
+         "--order", a->order,
+         "oblique: n_z (0 = from --epsilon); modal: balanced truncation to n_z after matching (0 = none)")
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--epsilon", a->epsilon, "oblique: trace(Σ₂²) < ε·trace(Σ²) when --order 0");
+  sub.add_flag("--no-hsv-weighting", a->no_hsv_weighting,
+               "oblique: do not weight the bases by HSVs (eq. 25)");
+  sub.add_option("--input-filter", a->input_filter, "oblique: Butterworth input weight ORDER:CUTOFF_RAD_S");
+  sub.add_option("--output-filter", a->output_filter,
+                 "oblique: Butterworth output weight ORDER:CUTOFF_RAD_S");
+  sub.add_option("--band", a->band, "modal: kept natural-frequency band LO:HI in rad/s");
+  sub.add_option("--keep", a->keep, "modal: kept subset indices, comma separated (overrides --band)");
+  sub.add_option("--tol", a->tol, "modal: matching tolerance of seed 000 eq. (24)");
+  sub.add_flag("--residualize", a->residualize, "modal: residualize the truncated subsets (eq. 32)");
+  sub.add_option("--delta", a->delta, "align: AGSSD error bound δ (0 = keep every grid point)");
+  sub.add_option("--modes", a->modes, "align: keep the N modes of largest composite modal cost (0 = all)");
+  sub.add_option("--distance", a->distance, "align: h2 or hinf (σ-shifted)")
+      ->check(CLI::IsMember({"h2", "hinf"}));
+  sub.add_option("--sigma", a->sigma, "align: σ of the shifted norms (negative = automatic)");
+  sub.add_option("--report", a->report, "folder for CSV/Markdown report files");
+  sub.add_option("--wmin", a->wmin, "report: lowest frequency [rad/s]");
+  sub.add_option("--wmax", a->wmax, "report: highest frequency [rad/s]");
+  sub.add_option("input", a->input, "dataset file with points/*/model groups (.h5)")->required();
+  sub.add_option("-o,--output", a->output, "model file (.h5)")->required();
+  return [a, &ctx]() {
+    if (a->method.empty()) throw OptionError("method", "\"\"", "--method oblique|modal|align is required");
+    checkOutputPath(a->output, {a->input});
+    ctx.info("reading " + a->input);
+    ReadOptions ro;
+    ro.sweeps = false;
+    ro.states = false;
+    const Dataset ds = readDataset(a->input, ro);
+    std::vector<StateSpace> full;
+    std::vector<std::string> ids;
+    for (const auto& p : ds.points) {
+      if (!p.model)
+        throw FileError(a->input, "points/" + p.id + "/model",
+                        "missing: reduce needs A, B, C, D at every point");
+      full.push_back(fromLinearModel(*p.model, ds.dt, a->input + ": points/" + p.id + "/model"));
+      ids.push_back(p.id);
+    }
+    if (full.empty()) throw FileError(a->input, "points", "no grid points");
+    const Grid grid = ds.grid();
+    nlohmann::json info = {{"method", a->method},
+                           {"dataset", a->input},
+                           {"n_x", full[0].nx()},
+                           {"n_g", full.size()},
+                           {"dt", ds.dt}};
+    LpvModel model;
+    std::string summary;
+    std::vector<StateSpace> fullUsed = full;
+    Grid gridUsed = grid;
+    if (a->method == "oblique") {
+      ObliqueProjectionOptions o;
+      o.order = a->order;
+      o.epsilon = a->epsilon;
+      o.hsv_weighting = !a->no_hsv_weighting;
+      if (!a->input_filter.empty()) {
+        const auto [n, w] = parsePair(a->input_filter, "input-filter");
+        o.input_filter_order = static_cast<int>(n);
+        o.input_filter_cutoff = w;
+      }
+      if (!a->output_filter.empty()) {
+        const auto [n, w] = parsePair(a->output_filter, "output-filter");
+        o.output_filter_order = static_cast<int>(n);
+        o.output_filter_cutoff = w;
+      }
+      const ObliqueProjectionResult r = obliqueProjection(full, grid, o);
+      for (const auto& w : r.warnings) ctx.warn(w.message);
+      model = r.reduced;
+      summary = r.summary();
+      info["order"] = r.order;
+      info["n_unstable_kept"] = r.n_unstable;
+      info["order_reason"] = r.order_reason;
+    } else if (a->method == "modal") {
+      ModalMatchingOptions o;
+      o.tol = a->tol;
+      o.residualize = a->residualize;
+      if (!a->band.empty()) std::tie(o.band_low, o.band_high) = parsePair(a->band, "band");
+      if (!a->keep.empty()) {
+        std::stringstream ss(a->keep);
+        std::string t;
+        while (std::getline(ss, t, ',')) {
+          try {
+            o.keep.push_back(std::stol(t));
+          } catch (const std::logic_error&) {
+            throw OptionError("keep", a->keep, "expected comma-separated subset indices");
+          }
+        }
+      }
+      const ModalMatchingResult r = modalMatching(full, grid, o);
+      for (const auto& w : r.warnings) ctx.warn(w.message);
+      model = r.reduced;
+      summary = r.summary();
+      info["subsets"] = r.subsets.size();
+      info["special_merges"] = r.merges;
+      nlohmann::json subs = nlohmann::json::array();
+      for (const auto& s : r.subsets)
+        subs.push_back({{"rank", s.rank},
+                        {"kind", toString(s.kind)},
+                        {"reason", s.reason},
+                        {"mean_frequency", s.mean_frequency},
+                        {"kept", s.kept}});
+      info["subset_list"] = subs;
+      if (a->order > 0) {
+        std::vector<StateSpace> red;
+        for (const auto& p : model.points) red.push_back(fromLocalModel(p, model.dt));
+        ObliqueProjectionOptions bo;
+        bo.order = a->order;
+        const ObliqueProjectionResult b = obliqueProjection(red, grid, bo);
+        for (const auto& w : b.warnings) ctx.warn(w.message);
+        for (std::size_t k = 0; k < b.reduced.points.size(); ++k) {
+          LocalModel lm = b.reduced.points[k];
+          lm.W = r.Wr[k] * b.W[k];  // composed test space in the original coordinates
+          model.points[k] = lm;
+        }
+        model.method = "modal_matching+balanced_truncation";
+        summary += "\n" + b.summary();
+      }
+      model.V.resize(0, 0);  // parameter-varying basis V_r(ρ): not a fixed basis
+    } else {
+      ModalAlignmentOptions o;
+      o.distance = modalDistanceFromString(a->distance);
+      o.sigma = a->sigma;
+      const ModalAlignmentResult al = alignModes(full, grid, o);
+      summary = al.summary();
+      std::vector<Eigen::Index> keepPts;
+      for (Eigen::Index k = 0; k < grid.size(); ++k) keepPts.push_back(k);
+      if (a->delta > 0) {
+        AgssdOptions ao;
+        ao.delta = a->delta;
+        ao.distance = o.distance;
+        const AgssdResult g = agssd(al, grid, ao);
+        for (const auto& w : g.warnings) ctx.warn(w.message);
+        keepPts = g.kept;
+        summary += "\n" + g.summary();
+        info["kept_points"] = g.kept;
+        info["max_interpolation_error"] = g.max_interpolation_error;
+      }
+      const CmcaResult c = cmca(al, full);
+      summary += "\n" + c.summary();
+      std::vector<Eigen::Index> modes;
+      const std::size_t m = al.order[0].size();
+      if (a->modes > 0)
+        modes = c.select(a->modes);
+      else
+        for (std::size_t j = 0; j < m; ++j) modes.push_back(static_cast<Eigen::Index>(j));
+      std::vector<Eigen::Index> states;
+      for (auto j : modes) {
+        const Eigen::Index sz = al.mode(0, j).size();
+        for (Eigen::Index q = 0; q < sz; ++q) states.push_back(al.offset[j] + q);
+      }
+      const Eigen::Index nz = static_cast<Eigen::Index>(states.size());
+      Eigen::MatrixXd rhoKept(keepPts.size(), grid.dimension());
+      model.method = "modal_alignment";
+      model.dt = ds.dt;
+      fullUsed.clear();
+      for (std::size_t q = 0; q < keepPts.size(); ++q) {
+        const Eigen::Index k = keepPts[q];
+        rhoKept.row(q) = grid.points().row(k);
+        const StateSpace& s = al.aligned[k];
+        LocalModel lm;
+        lm.F.resize(nz, nz);
+        lm.G.resize(nz, s.nu());
+        lm.H.resize(s.ny(), nz);
+        for (Eigen::Index i = 0; i < nz; ++i) {
+          for (Eigen::Index j = 0; j < nz; ++j) lm.F(i, j) = s.A(states[i], states[j]);
+          lm.G.row(i) = s.B.row(states[i]);
+          lm.H.col(i) = s.C.col(states[i]);
+        }
+        lm.D = s.D;
+        lm.zbar = Eigen::VectorXd::Zero(nz);
+        lm.ubar = Eigen::VectorXd::Zero(s.nu());
+        lm.ybar = Eigen::VectorXd::Zero(s.ny());
+        model.points.push_back(lm);
+        fullUsed.push_back(full[k]);
+      }
+      gridUsed = Grid(rhoKept, grid.parameterNames());
+      model.grid = gridUsed;
+      std::vector<std::string> keptIds;
+      for (auto k : keepPts) keptIds.push_back(ids[k]);
+      ids = keptIds;
+      info["order"] = nz;
+      info["kept_modes"] = modes;
+    }
+    model.point_ids = ids;
+    model.options_json = info.dump();
+    model.validate();
+    ModelWriteOptions wo;
+    wo.inputs = {a->input};
+    writeModelFile(model, a->output, wo);
+    ctx.info("wrote " + a->output + " (n_z = " + std::to_string(model.nz()) + ")");
+    if (!a->report.empty()) {
+      namespace fs = std::filesystem;
+      fs::create_directories(a->report);
+      const Eigen::VectorXd w = logspace(a->wmin, a->wmax, 200);
+      const ReductionCheck chk = checkReduction(fullUsed, gridUsed, model, w);
+      std::ostringstream poles, nug, bodes;
+      poles << "point,rho,model,re,im\n";
+      for (std::size_t k = 0; k < chk.poles_full.size(); ++k) {
+        for (Eigen::Index i = 0; i < chk.poles_full[k].size(); ++i)
+          poles << ids[k] << "," << gridUsed.value(k) << ",full," << chk.poles_full[k](i).real() << ","
+                << chk.poles_full[k](i).imag() << "\n";
+        for (Eigen::Index i = 0; i < chk.poles_reduced[k].size(); ++i)
+          poles << ids[k] << "," << gridUsed.value(k) << ",reduced," << chk.poles_reduced[k](i).real() << ","
+                << chk.poles_reduced[k](i).imag() << "\n";
+      }
+      nug << "omega";
+      for (std::size_t k = 0; k < ids.size(); ++k) nug << ",grid_" << ids[k];
+      for (Eigen::Index k = 0; k < chk.nu_gap_mid.cols(); ++k) nug << ",mid_" << ids[k] << "_" << ids[k + 1];
+      nug << "\n";
+      for (Eigen::Index q = 0; q < w.size(); ++q) {
+        nug << w(q);
+        for (Eigen::Index k = 0; k < chk.nu_gap_grid.cols(); ++k) nug << "," << chk.nu_gap_grid(q, k);
+        for (Eigen::Index k = 0; k < chk.nu_gap_mid.cols(); ++k) nug << "," << chk.nu_gap_mid(q, k);
+        nug << "\n";
+      }
+      bodes << "omega";
+      for (const auto& id : ids) bodes << ",full_" << id << ",reduced_" << id;
+      bodes << "\n";
+      std::vector<FrequencyResponse> ff, fr;
+      for (std::size_t k = 0; k < ids.size(); ++k) {
+        ff.emplace_back(fullUsed[k]);
+        fr.emplace_back(fromLocalModel(model.points[k], model.dt));
+      }
+      for (Eigen::Index q = 0; q < w.size(); ++q) {
+        bodes << w(q);
+        for (std::size_t k = 0; k < ids.size(); ++k)
+          bodes << "," << ff[k].sigmaMax(w(q)) << "," << fr[k].sigmaMax(w(q));
+        bodes << "\n";
+      }
+      writeCsv(fs::path(a->report) / "poles.csv", poles.str());
+      writeCsv(fs::path(a->report) / "nu_gap.csv", nug.str());
+      writeCsv(fs::path(a->report) / "bode_sigma_max.csv", bodes.str());
+      std::ostringstream md;
+      md << "# snaprom reduce (" << a->method << ")\n\n```\n"
+         << summary << "\n"
+         << chk.summary() << "\n```\n\n"
+         << "| point | ρ | max ν-gap |\n|---|---|---|\n";
+      for (std::size_t k = 0; k < ids.size(); ++k)
+        md << "| " << ids[k] << " | " << gridUsed.value(k) << " | " << chk.max_nu_gap_grid(k) << " |\n";
+      md << "\nFiles: poles.csv (pole migration, full and reduced), nu_gap.csv (pointwise ν-gap, seed 000 "
+            "eq. 33, "
+            "at grid points and midpoints), bode_sigma_max.csv.\n";
+      writeCsv(fs::path(a->report) / "summary.md", md.str());
+      info["max_nu_gap_grid"] = chk.max_nu_gap_grid.maxCoeff();
+      if (chk.max_nu_gap_mid.size()) info["max_nu_gap_mid"] = chk.max_nu_gap_mid.maxCoeff();
+      ctx.info("report written to " + a->report);
+    }
+    info["n_z"] = model.nz();
+    info["output"] = a->output;
+    if (ctx.json) {
+      printJson(info);
+    } else {
+      std::cout << summary << "\n";
+    }
+    return 0;
+  };
+}
+
+Registrar reg("reduce",
+              "model-based reduction of the dataset's gridded linear models (oblique, modal, align)", setup);
+
+}  // namespace
+}  // namespace snaprom::cli
