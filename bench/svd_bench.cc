@@ -1,0 +1,232 @@
+// Randomized vs exact thin SVD on snapshot-like matrices (issue 8): m × n = 20000 × 2000 and
+// 20000 × 500 with a decaying spectrum, rank k = 20, oversampling p = 10, q = 2 power iterations.
+// Prints, measured in the same run: wall times and the speed ratio exact / randomized, the error
+// ratio ‖A − UΣVᵀ‖₂ / σ_{k+1} of both, achieved GFLOP/s and GB/s of the sketch passes against a
+// DGEMM and a STREAM-triad measurement, and (with --python) scikit-learn's randomized_svd and
+// NumPy's svd on the same matrix (bench/svd_baseline.py, /usr/bin/python3).
+//
+// usage: bench_svd [--sizes 20000x2000,20000x500] [--python] [--repeat 3] [--tmp DIR] [--no-exact]
+#include <omp.h>
+
+#include <Eigen/Dense>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "linalg/exact_svd.h"
+#include "linalg/gaussian_sketch.h"
+#include "linalg/randomized_svd.h"
+
+using Eigen::Index;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double seconds(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Snapshot-like test matrix A = G₁ diag(s) G₂ᵀ / √(m n): Gaussian factors (nearly orthogonal
+// columns), s_j = 1/(1 + (j/10)²) + 1e-4 (fast algebraic decay, then a noise floor as in
+// simulation snapshots). The exact singular values come from the exact SVD below.
+MatrixXd snapshotLike(Index m, Index n) {
+  const MatrixXd G1 = snaprom::gaussianMatrix(m, n, 1) / std::sqrt(double(m));
+  MatrixXd G2 = snaprom::gaussianMatrix(n, n, 2) / std::sqrt(double(n));
+  for (Index j = 0; j < n; ++j) G2.col(j) *= 1.0 / (1.0 + (j / 10.0) * (j / 10.0)) + 1e-4;
+  return G1 * G2.transpose();
+}
+
+// ‖A − U diag(S) Vᵀ‖₂ exactly: λ_max(EᵀE)^{1/2} with EᵀE by a symmetric rank-k update (dsyrk).
+double residualNorm(const MatrixXd& A, const MatrixXd& U, const VectorXd& S, const MatrixXd& V) {
+  MatrixXd E = A;
+  E.noalias() -= U * S.asDiagonal() * V.transpose();
+  MatrixXd G = MatrixXd::Zero(E.cols(), E.cols());
+  G.selfadjointView<Eigen::Lower>().rankUpdate(E.transpose());
+  const Eigen::SelfAdjointEigenSolver<MatrixXd> es(G, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
+}
+
+double dgemmGflops() {
+  const Index s = 2000;
+  const MatrixXd A = snaprom::gaussianMatrix(s, s, 7), B = snaprom::gaussianMatrix(s, s, 8);
+  MatrixXd C(s, s);
+  C.noalias() = A * B;  // warm-up
+  double best = 1e30;
+  for (int r = 0; r < 3; ++r) {
+    const auto t0 = Clock::now();
+    C.noalias() = A * B;
+    best = std::min(best, seconds(t0));
+  }
+  return 2.0 * double(s) * s * s / best / 1e9;
+}
+
+// STREAM triad a = b + 3 c over 3 × 80 MB (OpenMP), best of 5, counting 24 bytes per element.
+double triadGBs() {
+  const std::size_t n = 10'000'000;
+  std::vector<double> a(n), b(n, 1.0), c(n, 2.0);
+  double best = 1e30;
+  for (int r = 0; r < 6; ++r) {
+    const auto t0 = Clock::now();
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) a[i] = b[i] + 3.0 * c[i];
+    if (r > 0) best = std::min(best, seconds(t0));
+  }
+  if (a[n / 2] != 7.0) std::printf("triad check failed\n");
+  return 24.0 * double(n) / best / 1e9;
+}
+
+void writeNpy(const std::filesystem::path& file, const MatrixXd& A) {
+  std::ostringstream h;
+  h << "{'descr': '<f8', 'fortran_order': True, 'shape': (" << A.rows() << ", " << A.cols() << "), }";
+  std::string header = h.str();
+  const std::size_t total = 10 + header.size() + 1;
+  header.append((64 - total % 64) % 64, ' ');
+  header.push_back('\n');
+  std::ofstream out(file, std::ios::binary);
+  out.write("\x93NUMPY\x01\x00", 8);
+  const unsigned short len = static_cast<unsigned short>(header.size());
+  out.put(char(len & 0xff));
+  out.put(char(len >> 8));
+  out << header;
+  out.write(reinterpret_cast<const char*>(A.data()), std::streamsize(sizeof(double) * A.size()));
+}
+
+std::map<std::string, double> runPython(const std::filesystem::path& npy, Index k, Index p, int q,
+                                        double sigma_k1) {
+  const std::string script = std::string(SNAPROM_SOURCE_DIR) + "/bench/svd_baseline.py";
+  const std::string out = npy.string() + ".txt";
+  std::ostringstream cmd;
+  cmd << "/usr/bin/python3 " << script << " " << npy.string() << " --rank " << k << " --oversampling " << p
+      << " --power-iterations " << q << " --sigma-k1 " << sigma_k1 << " > " << out;
+  std::map<std::string, double> r;
+  if (std::system(cmd.str().c_str()) != 0) {
+    std::printf("  python baseline failed: %s\n", cmd.str().c_str());
+    return r;
+  }
+  std::ifstream in(out);
+  for (std::string key; in >> key;) {
+    double v;
+    if (in >> v) r[key] = v;
+  }
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::pair<Index, Index>> sizes = {{20000, 2000}, {20000, 500}};
+  bool python = false, exact = true;
+  int repeat = 3;
+  std::filesystem::path tmp = std::filesystem::temp_directory_path();
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--python") {
+      python = true;
+    } else if (a == "--no-exact") {
+      exact = false;
+    } else if (a == "--repeat" && i + 1 < argc) {
+      repeat = std::atoi(argv[++i]);
+    } else if (a == "--tmp" && i + 1 < argc) {
+      tmp = argv[++i];
+    } else if (a == "--sizes" && i + 1 < argc) {
+      sizes.clear();
+      std::stringstream ss(argv[++i]);
+      for (std::string item; std::getline(ss, item, ',');) {
+        long m = 0, n = 0;
+        if (std::sscanf(item.c_str(), "%ldx%ld", &m, &n) == 2) sizes.emplace_back(m, n);
+      }
+    } else {
+      std::fprintf(stderr,
+                   "usage: bench_svd [--sizes MxN,...] [--python] [--repeat R] [--tmp DIR] [--no-exact]\n");
+      return 2;
+    }
+  }
+  const Index k = 20, p = 10;
+  const int q = 2;
+  std::printf("machine: %d OpenMP threads; BLAS: %s\n", omp_get_max_threads(),
+              snaprom::lapackAvailable() ? "OpenBLAS + LAPACKE" : "Eigen kernels");
+  const double gflops = dgemmGflops(), gbs = triadGBs();
+  std::printf("roofline: DGEMM 2000^3 %.1f GFLOP/s, STREAM triad %.1f GB/s\n", gflops, gbs);
+
+  for (const auto& [m, n] : sizes) {
+    std::printf("\n== %ld x %ld, rank %ld, p = %ld, q = %d\n", long(m), long(n), long(k), long(p), q);
+    auto t0 = Clock::now();
+    const MatrixXd A = snapshotLike(m, n);
+    std::printf("  generate: %.2f s\n", seconds(t0));
+
+    snaprom::RandomizedSvdOptions o;
+    o.rank = k;
+    o.oversampling = p;
+    o.power_iterations = q;
+    snaprom::SvdResult rs;
+    double t_rand = 1e30;
+    for (int r = 0; r < repeat; ++r) {
+      t0 = Clock::now();
+      snaprom::SvdResult run = snaprom::randomizedSvd(A, o);
+      const double t = seconds(t0);
+      if (t < t_rand) {
+        t_rand = t;
+        rs = std::move(run);
+      }
+    }
+    double t_pass = 0;
+    for (const auto& [name, t] : rs.timings)
+      if (name == "sketch" || name == "power_iterations" || name == "project") t_pass += t;
+    const double bytes = double(rs.passes) * double(m) * double(n) * 8.0;
+    const double flops = double(rs.passes) * 2.0 * double(m) * double(n) * double(rs.sketch_size);
+    std::printf(
+        "  randomized: %.3f s (best of %d), %ld passes; products %.3f s = %.1f GB/s (%.0f%% of triad), "
+        "%.1f GFLOP/s (%.0f%% of DGEMM)\n",
+        t_rand, repeat, rs.passes, t_pass, bytes / t_pass / 1e9, 100.0 * bytes / t_pass / 1e9 / gbs,
+        flops / t_pass / 1e9, 100.0 * flops / t_pass / 1e9 / gflops);
+
+    VectorXd s_exact;
+    double t_exact = 0, err_exact = 0;
+    if (exact) {
+      t0 = Clock::now();
+      const snaprom::SvdResult re = snaprom::exactSvd(A);
+      t_exact = seconds(t0);
+      s_exact = re.S;
+      err_exact = residualNorm(A, re.U.leftCols(k), re.S.head(k), re.V.leftCols(k));
+      std::printf("  exact (%s): %.3f s\n", re.method.c_str(), t_exact);
+    } else {
+      s_exact = snaprom::exactSvd(A, {snaprom::ExactSvdOptions::Method::kAuto, 0, false, false}).S;
+    }
+    const double sk1 = s_exact(k);
+    const double err_rand = residualNorm(A, rs.U, rs.S, rs.V);
+    std::printf("  sigma_k = %.6e, sigma_{k+1} = %.6e\n", s_exact(k - 1), sk1);
+    std::printf("  error ratio ||A - U S V^T||_2 / sigma_{k+1}: randomized %.6f", err_rand / sk1);
+    if (exact) std::printf(", exact %.6f", err_exact / sk1);
+    std::printf("\n  max relative error of the %ld singular values: %.2e\n", long(k),
+                ((rs.S - s_exact.head(k)).array() / s_exact.head(k).array()).abs().maxCoeff());
+    if (exact) std::printf("  SPEED RATIO exact / randomized: %.1fx\n", t_exact / t_rand);
+
+    if (python) {
+      const std::filesystem::path npy =
+          tmp / ("snaprom_svd_bench_" + std::to_string(m) + "x" + std::to_string(n) + ".npy");
+      writeNpy(npy, A);
+      const auto py = runPython(npy, k, p, q, sk1);
+      std::filesystem::remove(npy);
+      std::filesystem::remove(npy.string() + ".txt");
+      if (py.count("sklearn_time")) {
+        std::printf("  sklearn randomized_svd: %.3f s, error ratio %.6f -> snaprom is %.1fx faster\n",
+                    py.at("sklearn_time"), py.at("sklearn_error_ratio"), py.at("sklearn_time") / t_rand);
+      }
+      if (py.count("numpy_time")) {
+        std::printf("  numpy svd: %.3f s, error ratio %.6f -> snaprom randomized is %.1fx faster",
+                    py.at("numpy_time"), py.at("numpy_error_ratio"), py.at("numpy_time") / t_rand);
+        if (exact) std::printf(", snaprom exact / numpy %.2f", t_exact / py.at("numpy_time"));
+        std::printf("\n");
+      }
+    }
+  }
+  return 0;
+}
