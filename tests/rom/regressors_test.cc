@@ -209,6 +209,14 @@ TEST_F(Exactness, AdmdcBankAndSingleDmdc) {
       EXPECT_LT(relErr(sim.x.leftCols(199), tr.x.leftCols(199)), kExact) << "lifted states " << j;
     }
   }
+  // Known output map y = C x̂ + D u + P u⁺ (C = C_ξ Tᵀ in the lifted coordinates): exact too.
+  DmdcOptions km = o;
+  km.output = DmdcOutput::known_map;
+  km.output_C = f.plants[0].C * f.T.transpose();
+  km.output_D = f.plants[0].D;
+  km.output_P = f.plants[0].P;
+  const DmdcLocal dk = fitDmdc(f.data.points[0], km);
+  EXPECT_LT(relErr(simulateLocal(dk.model, inputs[0], 200), truths[0]), kExact) << "dmdc known output map";
   // Plain DMDc (no U1) cannot represent R, P: it must be clearly worse than exact.
   DmdcOptions plain = o;
   plain.algebraic = false;
