@@ -129,6 +129,7 @@ class WingPlant {
   Eigen::MatrixXd Cq_, Cg_, Cs_, D_;  // output rows on q, Γ_b, σ; feedthrough (column r)
 
   void assemble();
+  friend class WingNonlinear;  // NL-A reuses the linear coupling operators (PLANT.md §4)
 };
 
 // Eigen-analysis of the explicit A (PLANT.md §5 V7): discrete λ, continuous equivalent
