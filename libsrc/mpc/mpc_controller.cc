@@ -54,6 +54,7 @@ void MpcController::init() {
   else
     ceres_ = std::make_unique<CeresBoxQpSolver>(n, options_.ceres);
   y_free_.setZero(pred_->horizon() * pred_->ny());
+  y_pred_.setZero(pred_->horizon() * pred_->ny());
   r_dev_.setZero(pred_->horizon() * cost_.trackedSize());
   u_prev_dev_.setZero(pred_->nc());
   lb_.setZero(n);
@@ -121,6 +122,8 @@ const MpcStepInfo& MpcController::step(const Eigen::Ref<const Eigen::MatrixXd>& 
     plan_ = ceres_->solution();
   }
   info_.predicted_cost = cost_.evaluate(plan_);
+  y_pred_.noalias() = pred_->theta() * plan_;
+  y_pred_ += y_free_ + pred_->ybar();
   for (Eigen::Index c = 0; c < nc; ++c) u_out(c) = plan_(c) + pred_->ubar()(c);
   info_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return info_;

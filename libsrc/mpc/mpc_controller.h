@@ -68,6 +68,8 @@ class MpcController {
   // Decision of the last step: input deviations ũ_0 … ũ_{N−1} (N·n_c).
   const Eigen::VectorXd& plan() const { return plan_; }
   const MpcStepInfo& lastStep() const { return info_; }
+  // Absolute outputs the model predicts for the plan of the last step, ŷ_0 … ŷ_{N−1} (N·n_y).
+  const Eigen::VectorXd& predictedOutputs() const { return y_pred_; }
 
  private:
   MpcControllerOptions options_;
@@ -76,7 +78,7 @@ class MpcController {
   void init();
   std::unique_ptr<BoxQpSolver> own_;
   std::unique_ptr<CeresBoxQpSolver> ceres_;
-  Eigen::VectorXd y_free_, r_dev_, u_prev_dev_, lb_, ub_, plan_, warm_;
+  Eigen::VectorXd y_free_, y_pred_, r_dev_, u_prev_dev_, lb_, ub_, plan_, warm_;
   MpcStepInfo info_;
   bool first_ = true;
 };

@@ -1,0 +1,75 @@
+#pragma once
+// Closed loop of an MPC controller with a full-order plant (seed 003 Sec. 4.4): at every sample t
+// the plant state x_{t−1} is mapped to the prediction model's state (estimator), the controller
+// chooses u_t (controlled channels; the other channels carry the scenario's disturbance inputs,
+// e.g. gust + turbulence angle of attack, unmeasured: the controller holds their last value), and
+// the plant steps x_t = f(ρ_{t−1}; x_{t−1}, u_{t−1}, u_t). The closed-loop cost is eq. (23) summed
+// over the run with the plant's outputs:
+//   J_CL = Σ_{t=1}^{T} ‖y_t − r_t‖²_N + ‖ũ_t‖²_M + ‖Δũ_t‖²_{MΔ},  ũ_t = u_t − u_trim (controlled).
+// Plant and estimator are interfaces so that this library does not depend on solvers/.
+#include <Eigen/Dense>
+#include <functional>
+#include <string>
+
+#include "core/diagnostics.h"
+#include "mpc/mpc_controller.h"
+
+namespace snaprom {
+
+class ClosedLoopPlant {
+ public:
+  virtual ~ClosedLoopPlant() = default;
+  virtual Eigen::Index nx() const = 0;
+  virtual Eigen::Index nu() const = 0;
+  virtual Eigen::Index ny() const = 0;
+  // x_next = f(ρ; x, u_k, u_{k+1}) and y_k = g(ρ; x_k, u_k, u_{k+1}).
+  virtual void step(double rho, const Eigen::Ref<const Eigen::VectorXd>& x,
+                    const Eigen::Ref<const Eigen::VectorXd>& uk, const Eigen::Ref<const Eigen::VectorXd>& uk1,
+                    Eigen::Ref<Eigen::VectorXd> x_next) = 0;
+  virtual void output(double rho, const Eigen::Ref<const Eigen::VectorXd>& x,
+                      const Eigen::Ref<const Eigen::VectorXd>& uk,
+                      const Eigen::Ref<const Eigen::VectorXd>& uk1, Eigen::Ref<Eigen::VectorXd> y) = 0;
+};
+
+// z = estimate(ρ, x): the prediction model's state from the plant state (projection onto the ROM
+// basis, identity for the exact operators, member projections for the aDMDc bank).
+using StateEstimator = std::function<void(double rho, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                          Eigen::Ref<Eigen::VectorXd> z)>;
+
+struct ClosedLoopScenario {
+  Eigen::RowVectorXd rho;     // ρ_t, t = 0 … T (e.g. the speed schedule)
+  Eigen::MatrixXd inputs;     // n_u × (T+1) plant inputs; controlled rows are overwritten by the MPC
+  Eigen::MatrixXd reference;  // n_t × (T+1) absolute references of the tracked outputs
+  Eigen::VectorXd u_trim;     // n_c trim of the controlled inputs for ũ in J_CL (empty: 0)
+  Eigen::VectorXd x0;         // initial plant state (empty: 0, the trim)
+};
+
+struct ClosedLoopOptions {
+  // Predict along the known schedule ρ_{t−1} … ρ_{t+N−1} instead of freezing ρ_{t−1}.
+  bool known_schedule = false;
+};
+
+struct ClosedLoopResult {
+  Eigen::MatrixXd y;           // n_y × (T+1) plant outputs
+  Eigen::MatrixXd u;           // n_u × (T+1) applied inputs
+  Eigen::MatrixXd reference;   // n_t × (T+1)
+  Eigen::MatrixXd predicted;   // n_t × (T+1): the controller's one-step prediction of y_t made at t
+  Eigen::RowVectorXd step_ms;  // wall time of the MPC step at each t (0 at t = 0)
+  double J_CL = 0.0, J_tracking = 0.0, J_effort = 0.0, J_rate = 0.0;
+  Eigen::VectorXd tracking_rms;      // per tracked output, RMS of y − r over t = 1 … T
+  Eigen::VectorXd prediction_rms;    // per tracked output, RMS of y_t − ŷ_t (one-step model error)
+  int qp_not_solved = 0;             // steps whose QP did not report success
+  int outside_grid = 0;              // steps with ρ outside the model's grid
+  double max_bound_violation = 0.0;  // max over t of how far u_t left [u_min, u_max] (0 expected)
+  double median_step_ms = 0.0, max_step_ms = 0.0;
+  Warnings warnings;
+  std::string summary() const;
+};
+
+// Throws InputError on inconsistent sizes. The controller's tracked outputs index the plant outputs.
+ClosedLoopResult runClosedLoop(ClosedLoopPlant& plant, MpcController& mpc, const StateEstimator& estimate,
+                               const ClosedLoopScenario& scenario,
+                               const MpcControllerOptions& controller_options,
+                               const ClosedLoopOptions& options = {});
+
+}  // namespace snaprom

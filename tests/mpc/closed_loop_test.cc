@@ -1,0 +1,134 @@
+// Closed loop around a synthetic full-order LPV plant: with the plant's own (exact) model as the
+// prediction model and no disturbance, the controller's one-step prediction equals the plant output
+// at every step (checks the timing of the loop against the prediction, including the u_{k+1}
+// feed-through); the input bounds are never left; own and Ceres backends give the same loop; a
+// disturbance makes the prediction differ and J_CL grow.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "mpc/closed_loop.h"
+#include "support/test_support.h"
+
+namespace snaprom {
+namespace {
+
+// Plant = linear interpolation of two LTI points (A, B, R, C, D) in ρ ∈ [20, 50]; P = 0.
+struct TwoPointPlant final : ClosedLoopPlant {
+  LpvModel m;  // the exact model (points carry the plant matrices; trims 0)
+  Eigen::Index nx() const override { return m.nz(); }
+  Eigen::Index nu() const override { return m.nu(); }
+  Eigen::Index ny() const override { return m.ny(); }
+  void step(double rho, const Eigen::Ref<const Eigen::VectorXd>& x,
+            const Eigen::Ref<const Eigen::VectorXd>& uk, const Eigen::Ref<const Eigen::VectorXd>& uk1,
+            Eigen::Ref<Eigen::VectorXd> xn) override {
+    const LocalModel p = m.at(rho);
+    xn = p.F * x + p.G * uk + p.L * uk1;
+  }
+  void output(double rho, const Eigen::Ref<const Eigen::VectorXd>& x,
+              const Eigen::Ref<const Eigen::VectorXd>& uk, const Eigen::Ref<const Eigen::VectorXd>& uk1,
+              Eigen::Ref<Eigen::VectorXd> y) override {
+    const LocalModel p = m.at(rho);
+    y = p.H * x + p.D * uk + p.P * uk1;
+  }
+};
+
+TwoPointPlant makePlant(std::mt19937_64& rng) {
+  std::normal_distribution<double> g;
+  auto rnd = [&](Eigen::Index r, Eigen::Index c, double s) {
+    Eigen::MatrixXd a(r, c);
+    for (Eigen::Index i = 0; i < a.size(); ++i) a.data()[i] = s * g(rng);
+    return a;
+  };
+  TwoPointPlant pl;
+  pl.m.dt = 0.006;
+  pl.m.grid = Grid::fromValues({20.0, 50.0}, "V");
+  for (int j = 0; j < 2; ++j) {
+    LocalModel p;
+    const Eigen::MatrixXd A = rnd(20, 20, 1.0);
+    p.F = A * (0.95 / A.eigenvalues().cwiseAbs().maxCoeff());
+    p.G = rnd(20, 2, 0.2);
+    p.L = rnd(20, 2, 1.0);
+    p.H = rnd(2, 20, 0.3);
+    p.D = rnd(2, 2, 0.1);
+    p.P = Eigen::MatrixXd::Zero(2, 2);
+    p.zbar = Eigen::VectorXd::Zero(20);
+    p.ubar = Eigen::VectorXd::Zero(2);
+    p.ybar = Eigen::VectorXd::Zero(2);
+    pl.m.points.push_back(p);
+  }
+  return pl;
+}
+
+ClosedLoopScenario scenario(Eigen::Index T, bool disturbed, std::mt19937_64& rng) {
+  std::normal_distribution<double> g;
+  ClosedLoopScenario sc;
+  sc.rho.resize(T + 1);
+  sc.inputs.setZero(2, T + 1);
+  sc.reference.resize(1, T + 1);
+  for (Eigen::Index t = 0; t <= T; ++t) {
+    sc.rho(t) = 27.0 + 23.0 * double(t) / double(T);
+    sc.reference(0, t) = t > T / 3 ? 1.0 : 0.0;
+    if (disturbed) sc.inputs(0, t) = 0.3 * g(rng);
+  }
+  return sc;
+}
+
+MpcControllerOptions options(QpBackend b) {
+  MpcControllerOptions o;
+  o.prediction.horizon = 10;
+  o.prediction.controlled = {1};
+  o.weights = MpcWeights::scalar({0}, 1300.0, 10.0, 0.1, 1, 1);
+  o.u_min = Eigen::VectorXd::Constant(1, -0.5);
+  o.u_max = Eigen::VectorXd::Constant(1, 0.5);
+  o.backend = b;
+  return o;
+}
+
+TEST(ClosedLoop, ExactModelPredictsPlantAndBoundsHold) {
+  std::mt19937_64 rng(test::testSeed());
+  TwoPointPlant plant = makePlant(rng);
+  auto sc = scenario(300, false, rng);
+  const StateEstimator identity = [](double, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     Eigen::Ref<Eigen::VectorXd> z) { z = x; };
+  for (bool known : {false, true}) {
+    const auto opt = options(QpBackend::own);
+    MpcController mpc(plant.m, opt);
+    ClosedLoopOptions clo;
+    clo.known_schedule = known;
+    // Frozen prediction is exact only when ρ does not move; the known schedule is exact always.
+    if (!known)
+      sc.rho.setConstant(35.0);
+    else
+      sc = scenario(300, false, rng);
+    const auto res = runClosedLoop(plant, mpc, identity, sc, opt, clo);
+    // Step t−1 → t with M(ρ_{t−1}), output at t with M(ρ_t): as the plant.
+    EXPECT_TRUE(test::matricesNear(res.predicted.rightCols(300), res.y.topRows(1).rightCols(300), 1e-9,
+                                   "one-step prediction vs plant"))
+        << res.summary();
+    EXPECT_LE(res.max_bound_violation, 0.0);
+    EXPECT_EQ(res.qp_not_solved, 0);
+    EXPECT_GT(((res.u.row(1).array().abs() - 0.5).abs() < 1e-12).count(), 0) << "bounds must become active";
+    EXPECT_NEAR(res.J_CL, res.J_tracking + res.J_effort + res.J_rate, 1e-9 * res.J_CL);
+  }
+}
+
+TEST(ClosedLoop, OwnAndCeresBackendsGiveTheSameLoop) {
+  std::mt19937_64 rng(test::testSeed() + 1);
+  TwoPointPlant plant = makePlant(rng);
+  const auto sc = scenario(120, true, rng);
+  const StateEstimator identity = [](double, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     Eigen::Ref<Eigen::VectorXd> z) { z = x; };
+  const auto o1 = options(QpBackend::own), o2 = options(QpBackend::ceres);
+  MpcController m1(plant.m, o1), m2(plant.m, o2);
+  const auto r1 = runClosedLoop(plant, m1, identity, sc, o1);
+  const auto r2 = runClosedLoop(plant, m2, identity, sc, o2);
+  EXPECT_TRUE(test::matricesNear(r2.u, r1.u, 1e-6, "inputs, Ceres vs own"));
+  EXPECT_NEAR(r2.J_CL, r1.J_CL, 1e-6 * r1.J_CL);
+  // The unmeasured disturbance makes the one-step prediction err.
+  EXPECT_GT(r1.prediction_rms(0), 1e-3);
+}
+
+}  // namespace
+}  // namespace snaprom
