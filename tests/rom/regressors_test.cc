@@ -5,6 +5,7 @@
 // behaviour of issue 4 check (d).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 
 #include "core/error.h"
@@ -119,18 +120,21 @@ class Exactness : public ::testing::Test {
     for (const auto& p : f.plants) {
       Eigen::MatrixXd u = randn(kNu, 201, g);
       u.colwise() += p.ubar;
-      u.row(0) =
-          (Eigen::ArrayXd::LinSpaced(201, 0, 20).sin()).matrix().transpose() + p.ubar.row(0);  // NEW input
+      // NEW input: a sine on channel 0 (never seen in training) plus random values on the others.
+      u.row(0) = (Eigen::ArrayXd::LinSpaced(201, 0, 20).sin() + p.ubar(0)).matrix().transpose();
       inputs.push_back(u);
       truths.push_back(runPlant(p, f.T, u, 200).y);
     }
   }
   void expectExact(const LpvModel& m, const std::string& what) {
+    double worst = 0;
     for (std::size_t j = 0; j < f.plants.size(); ++j) {
       const LocalModel lm = m.at(f.data.grid.value(static_cast<Eigen::Index>(j)));
       const double e = relErr(simulateLocal(lm, inputs[j], 200), truths[j]);
       EXPECT_LT(e, kExact) << what << " at point " << j;
+      worst = std::max(worst, e);
     }
+    std::printf("%s: worst relative output error on the new input %.2e\n", what.c_str(), worst);
   }
   Fixture f;
   std::vector<Eigen::MatrixXd> inputs, truths;
