@@ -12,6 +12,7 @@
 #include "io/dataset_file.h"
 #include "io/importer.h"
 #include "io/snapshot_conventions.h"
+#include "io/streamed_operator.h"
 #include "support/test_support.h"
 
 namespace snaprom {
@@ -81,6 +82,33 @@ TEST(FlexwingImport, PresetGivesTheAuthorsPairs) {
         test::matricesNearAbs(s.Y0.col(498), t.y.col(499) - t.y.col(0), 0.0, "Y0(:,498) = y(499) - y(0)"));
     EXPECT_TRUE(test::matricesNearAbs(s.U0, t.u.leftCols(499), 0.0, "U0 = u(k)"));
     EXPECT_TRUE(test::matricesNearAbs(s.U1, t.u.rightCols(499), 0.0, "U1 = u(k+1)"));
+  }
+
+  // Streamed X0 of all six speeds (authors' mean trims) equals the in-memory column stack.
+  {
+    const DatasetReader reader(f);
+    StreamedOperatorOptions so;
+    so.chunk_columns = 128;
+    const auto blocks = StreamedSnapshotOperator::blocksFor(reader, {}, o, {RunRole::training}, so);
+    const StreamedSnapshotOperator op(reader, blocks, so);
+    ASSERT_EQ(op.rows(), 618);
+    ASSERT_EQ(op.cols(), 6 * 499);
+    Eigen::MatrixXd X0(618, 6 * 499);
+    for (int i = 0; i < 6; ++i)
+      X0.middleCols(499 * i, 499) = SnapshotSet::build(d.points[i].runs, nullptr, o, d.points[i].id).X0;
+    Eigen::MatrixXd Om = Eigen::MatrixXd::Random(op.cols(), 20), Y(op.rows(), 20),
+                    Z = Eigen::MatrixXd::Random(618, 20), W(op.cols(), 20);
+    const auto s0 = std::chrono::steady_clock::now();
+    op.apply(Om, Y);
+    op.applyTranspose(Z, W);
+    const auto s1 = std::chrono::steady_clock::now();
+    std::cout << "flexwing streamed apply+applyTranspose (618 x 2994, k = 20): "
+              << std::chrono::duration<double>(s1 - s0).count() << " s, relative errors "
+              << (Y - X0 * Om).norm() / (X0 * Om).norm() << ", "
+              << (W - X0.transpose() * Z).norm() / (X0.transpose() * Z).norm() << "\n";
+    // 1e-12: chunked summation of 2994 terms; see tests/io/streamed_operator_test.cc.
+    EXPECT_TRUE(test::matricesNear(Y, X0 * Om, 1e-12, "streamed X0 * Omega"));
+    EXPECT_TRUE(test::matricesNear(W, X0.transpose() * Z, 1e-12, "streamed X0^T * Z"));
   }
 
   if (std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") != 0) return;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 
 #include "core/error.h"
@@ -84,6 +85,10 @@ void checkProducts(const LinearOperator& op, const Eigen::MatrixXd& X0, std::mt1
   op.applyTranspose(Y, AtY);
   EXPECT_TRUE(test::matricesNear(AX, X0 * X, kTol, "streamed X0 * X"));
   EXPECT_TRUE(test::matricesNear(AtY, X0.transpose() * Y, kTol, "streamed X0^T * Y"));
+  const double ea = (AX - X0 * X).norm() / (X0 * X).norm();
+  const double et = (AtY - X0.transpose() * Y).norm() / (X0.transpose() * Y).norm();
+  std::printf("streamed %ldx%ld: relative error apply %.2e, applyTranspose %.2e\n",
+              static_cast<long>(X0.rows()), static_cast<long>(X0.cols()), ea, et);
 }
 
 TEST(StreamedOperator, EqualsInMemoryX0ForEveryTrimSource) {
