@@ -583,7 +583,11 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
   d.attributes["created_by"] = "snaprom plant generate";
   d.attributes["plant"] = fam.name;
   d.attributes["plant_config"] = fam.config_json;
-  d.attributes["generator_options"] = opt.toJson().dump();
+  DatasetGeneratorOptions effective = opt;  // record the resolved amplitudes, not just the overrides
+  effective.amplitudes = nlohmann::json::object();
+  for (std::size_t c = 0; c < fam.inputs.size(); ++c)
+    effective.amplitudes[fam.inputs[c]] = amp(static_cast<Eigen::Index>(c));
+  d.attributes["generator_options"] = effective.toJson().dump();
   d.attributes["sweep_scheduling"] =
       "plant at V(t): linear interpolation in V of the two bracketing frozen grid plants, "
       "x_{k+1} = sum_j w_j(V_k)(A_j x_k + B_j u_k + R_j u_{k+1}), y_k = sum_j w_j(V_k)(C_j x_k + D_j u_k); "

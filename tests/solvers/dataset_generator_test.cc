@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <fstream>
 
 #include "core/error.h"
 #include "io/dataset_file.h"
@@ -176,6 +177,28 @@ TEST(DatasetGenerator, ExportedOperatorsReproduceTheRuns) {
   auto bad = r.dataset;
   bad.attributes.erase("generator_options");
   EXPECT_THROW(addLinearModels(bad), InputError);
+}
+
+TEST(DatasetGenerator, StandardRecipesAreValid) {
+  // datasets/standard/*.json load and validate; the default recipe equals the built-in defaults.
+  for (const char* f : {"seed003_wing.json", "seed003_wing_grid8.json", "typical_section.json"}) {
+    std::ifstream in(test::sourceDir() / "datasets/standard" / f);
+    ASSERT_TRUE(in) << f;
+    nlohmann::json j;
+    in >> j;
+    EXPECT_NO_THROW(DatasetGeneratorOptions::fromJson(j)) << f;
+  }
+  std::ifstream in(test::sourceDir() / "datasets/standard/seed003_wing.json");
+  nlohmann::json j;
+  in >> j;
+  nlohmann::json a = DatasetGeneratorOptions::fromJson(j).toJson(), b = DatasetGeneratorOptions{}.toJson();
+  // The recipe spells out the PLANT.md §2.6 amplitudes that the defaults leave implicit.
+  EXPECT_DOUBLE_EQ(a["amplitudes"]["alpha"].get<double>(), M_PI / 180.0);
+  EXPECT_DOUBLE_EQ(a["amplitudes"]["q"].get<double>(), 0.2);
+  EXPECT_DOUBLE_EQ(a["amplitudes"]["F_as"].get<double>(), M_PI / 90.0);
+  a.erase("amplitudes");
+  b.erase("amplitudes");
+  EXPECT_EQ(a, b) << a.dump() << "\n" << b.dump();
 }
 
 void expectOptionError(const nlohmann::json& j, const std::string& needle) {
