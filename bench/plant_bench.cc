@@ -43,14 +43,14 @@ void runCase(const char* name, const WingConfig& cfg, bool dense_baseline) {
   const double t_build = now() - t0;
   const Eigen::MatrixXd U = inputs(501);
   const double t1 = now();
-  const Trajectory tr = w.simulate(U);
+  const Trajectory tr = w.simulate(U, Eigen::VectorXd(), dense_baseline);
   const double t_sim = now() - t1;
   const double mb_aw = 8.0 * static_cast<double>(w.lattice().K) * w.lattice().Kw / 1e6;
-  std::printf("%-8s n_x = %7ld (K = %ld, K_w = %ld, n_q = %ld): assembly %.3f s, 500 steps %.3f s "
-              "(%.3f ms/step), A_w %.1f MB, peak RSS %.0f MB\n",
-              name, static_cast<long>(w.nx()), static_cast<long>(w.lattice().K),
-              static_cast<long>(w.lattice().Kw), static_cast<long>(w.layout().nq), t_build, t_sim,
-              1e3 * t_sim / 500.0, mb_aw, peakRssMb());
+  std::printf(
+      "%-8s n_x = %7ld (K = %ld, K_w = %ld, n_q = %ld): assembly %.3f s, 500 steps %.3f s "
+      "(%.3f ms/step), A_w %.1f MB, peak RSS %.0f MB\n",
+      name, static_cast<long>(w.nx()), static_cast<long>(w.lattice().K), static_cast<long>(w.lattice().Kw),
+      static_cast<long>(w.layout().nq), t_build, t_sim, 1e3 * t_sim / 500.0, mb_aw, peakRssMb());
   for (const auto& t : w.timings()) std::printf("           %-10s %.3f s\n", t.first.c_str(), t.second);
   if (!dense_baseline) return;
   const double t2 = now();
@@ -68,10 +68,10 @@ void runCase(const char* name, const WingConfig& cfg, bool dense_baseline) {
     }
   }
   const double t_dense = now() - t3;
-  std::printf("           explicit (A,B,R) formation %.3f s; dense 500-step loop %.4f s; "
-              "structured/dense time ratio %.2f; max |y_struct - y_dense| / max |y| = %.2e\n",
-              t_op, t_dense, t_sim / t_dense,
-              (tr.y - Y).cwiseAbs().maxCoeff() / Y.cwiseAbs().maxCoeff());
+  std::printf(
+      "           explicit (A,B,R) formation %.3f s; dense 500-step loop %.4f s; "
+      "structured/dense time ratio %.2f; max |y_struct - y_dense| / max |y| = %.2e\n",
+      t_op, t_dense, t_sim / t_dense, (tr.y - Y).cwiseAbs().maxCoeff() / Y.cwiseAbs().maxCoeff());
 }
 
 }  // namespace

@@ -320,7 +320,7 @@ Eigen::VectorXd WingPlant::output(const Eigen::Ref<const Eigen::VectorXd>& x,
 }
 
 Trajectory WingPlant::simulate(const Eigen::Ref<const Eigen::MatrixXd>& U,
-                               const Eigen::Ref<const Eigen::VectorXd>& x0) const {
+                               const Eigen::Ref<const Eigen::VectorXd>& x0, bool store_states) const {
   if (U.rows() != kNumInputs || U.cols() < 1)
     throw InputError("WingPlant::simulate: inputs are " + std::to_string(U.rows()) + " x " +
                      std::to_string(U.cols()) + ", expected 6 x (T+1) with T+1 >= 1");
@@ -330,16 +330,18 @@ Trajectory WingPlant::simulate(const Eigen::Ref<const Eigen::MatrixXd>& U,
   Trajectory tr;
   const Eigen::Index n = U.cols();
   tr.u = U;
-  tr.x.resize(lay_.nx, n);
   tr.y.resize(kNumOutputs, n);
-  if (x0.size() == 0)
-    tr.x.col(0).setZero();
-  else
-    tr.x.col(0) = x0;
+  Eigen::VectorXd x = x0.size() == 0 ? Eigen::VectorXd::Zero(lay_.nx) : Eigen::VectorXd(x0);
+  Eigen::VectorXd xn(lay_.nx);
+  if (store_states) tr.x.resize(lay_.nx, n);
   for (Eigen::Index k = 0; k < n; ++k) {
+    if (store_states) tr.x.col(k) = x;
     const Eigen::Index k1 = std::min(k + 1, n - 1);
-    tr.y.col(k) = output(tr.x.col(k), U.col(k), U.col(k1));
-    if (k + 1 < n) step(tr.x.col(k), U.col(k), U.col(k + 1), tr.x.col(k + 1));
+    tr.y.col(k) = output(x, U.col(k), U.col(k1));
+    if (k + 1 < n) {
+      step(x, U.col(k), U.col(k + 1), xn);
+      x.swap(xn);
+    }
   }
   return tr;
 }

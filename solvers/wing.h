@@ -87,8 +87,11 @@ class WingPlant {
                          const Eigen::Ref<const Eigen::VectorXd>& uk1) const;
 
   // U: n_u × (T+1) inputs u_0..u_T; x0: n_x (empty = trim, x_0 = 0). Returns x, u, y for k = 0..T.
+  // store_states = false keeps only y and u (x gets 0 rows): for large n_x, where x would need
+  // 8 n_x (T+1) bytes.
   Trajectory simulate(const Eigen::Ref<const Eigen::MatrixXd>& U,
-                      const Eigen::Ref<const Eigen::VectorXd>& x0 = Eigen::VectorXd()) const;
+                      const Eigen::Ref<const Eigen::VectorXd>& x0 = Eigen::VectorXd(),
+                      bool store_states = true) const;
 
   // Consistent steady state x = (I − A)⁻¹ (B + R) u0, solved in structured form
   // (Γ_w rows = Γ_TE, a = v = 0, Ω² q = Q): a (K + n_q) dense system.
