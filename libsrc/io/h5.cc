@@ -451,6 +451,35 @@ DataSet Group::dataset(const std::string& rel) const {
   return DataSet(std::move(d), file_, p);
 }
 
+Eigen::MatrixXd Group::readMatrix(const std::string& rel, Layout layout, long rows, long cols,
+                                  const std::string& rule) const {
+  const DataSet d = dataset(rel);
+  const auto shape = d.shape();
+  const std::string p = join(path_, rel);
+  const std::string why = rule.empty() ? "" : " (" + rule + ")";
+  if (shape.size() != 2) fail(file_, p, "rank " + std::to_string(shape.size()) + ", expected 2" + why, false);
+  if ((rows >= 0 && static_cast<long>(shape[0]) != rows) ||
+      (cols >= 0 && static_cast<long>(shape[1]) != cols))
+    fail(file_, p,
+         "shape [" + std::to_string(shape[0]) + ", " + std::to_string(shape[1]) + "], expected [" +
+             (rows >= 0 ? std::to_string(rows) : std::string("*")) + ", " +
+             (cols >= 0 ? std::to_string(cols) : std::string("*")) + "]" + why,
+         false);
+  Eigen::MatrixXd M = d.read(layout);
+  if (!M.allFinite()) {
+    for (Eigen::Index j = 0; j < M.cols(); ++j)
+      for (Eigen::Index i = 0; i < M.rows(); ++i) {
+        const double v = M(i, j);
+        if (std::isfinite(v)) continue;
+        const std::string kind = std::isnan(v) ? "NaN" : (v > 0 ? "+Inf" : "-Inf");
+        if (layout == Layout::time_major)
+          fail(file_, p, kind + " at sample " + std::to_string(j) + ", column " + std::to_string(i), false);
+        fail(file_, p, kind + " at row " + std::to_string(i) + ", column " + std::to_string(j), false);
+      }
+  }
+  return M;
+}
+
 DataSet Group::writeMatrix(const std::string& name, const Eigen::Ref<const Eigen::MatrixXd>& M, Layout layout,
                            const WriteMatrixOptions& options) const {
   const std::string p = join(path_, name);

@@ -144,6 +144,12 @@ class Group : public Object {
   // Creates (with intermediate groups) a group that tracks creation order.
   Group createGroup(const std::string& rel) const;
   DataSet dataset(const std::string& rel) const;  // throws FileError "missing dataset"
+  // Reads a numeric dataset, checking its file shape [rows, cols] as h5py shows it (−1 = any) and
+  // that every value is finite. Errors: "<path>: shape [3, 4], expected [3, 5] (<rule>)",
+  // "<path>: NaN at row 2, column 0" (natural) or "… at sample 7, column 3" (time-major).
+  // The model-file reader's one-liner: F = g.readMatrix("F", Layout::natural, nz, nz, "F is [n_z, n_z]").
+  Eigen::MatrixXd readMatrix(const std::string& rel, Layout layout, long rows = -1, long cols = -1,
+                             const std::string& rule = "") const;
 
   DataSet writeMatrix(const std::string& name, const Eigen::Ref<const Eigen::MatrixXd>& M, Layout layout,
                       const WriteMatrixOptions& options = {}) const;

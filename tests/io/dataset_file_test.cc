@@ -380,5 +380,28 @@ TEST(H5, StringAttributesFixedAndVariableLength) {
   expectError([&] { f.root().dataset("a/zz"); }, {"a/zz", "missing dataset"});
 }
 
+TEST(H5, ReadMatrixChecksShapeAndValues) {
+  test::TempDir tmp;
+  const std::string p = (tmp / "m.h5").string();
+  Eigen::MatrixXd F = Eigen::MatrixXd::Random(3, 4);
+  {
+    h5::File f = h5::File::create(p);
+    const h5::Group g = f.root().createGroup("points/P000");
+    g.writeMatrix("F", F, h5::Layout::natural);
+    F(2, 1) = std::nan("");
+    g.writeMatrix("bad", F, h5::Layout::natural);
+    g.writeMatrix("x", F, h5::Layout::time_major);  // file [4, 3]
+  }
+  const h5::Group g = h5::File::open(p).root().group("points/P000");
+  F(2, 1) = 0.0;
+  EXPECT_EQ(g.readMatrix("F", h5::Layout::natural, 3, 4).rows(), 3);
+  expectError([&] { g.readMatrix("F", h5::Layout::natural, 3, 3, "F is [n_z, n_z]"); },
+              {"points/P000/F", "shape [3, 4], expected [3, 3] (F is [n_z, n_z])"});
+  expectError([&] { g.readMatrix("bad", h5::Layout::natural); },
+              {"points/P000/bad", "NaN at row 2, column 1"});
+  expectError([&] { g.readMatrix("x", h5::Layout::time_major, -1, 3); },
+              {"points/P000/x", "NaN at sample 1, column 2"});
+}
+
 }  // namespace
 }  // namespace snaprom
