@@ -48,20 +48,29 @@ void checkSpectrum(DrydenComponent c) {
   const int nseg = 1024;
   const Eigen::VectorXd psd = welch(w, nseg, o.dt);
   const double dw = 2.0 * M_PI / (nseg * o.dt);
-  // Bands of 8 bins from 2 rad/s to 150 rad/s (< 0.3 Nyquist, where aliasing of the ω⁻² tail is
-  // below 1%). 256 segments × 8 bins: the band mean has a relative sd of ≈ 2.5% (Hann, 50% bins
-  // correlated); 12% tolerance is ≈ 5 sd while a wrong filter (e.g. the u-form for w) is off by > 30%.
+  // Bands of 8 bins from 2 rad/s to 150 rad/s against the aliased Dryden spectrum. 256 segments × 8 bins: the
+  // band mean has a relative sd of ≈ 2.5% (Hann, 50% bins correlated); 12% tolerance is ≈ 5 sd while a wrong
+  // filter (e.g. the u-form for w) is off by > 30%.
   int bands = 0;
+  double worst = 0.0;
   for (int j0 = 2; (j0 + 8) * dw < 150.0; j0 += 8) {
     double est = 0.0, ref = 0.0;
     for (int j = j0; j < j0 + 8; ++j) {
       est += psd(j);
-      ref += drydenPsd(c, o.sigma, o.length, o.speed, j * dw);
+      // The sampled process has the continuous autocorrelation at the sample times (exact
+      // discretisation), so its spectrum is the aliased Dryden spectrum Σ_m Φ(ω + m ω_s).
+      const double ws = 2.0 * M_PI / o.dt;
+      for (int m = -200; m <= 200; ++m)
+        ref += drydenPsd(c, o.sigma, o.length, o.speed, std::abs(j * dw + m * ws));
     }
     EXPECT_NEAR(est / ref, 1.0, 0.12) << "band at " << j0 * dw << " rad/s";
+    worst = std::max(worst, std::abs(est / ref - 1.0));
     ++bands;
   }
   EXPECT_GT(bands, 10);
+  std::cout << "Dryden " << (c == DrydenComponent::vertical ? "w" : "u")
+            << ": variance/sigma^2 = " << var / (o.sigma * o.sigma) << ", worst band PSD ratio error "
+            << worst << " over " << bands << " bands\n";
 }
 
 TEST(Dryden, VerticalVarianceAndSpectrum) {
