@@ -111,12 +111,18 @@ void validateDataset(const Dataset& d, const std::string& what) {
       ny.check(static_cast<Eigen::Index>(d.channels.outputs.size()), "channels/outputs", "");
     if (!d.parameter_names.empty())
       nrho.check(static_cast<Eigen::Index>(d.parameter_names.size()), "/ (parameter_names)", "");
+    for (const char* k : {"format", "version", "dt", "parameter_names"})
+      if (d.attributes.count(k))
+        throw InputError(std::string("/: attribute '") + k +
+                         "' is reserved; it cannot be an extra attribute");
     std::set<std::string> ids;
     for (std::size_t i = 0; i < d.points.size(); ++i) {
       const GridPoint& p = d.points[i];
       const std::string id = pointId(p, i), pp = "points/" + id;
       checkName(id, pp);
       if (!ids.insert(id).second) throw InputError(pp + ": duplicate point id");
+      if (p.attributes.count("rho"))
+        throw InputError(pp + ": attribute 'rho' is reserved; it cannot be an extra attribute");
       nrho.check(p.rho.size(), pp + "@rho", "entries");
       if (!p.rho.allFinite()) throw InputError(pp + ": rho is not finite");
       std::set<std::string> names;

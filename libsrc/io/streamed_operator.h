@@ -3,7 +3,8 @@
 // columns x_k − x̄ (k = skip … T−1 of every listed run, seed 003 eq. (3), pair by pair, never across
 // runs) of one or several grid points, read from a dataset file chunk by chunk for every apply /
 // applyTranspose. Memory is bounded by n_x · chunk_columns doubles, independent of n_s and n_g,
-// so randomized SVD (linalg/) can run on snapshot sets that do not fit in memory.
+// so randomized SVD (linalg/) can run on snapshot sets that do not fit in memory. apply() reads the
+// file, so calls on one operator (or one DatasetReader) must not run concurrently (serial HDF5).
 #include <Eigen/Dense>
 #include <string>
 #include <vector>
