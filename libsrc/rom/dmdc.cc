@@ -17,6 +17,8 @@ const char* toString(DmdcTruncation t) {
       return "fixed";
     case DmdcTruncation::gavish_donoho:
       return "gavish_donoho";
+    case DmdcTruncation::at_least_fixed:
+      return "at_least_fixed";
   }
   return "order_plus_offset";
 }
@@ -25,7 +27,9 @@ DmdcTruncation dmdcTruncationFromString(const std::string& s) {
   if (s == "order_plus_offset") return DmdcTruncation::order_plus_offset;
   if (s == "fixed") return DmdcTruncation::fixed;
   if (s == "gavish_donoho") return DmdcTruncation::gavish_donoho;
-  throw OptionError("truncation_rule", s, "expected order_plus_offset, fixed or gavish_donoho");
+  if (s == "at_least_fixed") return DmdcTruncation::at_least_fixed;
+  throw OptionError("truncation_rule", s,
+                    "expected order_plus_offset, fixed, gavish_donoho or at_least_fixed");
 }
 
 const char* toString(DmdcOutput o) {
@@ -49,8 +53,10 @@ DmdcOutput dmdcOutputFromString(const std::string& s) {
 
 void DmdcOptions::validate() const {
   if (order < 0) throw OptionError("order", std::to_string(order), "must be >= 0 (0: Gavish–Donoho on X1)");
-  if (truncation_rule == DmdcTruncation::fixed && truncation < 1)
-    throw OptionError("truncation", std::to_string(truncation), "must be >= 1 with truncation_rule = fixed");
+  if ((truncation_rule == DmdcTruncation::fixed || truncation_rule == DmdcTruncation::at_least_fixed) &&
+      truncation < 1)
+    throw OptionError("truncation", std::to_string(truncation),
+                      "must be >= 1 with truncation_rule = fixed or at_least_fixed");
   if (truncation_offset < 0)
     throw OptionError("truncation_offset", std::to_string(truncation_offset), "must be >= 0");
   if (!(gd_beta >= 0 && gd_beta <= 1))
@@ -123,6 +129,9 @@ DmdcLocal DmdcPoint::fit(int nz, RomResult& res) const {
       break;
     case DmdcTruncation::gavish_donoho:
       r = gavishDonohoOmegaRank();
+      break;
+    case DmdcTruncation::at_least_fixed:
+      r = std::max(nz, o_.truncation);
       break;
   }
   if (r > omega_.rank) {

@@ -20,6 +20,7 @@ enum class DmdcTruncation {
   order_plus_offset,  // r̃ = n_z + truncation_offset (seed 003 Sec. 4.2 heuristic, offset 10)
   fixed,              // r̃ = truncation
   gavish_donoho,      // optimal hard threshold ω(β)·median(σ) (aDMDc reference code: β = 1)
+  at_least_fixed,     // r̃ = max(n_z, truncation): the seed authors' FlexWingROM code (truncation 40)
 };
 const char* toString(DmdcTruncation t);
 DmdcTruncation dmdcTruncationFromString(const std::string& s);
@@ -33,7 +34,7 @@ struct DmdcOptions {
   // `gd_beta` (how the aDMDc reference code picks 173 for the 60 m/s data).
   int order = 10;
   DmdcTruncation truncation_rule = DmdcTruncation::order_plus_offset;
-  int truncation = 0;          // r̃ for `fixed`
+  int truncation = 0;          // r̃ for `fixed`, lower bound for `at_least_fixed`
   int truncation_offset = 10;  // for `order_plus_offset`
   // Gavish–Donoho aspect ratio β ∈ (0, 1]; 0 uses the matrix's own min/max dimension ratio.
   // The reference code passes β = 1 (square Σ of the economy SVD).

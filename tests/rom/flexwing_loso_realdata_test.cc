@@ -78,7 +78,11 @@ TEST(FlexWingLoso, AllMethodsOrders1To30) {
   // (the shared test machine's wall clock depends on its load).
   const std::clock_t c0 = std::clock();
   t0 = std::chrono::steady_clock::now();
-  const AdmdcSweep sa = fitAdmdcSweep(all, DmdcOptions{}, orders);
+  const AdmdcSweep sa = fitAdmdcSweep(all, DmdcOptions{}, orders);  // r̃ = n_z + 10 (seed 003 Sec. 4.2)
+  DmdcOptions authors;  // the FlexWingROM code: r̃ = max(n_z, 40)
+  authors.truncation_rule = DmdcTruncation::at_least_fixed;
+  authors.truncation = 40;
+  const AdmdcSweep sa40 = fitAdmdcSweep(all, authors, orders);
   const double t_admdc = seconds(t0);
   t0 = std::chrono::steady_clock::now();
   const RomSweep si = fitIoromSweep(all, IoromOptions{}, orders);
@@ -102,7 +106,7 @@ TEST(FlexWingLoso, AllMethodsOrders1To30) {
   // Leave one speed out.
   const int ng = 6;
   // err[method][held][order] = per-output errors
-  std::vector<std::vector<std::vector<Eigen::VectorXd>>> err(3,
+  std::vector<std::vector<std::vector<Eigen::VectorXd>>> err(4,
                                                              std::vector<std::vector<Eigen::VectorXd>>(ng));
   t0 = std::chrono::steady_clock::now();
   for (int h = 0; h < ng; ++h) {
@@ -129,26 +133,28 @@ TEST(FlexWingLoso, AllMethodsOrders1To30) {
       bo.out_of_grid = OutOfGrid::extrapolate;
       Eigen::MatrixXd rho(1, 1);
       rho(0, 0) = Vh;
-      AdmdcBank bank = sa.fits[i].bank;
-      bank.grid = train.grid;
-      bank.members.erase(bank.members.begin() + h);
-      const auto sim = simulateBank(bank, rho, run.u, bo);
-      err[0][h].push_back(errors(y_next, sim.y.leftCols(y_next.cols()), y0));
+      for (int v = 0; v < 2; ++v) {
+        AdmdcBank bank = (v == 0 ? sa : sa40).fits[i].bank;
+        bank.grid = train.grid;
+        bank.members.erase(bank.members.begin() + h);
+        const auto sim = simulateBank(bank, rho, run.u, bo);
+        err[v == 0 ? 0 : 3][h].push_back(errors(y_next, sim.y.leftCols(y_next.cols()), y0));
+      }
       io.fits[i].model.out_of_grid = OutOfGrid::extrapolate;
       b.fits[i].model.out_of_grid = OutOfGrid::extrapolate;
       err[1][h].push_back(errors(y_next, predict(io.fits[i].model.at(Vh), run.u), y0));
       err[2][h].push_back(errors(y_next, predict(b.fits[i].model.at(Vh), run.u), y0));
     }
   }
-  std::printf("leave-one-speed-out (6 x 3 methods x 30 orders) %.2f s\n", seconds(t0));
+  std::printf("leave-one-speed-out (6 x 4 variants x 30 orders) %.2f s\n", seconds(t0));
 
-  const char* names[3] = {"aDMDc", "IOROM", "BMD"};
+  const char* names[4] = {"aDMDc", "IOROM", "BMD", "aDMDc40"};  // aDMDc40: r~ = max(n_z, 40)
   // Table 1: bending-mode error (%) per held-out speed.
   std::printf(
       "\nLOSO error of the bending-mode output, %% (held-out speed in columns; 30, 40 extrapolated)\n");
   std::printf("%-6s %3s %8s %8s %8s %8s %8s %8s | %8s\n", "method", "nz", "V30*", "V32", "V34", "V36", "V38",
               "V40*", "mean int");
-  for (int m = 0; m < 3; ++m)
+  for (int m = 0; m < 4; ++m)
     for (int i = 0; i < kMaxOrder; ++i) {
       std::printf("%-6s %3d", names[m], i + 1);
       double mi = 0;
@@ -163,7 +169,7 @@ TEST(FlexWingLoso, AllMethodsOrders1To30) {
   std::printf("%-6s %3s", "method", "nz");
   for (auto* o : kOutputs) std::printf(" %8s", o);
   std::printf("\n");
-  for (int m = 0; m < 3; ++m)
+  for (int m = 0; m < 4; ++m)
     for (int i = 0; i < kMaxOrder; ++i) {
       Eigen::VectorXd mean = Eigen::VectorXd::Zero(6);
       for (int h = 1; h < ng - 1; ++h) mean += err[m][h][i] / 4;
@@ -174,7 +180,7 @@ TEST(FlexWingLoso, AllMethodsOrders1To30) {
 
   // Sanity: finite everywhere; for each method the interior-mean bending error at the best of the
   // last ten orders is below the n_z = 1 error ("decreasing-ish", not monotone: seed 003 Sec. 4.3.2).
-  for (int m = 0; m < 3; ++m) {
+  for (int m = 0; m < 4; ++m) {
     auto meanBend = [&](int i) {
       double s = 0;
       for (int h = 1; h < ng - 1; ++h) s += err[m][h][i](5) / 4;
