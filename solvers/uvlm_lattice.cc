@@ -21,20 +21,6 @@ Eigen::Vector3d segmentVelocity(const Eigen::Vector3d& p, const Eigen::Vector3d&
   return k * c;
 }
 
-namespace {
-
-// e_z · velocity of the planar ring [xf, xr] × [yl, yr] (LE-left → LE-right → TE-right → TE-left)
-// at the planar point p = (px, py, 0). For z = 0 the kernel simplifies only in the cross product;
-// the full formula is used so that the kernel is the one written in PLANT.md.
-double ringUpwash(double px, double py, double xf, double xr, double yl, double yr) {
-  const Eigen::Vector3d p(px, py, 0.0);
-  const Eigen::Vector3d a(xf, yl, 0.0), b(xf, yr, 0.0), c(xr, yr, 0.0), d(xr, yl, 0.0);
-  return segmentVelocity(p, a, b).z() + segmentVelocity(p, b, c).z() + segmentVelocity(p, c, d).z() +
-         segmentVelocity(p, d, a).z();
-}
-
-}  // namespace
-
 UvlmLattice buildLattice(const WingConfig& cfg, double V, double dt) {
   UvlmLattice L;
   const int M = cfg.chord_panels, Ny = 2 * cfg.span_panels, Mw = cfg.wake_rows;
@@ -78,19 +64,46 @@ UvlmLattice buildLattice(const WingConfig& cfg, double V, double dt) {
   L.Ab.resize(L.K, L.K);
   L.Aw.resize(L.K, L.Kw);
   const Eigen::Index K = L.K;
+  // Each ring is the sum of its four segments; adjacent rings of a row/strip share segments, so the
+  // segment upwash is evaluated once per unique segment (≈ half the kernel calls) and combined as
+  // ring(r,j) = Sp(r,j) − Sp(r+1,j) + Ch(r,j+1) − Ch(r,j), with Sp the spanwise segment
+  // (x_r,y_j)→(x_r,y_{j+1}) and Ch the chordwise one (x_r,y_e)→(x_{r+1},y_e).
+  auto ringsOnLines = [&](const Eigen::VectorXd& front, const Eigen::VectorXd& rear_last, int rows,
+                          const Eigen::Vector3d& p, Eigen::MatrixXd& sp, Eigen::MatrixXd& chd,
+                          Eigen::VectorXd& xl) {
+    xl.resize(rows + 1);
+    xl.head(rows) = front;
+    xl[rows] = rear_last[rows - 1];
+    sp.resize(rows + 1, Ny);
+    chd.resize(rows, Ny + 1);
+    for (int r = 0; r <= rows; ++r)
+      for (int j = 0; j < Ny; ++j)
+        sp(r, j) = segmentVelocity(p, {xl[r], L.y_edge[j], 0.0}, {xl[r], L.y_edge[j + 1], 0.0}).z();
+    for (int r = 0; r < rows; ++r) {
+      // a ring's rear edge is the next ring's front edge except for the last row
+      const double xr = r + 1 < rows ? xl[r + 1] : rear_last[rows - 1];
+      for (int e = 0; e <= Ny; ++e)
+        chd(r, e) = segmentVelocity(p, {xl[r], L.y_edge[e], 0.0}, {xr, L.y_edge[e], 0.0}).z();
+    }
+  };
   // Row-parallel: every entry is an independent, identically ordered sum (thread-count invariant).
-#pragma omp parallel for schedule(static)
-  for (Eigen::Index k = 0; k < K; ++k) {
-    const int i = static_cast<int>(k / Ny), j = static_cast<int>(k % Ny);
-    const double px = L.colloc_x[i], py = L.y_mid[j];
-    for (int i2 = 0; i2 < M; ++i2)
-      for (int j2 = 0; j2 < Ny; ++j2)
-        L.Ab(k, L.bound(i2, j2)) =
-            ringUpwash(px, py, L.ring_front[i2], L.ring_rear[i2], L.y_edge[j2], L.y_edge[j2 + 1]);
-    for (int l = 0; l < Mw; ++l)
-      for (int j2 = 0; j2 < Ny; ++j2)
-        L.Aw(k, L.wake(l, j2)) =
-            ringUpwash(px, py, L.wake_front[l], L.wake_rear[l], L.y_edge[j2], L.y_edge[j2 + 1]);
+#pragma omp parallel
+  {
+    Eigen::MatrixXd sp, chd;
+    Eigen::VectorXd xl;
+#pragma omp for schedule(static)
+    for (Eigen::Index k = 0; k < K; ++k) {
+      const int i = static_cast<int>(k / Ny), j = static_cast<int>(k % Ny);
+      const Eigen::Vector3d p(L.colloc_x[i], L.y_mid[j], 0.0);
+      ringsOnLines(L.ring_front, L.ring_rear, M, p, sp, chd, xl);
+      for (int r = 0; r < M; ++r)
+        for (int jj = 0; jj < Ny; ++jj)
+          L.Ab(k, L.bound(r, jj)) = sp(r, jj) - sp(r + 1, jj) + chd(r, jj + 1) - chd(r, jj);
+      ringsOnLines(L.wake_front, L.wake_rear, Mw, p, sp, chd, xl);
+      for (int r = 0; r < Mw; ++r)
+        for (int jj = 0; jj < Ny; ++jj)
+          L.Aw(k, L.wake(r, jj)) = sp(r, jj) - sp(r + 1, jj) + chd(r, jj + 1) - chd(r, jj);
+    }
   }
   return L;
 }
