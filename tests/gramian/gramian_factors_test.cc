@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "gramian/dataset_gramians.h"
 #include "gramian/dense_numerics.h"
 #include "gramian/impulse_gramian.h"
 #include "gramian/initial_state_gramian.h"
@@ -217,6 +218,70 @@ TEST(IdentifiedGramian, ExactOnLiftedLowOrderData) {
   // Order above the data rank: clear error.
   io.order = 7;
   EXPECT_THROW(gramianFactorsFromIdentifiedModel(set, io), InputError);
+}
+
+TEST(DatasetGramians, AutomaticPicksRunsWhenPresentElseIdentifiedModel) {
+  std::mt19937_64 g(test::testSeed(17));
+  const System s = randomSystem(5, 1, 2, g, 0.7);
+  const Eigen::VectorXd xbar = Eigen::VectorXd::Zero(5);
+  Dataset ds;
+  ds.dt = 0.01;
+  GridPoint p;
+  p.id = "P000";
+  p.rho = Eigen::VectorXd::Constant(1, 1.0);
+  // Training run (random input) for the snapshot set.
+  Trajectory tr;
+  tr.name = "train";
+  const int N = 200;
+  tr.u = randn(1, N, g);
+  tr.x.resize(5, N);
+  tr.y.resize(2, N);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(5);
+  for (int k = 0; k < N; ++k) {
+    tr.x.col(k) = x;
+    tr.y.col(k) = s.C * x;
+    const Eigen::VectorXd u1 = k + 1 < N ? Eigen::VectorXd(tr.u.col(k + 1)) : Eigen::VectorXd::Zero(1);
+    x = s.A * x + s.B * tr.u.col(k) + s.R * u1;
+  }
+  p.runs.push_back(tr);
+  SnapshotOptions so;
+  so.state_trim = so.input_trim = so.output_trim = TrimSource::zero;
+  std::vector<SnapshotSet> sets = {SnapshotSet::build(std::vector<Trajectory>{tr}, nullptr, so)};
+  ds.points.push_back(p);
+  DatasetGramianOptions go;
+  go.identified.order = 5;
+  const DatasetGramians id = gramiansForDataset(ds, sets, go);
+  EXPECT_EQ(id.used, GramianSource::identified);
+  // Now add impulse and ± initial-state runs: automatic switches to them and reproduces the Stein
+  // Gramians (impulse through B and R, Lall et al. with identity directions).
+  Trajectory imp = impulseRun(s, 0, 1.0, 300, xbar);
+  imp.y = Eigen::MatrixXd::Zero(2, 300);
+  ds.points[0].runs.push_back(imp);
+  for (int l = 0; l < 5; ++l)
+    for (double sgn : {1.0, -1.0}) {
+      Trajectory t;
+      t.name = "ic" + std::to_string(l) + (sgn > 0 ? "p" : "m");
+      t.role = RunRole::initial_state;
+      t.channel = l;
+      t.amplitude = 0.1 * sgn;
+      t.x.resize(5, 300);
+      t.y.resize(2, 300);
+      t.u = Eigen::MatrixXd::Zero(1, 300);
+      Eigen::VectorXd xi = 0.1 * sgn * Eigen::VectorXd::Unit(5, l);
+      for (int k = 0; k < 300; ++k) {
+        t.x.col(k) = xi;
+        t.y.col(k) = s.C * xi;
+        xi = s.A * xi;
+      }
+      ds.points[0].runs.push_back(t);
+    }
+  const DatasetGramians runs = gramiansForDataset(ds, sets, go);
+  EXPECT_EQ(runs.used, GramianSource::runs);
+  const GramianFactors gm = gramianFactorsFromModel(s.A, s.B, s.C, s.R);
+  EXPECT_TRUE(
+      test::matricesNear(runs.points[0].hsv.head(gm.hsv.size()), gm.hsv, 1e-10, "HSVs from dataset runs"));
+  go.source = GramianSource::model;
+  EXPECT_THROW(gramiansForDataset(ds, sets, go), InputError);  // no stored operators
 }
 
 TEST(GramianBadInput, NonDecayedRunsWarn) {
