@@ -27,8 +27,7 @@ TEST(WingFlutterSlow, V7RefFlutterAndStabilityOnTheGrid) {
   o.v_step = 2.0;  // the 16-point grid 20, 22, …, 50 is part of the scan
   o.v_max = 90.0;
   o.tolerance = 1e-3;
-  o.dense = true;  // all eigenvalues of the explicit A
-  const FlutterResult r = flutterSpeed(WingConfig(), o);
+  const FlutterResult r = flutterSpeed(WingConfig(), o);  // matrix-free Arnoldi
   ASSERT_TRUE(r.found) << r.summary();
   for (size_t i = 0; i < r.scan_speed.size(); ++i) {
     if (r.scan_speed[i] <= 50.0 + 1e-9) {
@@ -39,9 +38,9 @@ TEST(WingFlutterSlow, V7RefFlutterAndStabilityOnTheGrid) {
   EXPECT_NEAR(r.speed, 70.8, 0.3);
   EXPECT_NEAR(r.speed, 70.78, 0.005 + 1e-4 * 70.78);
   EXPECT_NEAR(r.frequency, 88.8, 0.05 + 1e-3 * 88.8);
-  // The matrix-free Arnoldi search (default) finds the same crossing.
-  o.dense = false;
-  o.v_min = 60.0;
+  // All eigenvalues of the dense explicit A give the same crossing.
+  o.dense = true;
+  o.v_min = 66.0;
   const FlutterResult a = flutterSpeed(WingConfig(), o);
   EXPECT_NEAR(a.speed, r.speed, 2e-3);
   EXPECT_NEAR(a.frequency, r.frequency, 1e-3);
