@@ -289,6 +289,8 @@ DatasetGeneratorOptions DatasetGeneratorOptions::fromJson(const nlohmann::json& 
       o.initial_state_directions = get<int>(v, k);
     else if (k == "initial_state_amplitude")
       o.initial_state_amplitude = get<double>(v, k);
+    else if (k == "adjoint_runs")
+      o.adjoint_runs = get<bool>(v, k);
     else if (k == "validation")
       o.validation = get<bool>(v, k);
     else if (k == "s1_speeds")
@@ -331,6 +333,7 @@ nlohmann::json DatasetGeneratorOptions::toJson() const {
                       {"gramian_samples", gramian_samples},
                       {"initial_state_directions", initial_state_directions},
                       {"initial_state_amplitude", initial_state_amplitude},
+                      {"adjoint_runs", adjoint_runs},
                       {"validation", validation},
                       {"s1_speeds", s1_speeds},
                       {"sweeps", sweeps},
@@ -458,7 +461,13 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
       g.runs.push_back(std::move(tr));
       // Impulse responses (SPEC §4.1): impulse of amplitude a_c at k = 0 from trim.
       for (int c : imp) {
-        Trajectory t = run(p, signals::singleImpulse(static_cast<int>(nu), ngram, c, amp(c), 0), x0);
+        // The state consistent with u_0 when the plant sat at trim before (u_{-1} = 0):
+        // x_0 = x̄ + R u_0 — otherwise channels that act only through R (α, p, q_r, r: B = 0 there,
+        // PLANT.md V9) would give an identically zero response.
+        const Eigen::MatrixXd Ui = signals::singleImpulse(static_cast<int>(nu), ngram, c, amp(c), 0);
+        Eigen::VectorXd xi(nx);
+        p.step(x0, Eigen::VectorXd::Zero(nu), Ui.col(0), xi);
+        Trajectory t = run(p, Ui, xi);
         t.name = "impulse_" + fam.inputs[static_cast<std::size_t>(c)];
         t.role = RunRole::impulse;
         t.channel = c;
@@ -483,6 +492,25 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
           t.channel = static_cast<int>(l);
           t.amplitude = c;
           diag.initial_state_decay = std::max(diag.initial_state_decay, decayRatio(t));
+          g.runs.push_back(std::move(t));
+        }
+      }
+      // Adjoint runs (SPEC §4.2): p_0 = Cᵀ e_j, p_{k+1} = Aᵀ p_k with the exact operators — the
+      // observability factor of every output at full rank (initial-state runs give rank ≤ p).
+      if (opt.adjoint_runs && nx <= 5000) {
+        const PlantMatrices m = p.explicitOperators();
+        const Eigen::MatrixXd At = m.A.transpose();
+        for (Eigen::Index jy = 0; jy < m.C.rows(); ++jy) {
+          Trajectory t;
+          t.name = "adjoint_" + fam.outputs[static_cast<std::size_t>(jy)];
+          t.role = RunRole::adjoint;
+          t.channel = static_cast<int>(jy);
+          t.amplitude = 1.0;
+          t.x.resize(nx, ngram);
+          t.u = Eigen::MatrixXd::Zero(nu, ngram);
+          t.y = Eigen::MatrixXd::Zero(m.C.rows(), ngram);
+          t.x.col(0) = m.C.row(jy).transpose();
+          for (int k = 0; k + 1 < ngram; ++k) t.x.col(k + 1).noalias() = At * t.x.col(k);
           g.runs.push_back(std::move(t));
         }
       }

@@ -38,6 +38,9 @@ struct DatasetGeneratorOptions {
   int gramian_samples = 300;                // steps of the impulse and initial-state runs
   int initial_state_directions = 6;         // p POD directions (0: none); one sign (+c): the plant is linear
   double initial_state_amplitude = 0.0;     // c; 0: the largest training-state norm
+  // Adjoint runs p_{k+1} = Aᵀ p_k, p_0 = Cᵀ e_j (one per output, `gramian_samples` steps) from the
+  // exact operators (n_x ≤ 5000): the full-rank observability factor BMD needs for n_z > p.
+  bool adjoint_runs = true;
   bool validation = true;                   // fixed-speed sine (S1) and PRBS (S3) runs
   std::vector<double> s1_speeds = {30.0, 40.0, 50.0};
   bool sweeps = true;

@@ -174,6 +174,19 @@ TEST(DatasetGenerator, ExportedOperatorsReproduceTheRuns) {
     EXPECT_TRUE(test::matricesNear(X1, t.x.rightCols(T), 1e-12, g.id + " state recursion"));
     EXPECT_TRUE(test::matricesNear(m.C * t.x + m.D * t.u, t.y, 1e-12, g.id + " outputs"));
   }
+  // Impulse runs act through B and R (SPEC §4.1): x_0 = R a e_c (the state consistent with u_0 from
+  // trim), x_1 = (A R + B) a e_c. α enters the typical section only through R (B = 0 in that column),
+  // so an impulse from x_0 = 0 would give an identically zero run.
+  for (const auto& g : r.dataset.points) {
+    const auto& m = *g.model;
+    for (const Trajectory* t : g.runsWithRole(RunRole::impulse)) {
+      const Eigen::VectorXd e = Eigen::VectorXd::Unit(m.B.cols(), t->channel) * t->amplitude;
+      EXPECT_GT(t->x.cwiseAbs().maxCoeff(), 0.0) << g.id << "/" << t->name << " is identically zero";
+      EXPECT_TRUE(test::matricesNear(t->x.col(0), m.R * e, 1e-12, g.id + "/" + t->name + " x0"));
+      EXPECT_TRUE(
+          test::matricesNear(t->x.col(1), m.A * m.R * e + m.B * e, 1e-12, g.id + "/" + t->name + " x1"));
+    }
+  }
   auto bad = r.dataset;
   bad.attributes.erase("generator_options");
   EXPECT_THROW(addLinearModels(bad), InputError);
