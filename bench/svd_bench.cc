@@ -182,8 +182,12 @@ int main(int argc, char** argv) {
       if (name == "sketch" || name == "power_iterations" || name == "project") t_pass += t;
     const double bytes = double(rs.passes) * double(m) * double(n) * 8.0;
     const double flops = double(rs.passes) * 2.0 * double(m) * double(n) * double(rs.sketch_size);
+    std::printf("  randomized phases:");
+    for (const auto& [name, t] : rs.timings) std::printf(" %s %.3f s", name.c_str(), t);
+    std::printf("\n");
     std::printf(
-        "  randomized: %.3f s (best of %d), %ld passes; products %.3f s = %.1f GB/s (%.0f%% of triad), "
+        "  randomized: %.3f s (best of %d), %ld passes; passes incl. orthonormalisation %.3f s = %.1f GB/s "
+        "(%.0f%% of triad), "
         "%.1f GFLOP/s (%.0f%% of DGEMM)\n",
         t_rand, repeat, rs.passes, t_pass, bytes / t_pass / 1e9, 100.0 * bytes / t_pass / 1e9 / gbs,
         flops / t_pass / 1e9, 100.0 * flops / t_pass / 1e9 / gflops);
