@@ -43,7 +43,11 @@ void runCase(const char* name, const WingConfig& cfg, bool dense_baseline) {
   const double t_build = now() - t0;
   const Eigen::MatrixXd U = inputs(501);
   const double t1 = now();
-  const Trajectory tr = w.simulate(U, Eigen::VectorXd(), dense_baseline);
+  // Large cases start from a random state so that every wake column is active (the step skips
+  // zero entries, which would flatter a run from x_0 = 0 while the wake fills).
+  const Eigen::VectorXd x0 = dense_baseline ? Eigen::VectorXd::Zero(w.nx())
+                                            : Eigen::VectorXd(1e-3 * Eigen::VectorXd::Random(w.nx()));
+  const Trajectory tr = w.simulate(U, x0, dense_baseline);
   const double t_sim = now() - t1;
   const double mb_aw = 8.0 * static_cast<double>(w.lattice().K) * w.lattice().Kw / 1e6;
   std::printf(

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include <omp.h>
+
 #include "core/error.h"
 
 namespace snaprom {
@@ -27,11 +29,13 @@ void addMatVec(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::VectorXd>
     }
     return;
   }
-  constexpr Eigen::Index kBlock = 256;
-  const Eigen::Index nb = (m + kBlock - 1) / kBlock;
+  // One contiguous row block per thread (each entry is still the same ordered sum over j).
+  const Eigen::Index nt = std::max(1, omp_get_max_threads());
+  const Eigen::Index block = ((m + nt - 1) / nt + 7) / 8 * 8;
+  const Eigen::Index nb = (m + block - 1) / block;
 #pragma omp parallel for schedule(static)
   for (Eigen::Index b = 0; b < nb; ++b) {
-    const Eigen::Index r0 = b * kBlock, len = std::min(kBlock, m - r0);
+    const Eigen::Index r0 = b * block, len = std::min(block, m - r0);
     for (Eigen::Index j = 0; j < n; ++j) {
       const double xj = alpha * x[j];
       if (xj != 0.0) y.segment(r0, len) += xj * A.col(j).segment(r0, len);
