@@ -3,12 +3,14 @@
 //  * speed schedule: 27 m/s for 1 s, 1 − cos ramp to 50 m/s over [1, 4] s, 50 m/s to the end (6 s);
 //    the plant is the linear interpolation in V of the exact plants at 20, 22, …, 50 m/s;
 //  * disturbances on α: a 1 − cos gust of 0.5 s and 1° peak starting at 4.5 s (at the top speed) plus
-//    Dryden vertical turbulence (σ = 0.5 m/s, L = 10 m, at 50 m/s, seeded) divided by V; unmeasured;
+//    Dryden vertical turbulence (σ = 0.1 m/s, L = 10 m, at 50 m/s, seeded) divided by V; unmeasured;
 //  * only the symmetric morphing input F_s is controlled; normalised input F_s,n = F_s / s_F with
 //    s_F = 3 mm / (c (1 − ξ_h)) rad (1 unit = 3 mm trailing-edge displacement, the seed's ±3 ↔ ±9 mm),
 //    |F_s,n| ≤ 3; the weights M, MΔ act on the normalised input;
-//  * tracked output: δC_L (lift) or η1 (first bending amplitude), reference: smooth (1 − cos) steps
-//    to +0.5, −0.5, +0.25 of the exact plant's static gain at 27 m/s times 3 units, at 0.5, 2.5, 4 s;
+//  * tracked output: δC_L (lift) or η1 (first bending amplitude), normalised by y_s = |static gain of
+//    the exact plant at 27 m/s from F_s| · 3 s_F (1 = the output change of F_s,n = 3), so that the
+//    seed's weights act on O(1) quantities; reference: smooth (1 − cos, 0.3 s) steps to +0.5, −0.5,
+//    +0.25 (normalised) at 0.5, 2.5 and 4 s (times scale with --duration);
 //  * N_c = 10, weights: lift N = 1300, M = 10, MΔ = 0.1; bending N = 13000, M = 10, MΔ = 0.1.
 // The ROM state is the projection of the plant state (lpv initialReducedState: W(ρ)ᵀ(x − x̄) or
 // V⁺(x − x̄)); the reference MPC uses the plant's exact operators (n_z = n_x, z = x).
@@ -39,7 +41,7 @@ namespace {
 
 struct Args {
   std::string model, case_name = "lift", output, backend = "own", plant_config;
-  double duration = 6.0, turbulence_sigma = 0.5;
+  double duration = 6.0, turbulence_sigma = 0.1;
   int horizon = 10;
   unsigned long seed = 1;
   bool no_exact = false, known_schedule = false;
@@ -163,7 +165,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       ->check(CLI::IsMember({"own", "ceres"}));
   sub.add_option("--horizon", a->horizon, "N_c (seed 003: 10)");
   sub.add_option("--duration", a->duration, "scenario length in s (default 6)");
-  sub.add_option("--turbulence-sigma", a->turbulence_sigma, "Dryden RMS gust velocity in m/s (default 0.5)");
+  sub.add_option("--turbulence-sigma", a->turbulence_sigma, "Dryden RMS gust velocity in m/s (default 0.1)");
   sub.add_option("--seed", a->seed, "turbulence seed");
   sub.add_option("--plant-config", a->plant_config, "wing configuration JSON (default: REF)");
   sub.add_flag("--no-exact", a->no_exact, "skip the reference MPC with the plant's exact operators");
@@ -239,7 +241,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
     opt.prediction.horizon = a->horizon;
     opt.prediction.controlled = {fs};
     const double Nw = lift ? 1300.0 : 13000.0;
-    opt.weights = MpcWeights::scalar({tracked}, Nw, 10.0 / (s_F * s_F), 0.1 / (s_F * s_F), 1, 1);
+    // Weights on normalised output (÷ y_s = amp) and input (÷ s_F), applied in model units.
+    opt.weights =
+        MpcWeights::scalar({tracked}, Nw / (amp * amp), 10.0 / (s_F * s_F), 0.1 / (s_F * s_F), 1, 1);
     opt.u_min = Eigen::VectorXd::Constant(1, -3.0 * s_F);
     opt.u_max = Eigen::VectorXd::Constant(1, 3.0 * s_F);
     opt.backend = qpBackendFromString(a->backend);
@@ -330,7 +334,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
         {"max_bound_violation", res.max_bound_violation},
         {"qp_not_solved", res.qp_not_solved},
         {"input_scale_rad_per_unit", s_F},
-        {"reference_amplitude", amp},
+        {"output_scale", amp},
+        {"J_CL_note", "normalised output (÷ output_scale) and input (÷ input_scale) units"},
         {"backend", a->backend},
         {"horizon", a->horizon},
         {"weights", {{"N", Nw}, {"M", 10.0}, {"M_delta", 0.1}}},
