@@ -40,10 +40,18 @@ void StateSpace::validate(const std::string& what) {
 }
 
 StateSpace fromLinearModel(const LinearModel& m, double dt, const std::string& what) {
-  if ((m.R.size() > 0 && m.R.norm() > 0) || (m.P.size() > 0 && m.P.norm() > 0))
-    throw InputError(what + ": models with algebraic terms R, P are not supported by model-based reduction");
+  if (m.P.size() > 0 && m.P.norm() > 0)
+    throw InputError(what + "/P: output terms in u_{k+1} are not supported by model-based reduction");
   StateSpace g{m.A, m.B, m.C, m.D, dt};
   g.validate(what);
+  if (m.R.size() > 0 && m.R.norm() > 0) {
+    if (m.R.rows() != g.nx() || m.R.cols() != g.nu())
+      throw InputError(what + "/R: " + std::to_string(m.R.rows()) + " × " + std::to_string(m.R.cols()) +
+                       ", expected n_x × n_u = " + std::to_string(g.nx()) + " × " + std::to_string(g.nu()));
+    if (dt == 0.0) throw InputError(what + "/R: algebraic input terms need a discrete-time model (dt > 0)");
+    g.B = m.B + m.A * m.R;
+    g.D = g.D + m.C * m.R;
+  }
   return g;
 }
 

@@ -25,6 +25,9 @@ struct StateSpace {
   void validate(const std::string& what = "system");
 };
 
+// A solver model x_{k+1} = A x_k + B u_k + R u_{k+1}, y_k = C x_k + D u_k (PLANT.md §2.5) with R ≠ 0 is
+// rewritten exactly in the state ξ = x − R u: ξ_{k+1} = A ξ_k + (B + A R) u_k, y_k = C ξ_k + (D + C R) u_k
+// (same transfer function C(zI − A)⁻¹(B + zR) + D). P ≠ 0 (y depending on u_{k+1}) is refused.
 StateSpace fromLinearModel(const LinearModel& m, double dt, const std::string& what = "model");
 // Continuous or discrete reduced model of an LPV grid point (L, P must be empty).
 StateSpace fromLocalModel(const LocalModel& m, double dt);

@@ -169,3 +169,33 @@ TEST(ObliqueProjection, MultiPointBiorthogonalAndGivenFactors) {
 
 }  // namespace
 }  // namespace snaprom
+
+namespace snaprom {
+namespace {
+
+TEST(StateSpace, AlgebraicInputTermIsAbsorbedExactly) {
+  std::mt19937_64 gen(test::testSeed() + 24);
+  const StateSpace g = randomSystem(7, gen, 0.05, 0.1);
+  LinearModel m;
+  m.A = g.A;
+  m.B = g.B;
+  m.C = g.C;
+  m.D = Eigen::MatrixXd::Zero(3, 2);
+  m.R = g.B.reverse();  // any n_x × n_u matrix
+  const StateSpace s = fromLinearModel(m, 0.05);
+  FrequencyResponse fr(s);
+  for (double w : {0.0, 3.0, 40.0}) {
+    const std::complex<double> z = std::polar(1.0, w * 0.05);
+    const Eigen::MatrixXcd I = Eigen::MatrixXcd::Identity(7, 7);
+    const Eigen::MatrixXcd G =
+        m.C.cast<std::complex<double>>() * (z * I - m.A.cast<std::complex<double>>())
+                                               .partialPivLu()
+                                               .solve((m.B + z * m.R).cast<std::complex<double>>());
+    EXPECT_LT((fr.at(w) - G).norm(), 1e-10 * G.norm()) << "ω = " << w;  // C(zI − A)⁻¹(B + zR) + D
+  }
+  m.P = Eigen::MatrixXd::Ones(3, 2);
+  EXPECT_THROW(fromLinearModel(m, 0.05), InputError);
+}
+
+}  // namespace
+}  // namespace snaprom
