@@ -4,8 +4,6 @@
 #include <cmath>
 #include <string>
 
-#include <omp.h>
-
 #include "core/error.h"
 
 namespace snaprom {
@@ -15,31 +13,17 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
 // y += α A x by column axpys: coefficient-wise Eigen expressions only, so no BLAS gemv call (whose
-// thread start-up dominates the small per-step products on a loaded machine). Large matrices are
-// split into fixed row blocks over OpenMP threads; each entry is the same ordered sum for any
-// thread count.
+// thread start-up dominates the small per-step products on a loaded machine). Serial on purpose:
+// the per-step products are memory-bound, and on the shared 2-core machine an OpenMP split of
+// A_w Γ_w measured 4–7× slower than one thread (bench/plant_bench.cc). Zero entries of x (an
+// empty wake) are skipped.
 void addMatVec(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::VectorXd>& x,
                Eigen::Ref<Eigen::VectorXd> y, double alpha = 1.0) {
-  const Eigen::Index m = A.rows(), n = A.cols();
-  if (m == 0 || n == 0) return;
-  if (static_cast<double>(m) * static_cast<double>(n) <= 4e6) {
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const double xj = alpha * x[j];
-      if (xj != 0.0) y += xj * A.col(j);
-    }
-    return;
-  }
-  // One contiguous row block per thread (each entry is still the same ordered sum over j).
-  const Eigen::Index nt = std::max(1, omp_get_max_threads());
-  const Eigen::Index block = ((m + nt - 1) / nt + 7) / 8 * 8;
-  const Eigen::Index nb = (m + block - 1) / block;
-#pragma omp parallel for schedule(static)
-  for (Eigen::Index b = 0; b < nb; ++b) {
-    const Eigen::Index r0 = b * block, len = std::min(block, m - r0);
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const double xj = alpha * x[j];
-      if (xj != 0.0) y.segment(r0, len) += xj * A.col(j).segment(r0, len);
-    }
+  const Eigen::Index n = A.cols();
+  if (A.rows() == 0) return;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double xj = alpha * x[j];
+    if (xj != 0.0) y += xj * A.col(j);
   }
 }
 
