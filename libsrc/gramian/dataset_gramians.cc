@@ -1,5 +1,7 @@
 #include "gramian/dataset_gramians.h"
 
+#include <Eigen/QR>
+
 #include "core/error.h"
 
 namespace snaprom {
@@ -64,6 +66,16 @@ Eigen::MatrixXd directionsOf(const std::vector<const Trajectory*>& runs, const E
     seen[r->channel] = true;
   }
   return T;
+}
+
+// Replaces a factor with more columns than rows by the triangular factor of the same Gramian:
+// L Lᵀ = Rᵀ R for the thin QR Lᵀ = Q R, so L̃ = Rᵀ (n_x × n_x). The Hankel singular values and the
+// spaces BMD takes from L_c Ũ are invariant under L → L Q, and H = L_cᵀ L_o shrinks to n_x × n_x
+// (seed 003 Algorithm 1 line 4 then costs O(n_x³) instead of O(m³)).
+void compressFactor(Eigen::MatrixXd& L) {
+  if (L.cols() <= L.rows()) return;
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(L.transpose());
+  L = qr.matrixQR().topRows(L.rows()).triangularView<Eigen::Upper>().transpose();
 }
 
 }  // namespace
@@ -139,6 +151,8 @@ DatasetGramians gramiansForDataset(const Dataset& dataset, const std::vector<Sna
       case GramianSource::automatic:
         break;
     }
+    compressFactor(g.Lc);
+    compressFactor(g.Lo);
     for (const auto& w : g.warnings) out.warnings.push_back({w.code, p.id + ": " + w.message});
     out.points.push_back(std::move(g));
   }
