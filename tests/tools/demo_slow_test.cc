@@ -1,0 +1,35 @@
+// `snaprom demo` (the README's main job) end to end: the standard plant set, aDMDc / IOROM / BMD
+// over n_z = 1..30, S2 + S4; the table, the report and the time are printed (issue 5).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "support/test_support.h"
+
+namespace snaprom {
+namespace {
+
+TEST(Demo, MainJobCompletesAndWritesTheReport) {
+  test::TempDir tmp;
+  const auto dir = tmp / "demo";
+  const auto r = test::runCli("demo --no-dataset --dir '" + dir.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("S2: relative error of eta1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("time:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("report:"), std::string::npos) << r.out;
+  for (const char* f :
+       {"report/report.html", "report/report.md", "report/S2_errors.csv", "report/S4_errors.csv"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  std::ifstream in(dir / "report/report.md");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  // The seed 003 findings are stated with numbers.
+  EXPECT_NE(ss.str().find("BMD at low order"), std::string::npos);
+  EXPECT_NE(ss.str().find("Cost of the aDMDc bank"), std::string::npos);
+  std::cout << r.out;
+}
+
+}  // namespace
+}  // namespace snaprom
