@@ -218,6 +218,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       Row row;
       row.nz = r.order;
       row.file = orders.empty() ? a->output : orderPath(a->output, r.order, width);
+      if (m.dt == 0.0) m.dt = ds.dt;
       m.interpolation = interpolationFromString(a->interpolation);
       m.out_of_grid = outOfGridFromString(a->out_of_grid);
       nlohmann::json oj = opts;

@@ -94,8 +94,10 @@ LpvSimulationResult simulate(const LpvModel& model, const Eigen::Ref<const Eigen
     if (alg) yk.noalias() += cur.P * ut1;
     res.y.col(k) = yk;
     if (lift) {
-      res.x.col(k).noalias() = model.V * zk;
-      if (has_xbar) res.x.col(k) += cur.xbar;
+      if (has_xbar)
+        res.x.col(k) = cur.xbar;
+      else
+        res.x.col(k).setZero();
     }
     if (last) break;
     // state equation
@@ -112,6 +114,8 @@ LpvSimulationResult simulate(const LpvModel& model, const Eigen::Ref<const Eigen
     zn -= cur.zbar;  // z̄(ρ_{k+1})
     zk.swap(zn);
   }
+  // Lifting x̂_k = x̄(ρ_k) + V z_k as one product after the loop (one GEMM instead of T GEMVs).
+  if (lift) res.x.noalias() += model.V * res.z;
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   res.timings.emplace_back("simulate", secs);
   res.seconds_per_step = secs / static_cast<double>(T1);

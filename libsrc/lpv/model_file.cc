@@ -362,10 +362,12 @@ ModelFileContent readModelFileContent(const std::string& path) {
 
 LpvModel readModelFile(const std::string& path) {
   ModelFileContent c = readModelFileContent(path);
-  if (!c.hasLpv())
-    throw FileError(path, "points",
-                    "no local models: this '" + c.lpv.method +
-                        "' file holds a bank of independent models (aDMDc), not an LPV model");
+  if (!c.hasLpv() || !c.bank.empty())
+    throw FileError(
+        path, c.hasLpv() ? "bank" : "points",
+        "this '" + c.lpv.method +
+            "' file holds a bank of independent local models (aDMDc: no common state), not an LPV "
+            "model; read it with readModelFileContent");
   return std::move(c.lpv);
 }
 

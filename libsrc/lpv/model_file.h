@@ -61,7 +61,7 @@ void writeModelFile(const LpvModel& model, const std::string& path, const ModelW
 
 // Reads and validates. Throws FileError naming file / object / dimension / value.
 ModelFileContent readModelFileContent(const std::string& path);
-// The LPV model only; FileError when the file holds a bank only (aDMDc).
+// The LPV model only; FileError when the file holds an aDMDc/DMDc bank.
 LpvModel readModelFile(const std::string& path);
 
 }  // namespace snaprom

@@ -1,0 +1,74 @@
+// `snaprom export`: JSON with the model file's content, a C header that compiles, clear errors.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <sstream>
+
+#include "lpv/model_file.h"
+#include "lpv_cli_fixture.h"
+#include "support/test_support.h"
+
+namespace snaprom {
+namespace {
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class ExportCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (test::cliPath().empty()) GTEST_SKIP() << "snaprom CLI not built";
+    data = (tmp / "d.h5").string();
+    model = (tmp / "m.h5").string();
+    test::writeCliDataset(data);
+    const auto r = test::runCli("fit --method iorom --order 3 '" + data + "' -o '" + model + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  test::TempDir tmp;
+  std::string data, model;
+};
+
+TEST_F(ExportCli, JsonMatchesTheModelFile) {
+  const auto r = test::runCli("export '" + model + "' --format json -o '" + (tmp / "m.json").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(tmp / "m.json"));
+  const LpvModel m = readModelFile(model);
+  EXPECT_EQ(j["method"], "iorom");
+  EXPECT_EQ(j["order"], 3);
+  EXPECT_EQ(j["points"]["P002"]["F"][1][2].get<double>(), m.points[2].F(1, 2));
+  EXPECT_EQ(j["basis"]["V"].size(), 5u);
+  EXPECT_EQ(j["options"]["method"], "iorom");
+}
+
+TEST_F(ExportCli, CHeaderToStdoutCompiles) {
+  if (std::system("cc --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "no C compiler";
+  const auto r = test::runCli("export '" + model + "' --format c-header --prefix rom");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ofstream((tmp / "rom.h").string()) << r.out;
+  std::ofstream((tmp / "t.c").string()) << "#include \"rom.h\"\nint main(void) { return ROM_NZ == 3 && "
+                                           "ROM_NG == 3 && rom_D[1][0][1] != 0.0 ? 0 : 1; }\n";
+  const std::string cmd = "cc -std=c99 -Wall -Werror -I'" + tmp.path().string() + "' -o '" +
+                          (tmp / "t").string() + "' '" + (tmp / "t.c").string() + "' && '" +
+                          (tmp / "t").string() + "'";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+}
+
+TEST_F(ExportCli, BadInput) {
+  auto r = test::runCli("export '" + model + "' --format yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  r = test::runCli("export '" + data + "' --format json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("dataset file"), std::string::npos) << r.err;
+  r = test::runCli("export '" + model + "' --format c-header --prefix 1x");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("prefix"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace snaprom

@@ -1,0 +1,225 @@
+// `snaprom simulate M.h5 --input D.h5 --run <points/<id>/runs/<name> | sweeps/<name>> -o P.h5`:
+// runs a model file on the inputs (and parameter trajectory) of one recorded run: LPV models by
+// seed 003 eq. (20) (lpv/lpv_simulator.h), dmdc/admdc banks by running every member and
+// interpolating (rom/admdc.h). Writes the predicted outputs (and lifted states when the model has a
+// basis) time-major like a dataset run; --json prints the per-output error
+//   e_i = ‖y_i − ŷ_i‖₂ / ‖y_i − ȳ_i(ρ)‖₂ · 100 %
+// against the run's recorded outputs (deviations from the model's output trim; with the dataset's
+// output lag ℓ, ŷ_k is compared with y_{k+ℓ}). error_percent_absolute uses ‖y_i‖₂ instead.
+#include <chrono>
+#include <cmath>
+#include <iostream>
+
+#include "command.h"
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include "io/dataset_reader.h"
+#include "io/h5.h"
+#include "io/snapshot_conventions.h"
+#include "lpv/interpolation.h"
+#include "lpv/lpv_simulator.h"
+#include "lpv/model_file.h"
+#include "model_bank.h"
+
+namespace snaprom::cli {
+namespace {
+
+struct Args {
+  std::string model, input, run, output, out_of_grid, initial_state = "auto", bank_interpolation = "linear";
+  bool no_states = false;
+};
+
+// Splits "points/P003/runs/val" or "sweeps/ramp".
+const RunInfo& findRun(const DatasetReader& r, const std::string& path, const PointInfo** point) {
+  *point = nullptr;
+  std::string p = path;
+  while (!p.empty() && p.front() == '/') p.erase(p.begin());
+  for (const auto& s : r.info().sweeps)
+    if (s.path == p || "sweeps/" + s.name == p) return s;
+  for (const auto& pt : r.info().points)
+    for (const auto& run : pt.runs)
+      if (run.path == p) {
+        *point = &pt;
+        return run;
+      }
+  std::string avail;
+  int n = 0;
+  for (const auto& s : r.info().sweeps)
+    if (n++ < 6) avail += " " + s.path;
+  for (const auto& pt : r.info().points)
+    for (const auto& run : pt.runs)
+      if (n++ < 6) avail += " " + run.path;
+  throw FileError(r.file(), p, "no such run or sweep (available:" + avail + (n > 6 ? " ..." : "") + ")");
+}
+
+Runner setup(CLI::App& sub, Context& ctx) {
+  auto a = std::make_shared<Args>();
+  sub.add_option("model", a->model, "model file (.h5) from snaprom fit")->required();
+  sub.add_option("--input", a->input, "dataset file holding the run")->required();
+  sub.add_option("--run", a->run, "run path: points/<id>/runs/<name> or sweeps/<name>")->required();
+  sub.add_option("-o,--output", a->output, "prediction file (.h5)");
+  sub.add_option("--out-of-grid", a->out_of_grid, "override the model's policy: error, clamp, extrapolate")
+      ->check(CLI::IsMember({"error", "clamp", "extrapolate"}));
+  sub.add_option("--initial-state", a->initial_state,
+                 "auto (z0 from the run's x0 when it has states and the model W or V), zero")
+      ->check(CLI::IsMember({"auto", "zero"}));
+  sub.add_option("--bank-interpolation", a->bank_interpolation, "dmdc/admdc banks: linear, spline")
+      ->check(CLI::IsMember({"linear", "spline"}));
+  sub.add_flag("--no-states", a->no_states, "do not write lifted states");
+  return [a, &ctx]() {
+    if (!a->output.empty()) checkOutputPath(a->output, {a->model, a->input});
+    const ModelFileContent content = readModelFileContent(a->model);
+    const DatasetReader reader(a->input);
+    const PointInfo* point = nullptr;
+    const RunInfo& run = findRun(reader, a->run, &point);
+    if (!run.has_u) throw FileError(a->input, run.path, "run has no inputs u");
+    const Eigen::MatrixXd u = reader.readSamples(run, 'u', 0, run.samples);
+    const Eigen::Index N = u.cols();
+    Eigen::MatrixXd rho;
+    if (point) {
+      rho = point->rho.replicate(1, N);
+    } else {
+      if (!run.has_rho) throw FileError(a->input, run.path, "sweep has no rho");
+      rho = reader.readSamples(run, 'r', 0, N);
+    }
+    const LpvModel& m = content.lpv;
+    if (u.rows() != m.nu())
+      throw FileError(a->input, run.path + "/u",
+                      std::to_string(u.rows()) + " columns, expected " + std::to_string(m.nu()) +
+                          " (n_u of " + a->model + ")");
+    if (rho.rows() != m.grid.dimension())
+      throw FileError(a->input, run.path,
+                      "rho has " + std::to_string(rho.rows()) +
+                          " entries, model n_rho = " + std::to_string(m.grid.dimension()));
+    const OutOfGrid policy = a->out_of_grid.empty() ? m.out_of_grid : outOfGridFromString(a->out_of_grid);
+    const bool bank = isBankMethod(m.method) && !content.bank.empty();
+    Eigen::MatrixXd y, x, z;
+    Warnings warnings;
+    Eigen::Index outside = 0;
+    double secs = 0.0;  // the time loop only
+    if (bank) {
+      const AdmdcBank b = bankFromContent(content, a->model);
+      BankSimulationOptions bo;
+      bo.interpolation = bankInterpolationFromString(a->bank_interpolation);
+      bo.out_of_grid = policy;
+      bo.lift_states = !a->no_states && b.nx() > 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      const BankSimulationResult r = simulateBank(b, rho, u, bo);
+      secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      y = r.y;
+      x = r.x;
+      warnings = r.warnings;
+      outside = r.outside_samples;
+    } else {
+      LpvModel mm = m;
+      mm.out_of_grid = policy;
+      Eigen::VectorXd z0 = Eigen::VectorXd::Zero(mm.nz());
+      const bool has_w = mm.points.front().W.size() > 0;
+      if (a->initial_state == "auto" && run.has_x && (has_w || mm.hasBasis())) {
+        const Eigen::MatrixXd x0 = reader.readSamples(run, 'x', 0, 1);
+        z0 = initialReducedState(mm, rho.col(0), x0.col(0));
+      }
+      LpvSimulationOptions so;
+      so.lift_states = !a->no_states && mm.hasBasis();
+      const LpvSimulationResult r = simulate(mm, rho, u, z0, so);
+      secs = r.seconds_per_step * static_cast<double>(N);
+      y = r.y;
+      x = r.x;
+      z = r.z;
+      warnings = r.warnings;
+      outside = r.outside_samples;
+    }
+    for (const auto& w : warnings) ctx.warn(w.message);
+
+    // Errors against the recorded outputs.
+    nlohmann::json err = nullptr, err_abs = nullptr;
+    if (run.has_y) {
+      const Eigen::MatrixXd yr = reader.readSamples(run, 'y', 0, N);
+      const SnapshotOptions so =
+          snapshotOptionsFromAttributes(reader.info().attributes, point ? &point->attributes : nullptr);
+      const Eigen::Index lag = so.output_lag, n = N - lag;
+      LpvModel lin = m;  // ȳ(ρ_k): the model's output trims, linearly interpolated
+      lin.interpolation = Interpolation::linear;
+      lin.out_of_grid = OutOfGrid::clamp;
+      const LpvInterpolator interp(lin);
+      LocalModel loc;
+      Eigen::MatrixXd ybar(m.ny(), n);
+      for (Eigen::Index k = 0; k < n; ++k) {
+        interp.evaluate(rho.col(k), loc, OutOfGrid::clamp);
+        ybar.col(k) = loc.ybar;
+      }
+      err = nlohmann::json::array();
+      err_abs = nlohmann::json::array();
+      for (Eigen::Index i = 0; i < m.ny(); ++i) {
+        const Eigen::RowVectorXd rec = yr.row(i).segment(lag, n), pred = y.row(i).head(n);
+        const double num = (rec - pred).norm(), den = (rec - ybar.row(i)).norm(), dabs = rec.norm();
+        err.push_back(den > 0 ? 100.0 * num / den : (num > 0 ? INFINITY : 0.0));
+        err_abs.push_back(dabs > 0 ? 100.0 * num / dabs : (num > 0 ? INFINITY : 0.0));
+      }
+    }
+    if (!a->output.empty()) {
+      AtomicFile out(a->output, {a->model, a->input});
+      {
+        h5::File f = h5::File::create(out.tempPath());
+        const h5::Group root = f.root();
+        root.setAttribute("format", "snaprom-prediction");
+        root.setAttribute("version", 1);
+        root.setAttribute("model", a->model);
+        root.setAttribute("input", a->input);
+        root.setAttribute("run", run.path);
+        root.setAttribute("method", m.method);
+        root.setAttribute("dt", m.dt);
+        root.setAttribute("created_by", std::string("snaprom ") + SNAPROM_VERSION + " simulate");
+        root.writeMatrix("y", y, h5::Layout::time_major);
+        root.writeMatrix("u", u, h5::Layout::time_major);
+        root.writeMatrix("rho", rho, h5::Layout::time_major);
+        if (z.size() > 0) root.writeMatrix("z", z, h5::Layout::time_major);
+        if (x.size() > 0) root.writeMatrix("x", x, h5::Layout::time_major);
+        if (err.is_array()) {
+          std::vector<double> e, ea;
+          for (const auto& v : err) e.push_back(v.get<double>());
+          for (const auto& v : err_abs) ea.push_back(v.get<double>());
+          root.setAttribute("error_percent", e);
+          root.setAttribute("error_percent_absolute", ea);
+        }
+        f.close();
+      }
+      out.commit();
+    }
+    nlohmann::json j = {{"model", a->model},
+                        {"method", m.method},
+                        {"order", content.effectiveOrder()},
+                        {"run", run.path},
+                        {"samples", N},
+                        {"outside_samples", outside},
+                        {"seconds", secs},
+                        {"seconds_per_step", secs / static_cast<double>(N)},
+                        {"error_percent", err},
+                        {"error_percent_absolute", err_abs}};
+    if (!reader.info().channels.outputs.empty()) j["outputs"] = reader.info().channels.outputs;
+    if (!a->output.empty()) j["output"] = a->output;
+    if (ctx.json) {
+      printJson(j);
+    } else {
+      std::cout << a->model << " (" << m.method << ", n_z = " << content.effectiveOrder() << ") on "
+                << run.path << ": " << N << " samples, " << secs * 1e6 / static_cast<double>(N)
+                << " us/step\n";
+      if (err.is_array()) {
+        std::cout << "  error % (||y - yhat|| / ||y - ybar||):";
+        for (std::size_t i = 0; i < err.size(); ++i) {
+          const auto& names = reader.info().channels.outputs;
+          std::cout << " " << (i < names.size() ? names[i] : "y" + std::to_string(i)) << " "
+                    << err[i].get<double>();
+        }
+        std::cout << "\n";
+      }
+    }
+    return 0;
+  };
+}
+
+Registrar reg("simulate", "simulate a model file on a recorded run or sweep and compare with its outputs",
+              setup);
+
+}  // namespace
+}  // namespace snaprom::cli
