@@ -4,6 +4,12 @@ function(snaprom_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wno-unknown-pragmas)
   if(SNAPROM_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
+      # GCC 12 reports false positives inside Eigen's vectorised copies (GCC bugs 105593/106199):
+      # they stay visible as warnings but do not fail the build.
+      target_compile_options(${target} PRIVATE -Wno-error=stringop-overread -Wno-error=array-bounds
+                                               -Wno-error=stringop-overflow -Wno-error=maybe-uninitialized)
+    endif()
   endif()
   if(SNAPROM_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)

@@ -1,5 +1,4 @@
-// FrozenPlant adapter of the 3-D wing (solvers/wing.h). Kept in its own translation unit: wing.h
-// brings solvers/linear_model.h, whose LinearModel must not meet core/dataset.h's.
+// FrozenPlant adapter of the 3-D wing (solvers/wing.h).
 #include <nlohmann/json.hpp>
 
 #include "solvers/frozen_plant.h"

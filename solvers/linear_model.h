@@ -5,17 +5,9 @@
 //   h_{k+1} = A h_k + (A R + B) u_k,   y_k = C h_k + (C R + D) u_k + P u_{k+1}   (R = 0 in the twin).
 #include <Eigen/Dense>
 
+#include "core/linear_model.h"
+
 namespace snaprom {
-
-struct LinearModel {
-  Eigen::MatrixXd A, B, R, C, D, P;
-  double dt = 0.0;
-
-  Eigen::Index nx() const { return A.rows(); }
-  Eigen::Index nu() const { return B.cols(); }
-  Eigen::Index ny() const { return C.rows(); }
-};
-
 // PLANT.md §2.5 predictor removal (P is carried over unchanged).
 LinearModel predictorRemoved(const LinearModel& m);
 

@@ -9,19 +9,11 @@
 #include <vector>
 
 #include "core/grid.h"
+#include "core/linear_model.h"
 #include "core/snapshot_set.h"
 #include "core/trajectory.h"
 
 namespace snaprom {
-
-// Descriptor-free discrete (or continuous, dt = 0) linear operators of the solver at one point:
-//   x_{k+1} = A x_k + B u_k + R u_{k+1},  y_k = C x_k + D u_k + P u_{k+1}   (PLANT.md §2.5)
-struct LinearModel {
-  Eigen::MatrixXd A, B, R, C, D, P;  // R, P may be empty (treated as zero)
-  Eigen::Index nx() const { return A.rows(); }
-  Eigen::Index nu() const { return B.cols(); }
-  Eigen::Index ny() const { return C.rows(); }
-};
 
 struct GridPoint {
   std::string id;                // group name under /points, e.g. "P000"
