@@ -11,6 +11,14 @@ include(GoogleTest)
 
 set(SNAPROM_DEFAULT_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Third-party reference data")
 
+# $<TARGET_FILE:...> is evaluated even in an untaken $<IF:...> branch, so pick the path here:
+# with SNAPROM_BUILD_TOOLS=OFF there is no snaprom_cli target and the CLI tests (tests/tools) are skipped.
+if(TARGET snaprom_cli)
+  set(_snaprom_cli "$<TARGET_FILE:snaprom_cli>")
+else()
+  set(_snaprom_cli "")
+endif()
+
 add_library(snaprom_test_support STATIC support/test_support.cc)
 target_include_directories(snaprom_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(snaprom_test_support PUBLIC snaprom_core GTest::gtest)
@@ -18,7 +26,7 @@ target_compile_definitions(snaprom_test_support PUBLIC
     SNAPROM_DEFAULT_DATA_DIR="${SNAPROM_DEFAULT_DATA_DIR}"
     SNAPROM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SNAPROM_BINARY_DIR="${PROJECT_BINARY_DIR}"
-    SNAPROM_CLI="$<IF:$<TARGET_EXISTS:snaprom_cli>,$<TARGET_FILE:snaprom_cli>,>")
+    SNAPROM_CLI="${_snaprom_cli}")
 
 file(GLOB _area_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(_dir ${_area_dirs})
@@ -28,6 +36,9 @@ foreach(_dir ${_area_dirs})
   get_filename_component(_area ${_dir} NAME)
   if(_area STREQUAL "support" OR _area STREQUAL "data")
     continue()
+  endif()
+  if(_area STREQUAL "tools" AND NOT TARGET snaprom_cli)
+    continue()  # every test there runs the snaprom program
   endif()
   if(TARGET snaprom_${_area})
     set(_lib snaprom_${_area})
