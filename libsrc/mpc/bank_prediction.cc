@@ -30,12 +30,8 @@ BankPredictor::BankPredictor(const Grid& grid, std::vector<LocalModel> members, 
   }
   options_.validate(nu_);
   N_ = options_.horizon;
-  controlled_ = options_.controlled;
-  if (controlled_.empty())
-    for (int c = 0; c < nu_; ++c) controlled_.push_back(c);
-  nc_ = static_cast<Eigen::Index>(controlled_.size());
-  is_controlled_.assign(static_cast<std::size_t>(nu_), 0);
-  for (int c : controlled_) is_controlled_[static_cast<std::size_t>(c)] = 1;
+  ch_ = internal::ControlledChannels::from(options_.controlled, nu_);
+  nc_ = ch_.size();
   // Θ_j of each (LTI) member via the LPV predictor on a two-point model holding it twice.
   for (const auto& p : m_) {
     LpvModel one;
@@ -55,12 +51,10 @@ BankPredictor::BankPredictor(const Grid& grid, std::vector<LocalModel> members, 
   ybar_.setZero(N_ * ny_);
   ubar_.setZero(N_ * nc_);
   ubar_prev_.setZero(nc_);
-  z_.setZero(nz_);
-  zn_.setZero(nz_);
   du_.setZero(nu_);
   du_next_.setZero(nu_);
-  ua_.setZero(nu_);
   yk_.setZero(ny_);
+  work_.resize(nz_, nu_, ny_);
 }
 
 bool BankPredictor::weights(double rho, int k) {
@@ -111,14 +105,14 @@ void BankPredictor::combine() {
   for (Eigen::Index j = 0; j < ng_; ++j) {
     const auto& p = m_[static_cast<std::size_t>(j)];
     for (Eigen::Index c = 0; c < nc_; ++c)
-      ubar_prev_(c) += w_(j, 0) * p.ubar(controlled_[static_cast<std::size_t>(c)]);
+      ubar_prev_(c) += w_(j, 0) * p.ubar(ch_.list[static_cast<std::size_t>(c)]);
     for (int k = 0; k < N_; ++k) {
       const double wk = w_(j, k + 1);
       if (wk == 0.0) continue;
       theta_.middleRows(k * ny_, ny_) += wk * theta_j_[static_cast<std::size_t>(j)].middleRows(k * ny_, ny_);
       ybar_.segment(k * ny_, ny_) += wk * p.ybar;
       for (Eigen::Index c = 0; c < nc_; ++c)
-        ubar_(k * nc_ + c) += wk * p.ubar(controlled_[static_cast<std::size_t>(c)]);
+        ubar_(k * nc_ + c) += wk * p.ubar(ch_.list[static_cast<std::size_t>(c)]);
     }
   }
 }
@@ -135,10 +129,10 @@ void BankPredictor::freeResponse(const Eigen::Ref<const Eigen::VectorXd>& z_prev
   // Absolute inputs with V = 0: controlled at the bank trim ū(ρ_k), others from d or held.
   auto uAbs = [&](int k, Eigen::Index ch) -> double {
     if (k < 0) return u_prev(ch);
-    if (is_controlled_[static_cast<std::size_t>(ch)]) {
+    if (ch_.mask[static_cast<std::size_t>(ch)]) {
       const int kk = std::min(k, N_ - 1);
       for (Eigen::Index c = 0; c < nc_; ++c)
-        if (controlled_[static_cast<std::size_t>(c)] == ch) return ubar_(kk * nc_ + c);
+        if (ch_.list[static_cast<std::size_t>(c)] == ch) return ubar_(kk * nc_ + c);
     }
     return d.size() > 0 ? d(ch, k) : u_prev(ch);
   };
@@ -146,28 +140,13 @@ void BankPredictor::freeResponse(const Eigen::Ref<const Eigen::VectorXd>& z_prev
   for (Eigen::Index j = 0; j < ng_; ++j) {
     if (w_.row(j).tail(N_).cwiseAbs().maxCoeff() == 0.0) continue;  // member not used on the horizon
     const auto& p = m_[static_cast<std::size_t>(j)];
-    z_ = z_prev.segment(j * nz_, nz_);
-    for (int k = 0; k < N_; ++k) {
-      for (Eigen::Index ch = 0; ch < nu_; ++ch) {
-        du_(ch) = uAbs(k - 1, ch) - p.ubar(ch);
-        du_next_(ch) = uAbs(k, ch) - p.ubar(ch);
-      }
-      zn_.noalias() = p.F * z_;
-      zn_.noalias() += p.G * du_;
-      if (p.algebraic()) zn_.noalias() += p.L * du_next_;
-      z_.swap(zn_);
-      const double wk = w_(j, k + 1);
-      if (wk == 0.0) continue;
-      for (Eigen::Index ch = 0; ch < nu_; ++ch) {
-        du_(ch) = uAbs(k, ch) - p.ubar(ch);
-        du_next_(ch) = uAbs(k + 1, ch) - p.ubar(ch);
-      }
-      yk_.noalias() = p.H * z_;
-      yk_.noalias() += p.D * du_;
-      if (p.algebraic()) yk_.noalias() += p.P * du_next_;
-      yk_ += p.ybar;
-      y_free.segment(k * ny_, ny_) += wk * yk_;
-    }
+    internal::freeResponseRecursion(
+        N_, z_prev.segment(j * nz_, nz_), [&p](int) -> const LocalModel& { return p; }, uAbs,
+        [&](int k) { return w_(j, k + 1) != 0.0; },
+        [&](int k, const Eigen::VectorXd& yk) {
+          y_free.segment(k * ny_, ny_) += w_(j, k + 1) * (yk + p.ybar);
+        },
+        work_);
   }
   y_free -= ybar_;
 }
@@ -178,10 +157,10 @@ void BankPredictor::advance(Eigen::Ref<Eigen::VectorXd> z, const Eigen::Ref<cons
     const auto& p = m_[static_cast<std::size_t>(j)];
     du_ = u - p.ubar;
     du_next_ = u_next - p.ubar;
-    zn_.noalias() = p.F * z.segment(j * nz_, nz_);
-    zn_.noalias() += p.G * du_;
-    if (p.algebraic()) zn_.noalias() += p.L * du_next_;
-    z.segment(j * nz_, nz_) = zn_;
+    work_.zn.noalias() = p.F * z.segment(j * nz_, nz_);
+    work_.zn.noalias() += p.G * du_;
+    if (p.algebraic()) work_.zn.noalias() += p.L * du_next_;
+    z.segment(j * nz_, nz_) = work_.zn;
   }
 }
 

@@ -31,7 +31,7 @@ class BankPredictor : public PredictionModel {
   Eigen::Index nc() const override { return nc_; }
   Eigen::Index stateSize() const override { return nz_ * ng_; }
   Eigen::Index members() const { return ng_; }
-  const std::vector<int>& controlled() const override { return controlled_; }
+  const std::vector<int>& controlled() const override { return ch_.list; }
   bool freeze(const Eigen::Ref<const Eigen::VectorXd>& rho) override;
   bool schedule(const Eigen::Ref<const Eigen::MatrixXd>& rho) override;
   const Eigen::MatrixXd& theta() const override { return theta_; }
@@ -61,11 +61,11 @@ class BankPredictor : public PredictionModel {
   OutOfGrid policy_;
   int N_;
   Eigen::Index nz_, nu_, ny_, nc_, ng_;
-  std::vector<int> controlled_;
-  std::vector<char> is_controlled_;
+  internal::ControlledChannels ch_;
   Eigen::MatrixXd w_;  // n_g × (N+1): weights of ρ_{−1}, ρ_0 … ρ_{N−1}
   Eigen::MatrixXd theta_;
-  Eigen::VectorXd ybar_, ubar_, ubar_prev_, z_, zn_, du_, du_next_, ua_, yk_;
+  Eigen::VectorXd ybar_, ubar_, ubar_prev_, du_, du_next_, yk_;
+  internal::FreeResponseWork work_;
 };
 
 }  // namespace snaprom

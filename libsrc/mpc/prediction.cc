@@ -31,12 +31,8 @@ Predictor::Predictor(const LpvModel& model, PredictionOptions options)
   ny_ = model_.ny();
   options_.validate(nu_);
   N_ = options_.horizon;
-  controlled_ = options_.controlled;
-  if (controlled_.empty())
-    for (int c = 0; c < nu_; ++c) controlled_.push_back(c);
-  nc_ = static_cast<Eigen::Index>(controlled_.size());
-  is_controlled_.assign(static_cast<std::size_t>(nu_), 0);
-  for (int c : controlled_) is_controlled_[static_cast<std::size_t>(c)] = 1;
+  ch_ = internal::ControlledChannels::from(options_.controlled, nu_);
+  nc_ = ch_.size();
 
   interp_ = std::make_unique<LpvInterpolator>(model_);
   models_.resize(static_cast<std::size_t>(N_ + 1));
@@ -49,10 +45,7 @@ Predictor::Predictor(const LpvModel& model, PredictionOptions options)
   ybar_.setZero(N_ * ny_);
   ubar_.setZero(N_ * nc_);
   ubar_prev_.setZero(nc_);
-  z_.setZero(nz_);
-  zn_.setZero(nz_);
-  du_.setZero(nu_);
-  du_next_.setZero(nu_);
+  work_.resize(nz_, nu_, ny_);
   rho1_.setZero(model_.grid.dimension());
   dhold_.setZero(nu_, N_ + 1);
 }
@@ -101,7 +94,7 @@ void Predictor::buildTheta() {
       Znext_.setZero();
     }
     for (Eigen::Index c = 0; c < nc_; ++c) {
-      const Eigen::Index ch = controlled_[static_cast<std::size_t>(c)];
+      const Eigen::Index ch = ch_.list[static_cast<std::size_t>(c)];
       if (k > 0) Znext_.col((k - 1) * nc_ + c) += from.G.col(ch);
       if (alg_from) Znext_.col(k * nc_ + c) += from.L.col(ch);
     }
@@ -110,7 +103,7 @@ void Predictor::buildTheta() {
     rows.noalias() = to.H * Z_;
     const int next = k + 1 < N_ ? k + 1 : (options_.tail == TailInput::hold ? k : -1);
     for (Eigen::Index c = 0; c < nc_; ++c) {
-      const Eigen::Index ch = controlled_[static_cast<std::size_t>(c)];
+      const Eigen::Index ch = ch_.list[static_cast<std::size_t>(c)];
       rows.col(k * nc_ + c) += to.D.col(ch);
       if (alg_to && next >= 0) rows.col(next * nc_ + c) += to.P.col(ch);
     }
@@ -121,11 +114,10 @@ void Predictor::stackTrims() {
   for (int k = 0; k < N_; ++k) {
     const LocalModel& m = model(k);
     ybar_.segment(k * ny_, ny_) = m.ybar;
-    for (Eigen::Index c = 0; c < nc_; ++c)
-      ubar_(k * nc_ + c) = m.ubar(controlled_[static_cast<std::size_t>(c)]);
+    for (Eigen::Index c = 0; c < nc_; ++c) ubar_(k * nc_ + c) = m.ubar(ch_.list[static_cast<std::size_t>(c)]);
   }
   for (Eigen::Index c = 0; c < nc_; ++c)
-    ubar_prev_(c) = model(-1).ubar(controlled_[static_cast<std::size_t>(c)]);
+    ubar_prev_(c) = model(-1).ubar(ch_.list[static_cast<std::size_t>(c)]);
 }
 
 void Predictor::freeResponse(const Eigen::Ref<const Eigen::VectorXd>& z_prev,
@@ -143,31 +135,12 @@ void Predictor::freeResponse(const Eigen::Ref<const Eigen::VectorXd>& z_prev,
   // both tail rules), the others from d (or held at u_{−1}).
   auto uAbs = [&](int k, Eigen::Index ch) -> double {
     if (k < 0) return u_prev(ch);
-    if (is_controlled_[static_cast<std::size_t>(ch)]) return model(std::min(k, N_ - 1)).ubar(ch);
+    if (ch_.mask[static_cast<std::size_t>(ch)]) return model(std::min(k, N_ - 1)).ubar(ch);
     return d.size() > 0 ? d(ch, k) : u_prev(ch);
   };
-  z_ = z_prev;
-  for (int k = 0; k < N_; ++k) {
-    const LocalModel& from = model(k - 1);
-    const LocalModel& to = model(k);
-    for (Eigen::Index ch = 0; ch < nu_; ++ch) {
-      du_(ch) = uAbs(k - 1, ch) - from.ubar(ch);
-      du_next_(ch) = uAbs(k, ch) - from.ubar(ch);
-    }
-    zn_.noalias() = from.F * z_;
-    zn_.noalias() += from.G * du_;
-    if (from.algebraic()) zn_.noalias() += from.L * du_next_;
-    if (&from != &to) zn_ += from.zbar - to.zbar;
-    z_.swap(zn_);
-    for (Eigen::Index ch = 0; ch < nu_; ++ch) {
-      du_(ch) = uAbs(k, ch) - to.ubar(ch);
-      du_next_(ch) = uAbs(k + 1, ch) - to.ubar(ch);
-    }
-    auto yk = y_free.segment(k * ny_, ny_);
-    yk.noalias() = to.H * z_;
-    yk.noalias() += to.D * du_;
-    if (to.algebraic()) yk.noalias() += to.P * du_next_;
-  }
+  internal::freeResponseRecursion(
+      N_, z_prev, [this](int k) -> const LocalModel& { return model(k); }, uAbs, [](int) { return true; },
+      [&](int k, const Eigen::VectorXd& yk) { y_free.segment(k * ny_, ny_) = yk; }, work_);
 }
 
 void Predictor::step(const LocalModel& from, const LocalModel& to, const Eigen::Ref<const Eigen::VectorXd>& z,

@@ -27,6 +27,7 @@
 #include "lpv/interpolation.h"
 #include "lpv/local_model.h"
 #include "lpv/lpv_model.h"
+#include "mpc/condensing.h"
 
 namespace snaprom {
 
@@ -78,7 +79,7 @@ class Predictor : public PredictionModel {
   Eigen::Index nu() const override { return nu_; }
   Eigen::Index nc() const override { return nc_; }  // controlled channels
   Eigen::Index stateSize() const override { return nz_; }
-  const std::vector<int>& controlled() const override { return controlled_; }
+  const std::vector<int>& controlled() const override { return ch_.list; }
 
   // Frozen-parameter prediction: ρ_{−1} = ρ_0 = … = ρ_{N−1} = rho. Returns true if rho lies outside
   // the grid (clamped / extrapolated per the model's policy; error policy throws InputError).
@@ -118,13 +119,13 @@ class Predictor : public PredictionModel {
   PredictionOptions options_;
   int N_;
   Eigen::Index nz_, nu_, ny_, nc_;
-  std::vector<int> controlled_;
-  std::vector<char> is_controlled_;
+  internal::ControlledChannels ch_;
   std::unique_ptr<LpvInterpolator> interp_;
   std::vector<LocalModel> models_;       // N+1 interpolated models (schedule) or 1 (frozen)
   std::vector<const LocalModel*> slot_;  // slot_[k+1] = model of step k
   Eigen::MatrixXd theta_, Z_, Znext_;
-  Eigen::VectorXd ybar_, ubar_, ubar_prev_, z_, zn_, du_, du_next_, rho1_;
+  Eigen::VectorXd ybar_, ubar_, ubar_prev_, rho1_;
+  internal::FreeResponseWork work_;
   Eigen::MatrixXd dhold_;
 };
 
