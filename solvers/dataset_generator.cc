@@ -115,24 +115,6 @@ double decayRatio(const Trajectory& t) {
   return peak > 0.0 ? n(n.size() - 1) / peak : 0.0;
 }
 
-// ρ(A) by the growth of ‖A^k x‖ over the second half of `steps` steps from a seeded random start.
-double spectralRadiusEstimate(const FrozenPlant& p, std::uint64_t seed, int steps = 600) {
-  internal::SeededRng rng(seed);
-  Eigen::VectorXd x(p.nx()), y(p.nx());
-  for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = rng.normal();
-  const Eigen::VectorXd u = Eigen::VectorXd::Zero(p.nu());
-  double logn = 0.0, logmid = 0.0;
-  for (int k = 0; k < steps; ++k) {
-    p.step(x, u, u, y);
-    const double n = y.norm();
-    if (!(n > 0.0) || !std::isfinite(n)) return n > 0.0 ? HUGE_VAL : 0.0;
-    logn += std::log(n);
-    x = y / n;
-    if (k == steps / 2 - 1) logmid = logn;
-  }
-  return std::exp((logn - logmid) / (steps - steps / 2));
-}
-
 // First p left singular vectors of X (randomised range finder, seeded; Halko et al. 2011), sign-fixed.
 Eigen::MatrixXd podDirections(const Eigen::MatrixXd& X, int p, std::uint64_t seed) {
   const Eigen::Index l = std::min<Eigen::Index>(p + 10, std::min(X.rows(), X.cols()));
@@ -388,8 +370,8 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
     try {
       plants[static_cast<std::size_t>(j)] = makePlant(opt, speeds[static_cast<std::size_t>(j)]);
       res.points[static_cast<std::size_t>(j)].speed = speeds[static_cast<std::size_t>(j)];
-      res.points[static_cast<std::size_t>(j)].spectral_radius = spectralRadiusEstimate(
-          *plants[static_cast<std::size_t>(j)], opt.seed + 7919u * static_cast<std::uint64_t>(j));
+      res.points[static_cast<std::size_t>(j)].spectral_radius =
+          plants[static_cast<std::size_t>(j)]->spectralRadius();
     } catch (const std::exception& e) {
       errors[static_cast<std::size_t>(j)] = e.what();
     }
@@ -495,12 +477,12 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
           g.runs.push_back(std::move(t));
         }
       }
-      // Adjoint runs (SPEC §4.2): p_0 = Cᵀ e_j, p_{k+1} = Aᵀ p_k with the exact operators — the
-      // observability factor of every output at full rank (initial-state runs give rank ≤ p).
-      if (opt.adjoint_runs && nx <= 5000) {
-        const PlantMatrices m = p.explicitOperators();
-        const Eigen::MatrixXd At = m.A.transpose();
-        for (Eigen::Index jy = 0; jy < m.C.rows(); ++jy) {
+      // Adjoint runs (SPEC §4.2): p_0 = Cᵀ e_j, p_{k+1} = Aᵀ p_k by the plant's adjoint step (the
+      // wing: structured step transposed, no dense operator) — the observability factor of every
+      // output at full rank (initial-state runs give rank ≤ p).
+      if (opt.adjoint_runs) {
+        const Eigen::MatrixXd C = p.outputMatrix();
+        for (Eigen::Index jy = 0; jy < C.rows(); ++jy) {
           Trajectory t;
           t.name = "adjoint_" + fam.outputs[static_cast<std::size_t>(jy)];
           t.role = RunRole::adjoint;
@@ -508,9 +490,9 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
           t.amplitude = 1.0;
           t.x.resize(nx, ngram);
           t.u = Eigen::MatrixXd::Zero(nu, ngram);
-          t.y = Eigen::MatrixXd::Zero(m.C.rows(), ngram);
-          t.x.col(0) = m.C.row(jy).transpose();
-          for (int k = 0; k + 1 < ngram; ++k) t.x.col(k + 1).noalias() = At * t.x.col(k);
+          t.y = Eigen::MatrixXd::Zero(C.rows(), ngram);
+          t.x.col(0) = C.row(jy).transpose();
+          for (int k = 0; k + 1 < ngram; ++k) p.adjointStep(t.x.col(k), t.x.col(k + 1));
           g.runs.push_back(std::move(t));
         }
       }

@@ -38,10 +38,11 @@ struct DatasetGeneratorOptions {
   int gramian_samples = 300;                // steps of the impulse and initial-state runs
   int initial_state_directions = 6;         // p POD directions (0: none); one sign (+c): the plant is linear
   double initial_state_amplitude = 0.0;     // c; 0: the largest training-state norm
-  // Adjoint runs p_{k+1} = Aᵀ p_k, p_0 = Cᵀ e_j (one per output, `gramian_samples` steps) from the
-  // exact operators (n_x ≤ 5000): the full-rank observability factor BMD needs for n_z > p.
+  // Adjoint runs p_{k+1} = Aᵀ p_k, p_0 = Cᵀ e_j (one per output, `gramian_samples` steps) by the
+  // plant's exact adjoint step (the wing: matrix-free, any n_x): the full-rank observability factor
+  // BMD needs for n_z > p.
   bool adjoint_runs = true;
-  bool validation = true;                   // fixed-speed sine (S1) and PRBS (S3) runs
+  bool validation = true;  // fixed-speed sine (S1) and PRBS (S3) runs
   std::vector<double> s1_speeds = {30.0, 40.0, 50.0};
   bool sweeps = true;
   double sweep_start = 20.0, sweep_end = 50.0, sweep_duration = 3.0;  // m/s, m/s, s
@@ -59,7 +60,7 @@ struct DatasetGeneratorOptions {
 
 struct PointDiagnostics {
   double speed = 0.0;
-  double spectral_radius = 0.0;      // power-iteration estimate of ρ(A)
+  double spectral_radius = 0.0;      // ρ(A) from eigenvalues (Arnoldi on the structured step for the wing)
   double impulse_decay = 0.0;        // max over impulse runs of ‖x_T‖ / max_k ‖x_k‖
   double initial_state_decay = 0.0;  // same for the initial-state runs
 };

@@ -31,6 +31,13 @@ class FrozenPlant {
                                  const Eigen::Ref<const Eigen::VectorXd>& uk,
                                  const Eigen::Ref<const Eigen::VectorXd>& uk1) const = 0;
   virtual PlantMatrices explicitOperators() const = 0;
+  // Adjoint step out = Aᵀ p (SPEC §4.2 adjoint runs); `out` may alias `p`. The wing applies the
+  // structured step transposed (no n_x × n_x matrix).
+  virtual void adjointStep(const Eigen::Ref<const Eigen::VectorXd>& p,
+                           Eigen::Ref<Eigen::VectorXd> out) const = 0;
+  virtual Eigen::MatrixXd outputMatrix() const = 0;  // C (n_y × n_x)
+  // ρ(A) from eigenvalues (not an estimate): Arnoldi on the step for the wing, dense for A2D.
+  virtual double spectralRadius() const = 0;
   virtual std::vector<std::string> stateNames() const = 0;
   // Free-form scalars worth recording per point (e.g. CL_trim).
   virtual std::vector<std::pair<std::string, double>> pointInfo() const { return {}; }

@@ -28,6 +28,16 @@ class TypicalFrozen final : public FrozenPlant {
     const auto& m = p_.explicitOperators();
     return {m.A, m.B, m.R, m.C, m.D, m.P};
   }
+  void adjointStep(const Eigen::Ref<const Eigen::VectorXd>& p,
+                   Eigen::Ref<Eigen::VectorXd> out) const override {
+    const Eigen::VectorXd t = p_.explicitOperators().A.transpose() * p;
+    out = t;
+  }
+  Eigen::MatrixXd outputMatrix() const override { return p_.outputMatrix(); }
+  double spectralRadius() const override {
+    const Eigen::VectorXcd lam = p_.eigenvalues();
+    return lam.size() ? lam.cwiseAbs().maxCoeff() : 0.0;
+  }
   std::vector<std::string> stateNames() const override { return p_.stateNames(); }
 
  private:

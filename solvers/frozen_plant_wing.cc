@@ -1,6 +1,7 @@
 // FrozenPlant adapter of the 3-D wing (solvers/wing.h).
 #include <nlohmann/json.hpp>
 
+#include "core/error.h"
 #include "solvers/frozen_plant.h"
 #include "solvers/wing.h"
 
@@ -27,6 +28,21 @@ class WingFrozen final : public FrozenPlant {
   PlantMatrices explicitOperators() const override {
     const auto m = p_.explicitOperators();
     return {m.A, m.B, m.R, m.C, m.D, m.P};
+  }
+  void adjointStep(const Eigen::Ref<const Eigen::VectorXd>& p,
+                   Eigen::Ref<Eigen::VectorXd> out) const override {
+    p_.adjointStep(p, out);
+  }
+  Eigen::MatrixXd outputMatrix() const override { return p_.outputMatrix(); }
+  double spectralRadius() const override {
+    // The REF spectrum has clusters of four near-equal |λ| (sym/antisym pairs of conjugate roots),
+    // so ask Arnoldi for four; dense eigenvalues if it does not converge and n_x allows.
+    try {
+      return std::abs(largestEigenvalues(p_, 4)[0]);
+    } catch (const NumericalError&) {
+      if (p_.nx() > 5000) throw;
+      return eigenAnalysis(p_).spectral_radius;
+    }
   }
   std::vector<std::string> stateNames() const override { return p_.stateNames(); }
   std::vector<std::pair<std::string, double>> pointInfo() const override {

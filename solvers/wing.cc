@@ -27,6 +27,13 @@ void addMatVec(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::VectorXd>
   }
 }
 
+// y += α Aᵀ x by column dot products (serial, no BLAS call, for the reasons of addMatVec).
+void addMatTVec(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::VectorXd>& x,
+                Eigen::Ref<Eigen::VectorXd> y, double alpha = 1.0) {
+  if (A.rows() == 0) return;
+  for (Eigen::Index j = 0; j < A.cols(); ++j) y[j] += alpha * A.col(j).dot(x);
+}
+
 double sgn(double y) {
   return y > 0.0 ? 1.0 : (y < 0.0 ? -1.0 : 0.0);
 }
@@ -291,6 +298,67 @@ Eigen::VectorXd WingPlant::step(const Eigen::Ref<const Eigen::VectorXd>& x,
 Eigen::VectorXd WingPlant::applyA(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   const Eigen::VectorXd z = Eigen::VectorXd::Zero(kNumInputs);
   return step(x, z, z);
+}
+
+void WingPlant::adjointStep(const Eigen::Ref<const Eigen::VectorXd>& p, Eigen::Ref<Eigen::VectorXd> out,
+                            Eigen::VectorXd* bt, Eigen::VectorXd* rt) const {
+  const WingStateLayout& L = lay_;
+  if (p.size() != L.nx || out.size() != L.nx)
+    throw InputError("WingPlant::adjointStep: p has " + std::to_string(p.size()) + " entries, out " +
+                     std::to_string(out.size()) + " (n_x = " + std::to_string(L.nx) + ")");
+  const double dt = dt_;
+  const Eigen::Index nq = L.nq, K = L.K, Kw = L.Kw, Ny = lat_.Ny;
+  // Adjoints of the step's intermediates, in reverse order of step() (suffix _b = adjoint).
+  // 5. x_{k+1} = [q* + ¼dt² a, v* + ½dt a, a, Γ_w,k+1, g + G_a a, S Γ_b,k]
+  Eigen::VectorXd qs_b = p.segment(L.q, nq), vs_b = p.segment(L.v, nq);
+  Eigen::VectorXd an_b = p.segment(L.a, nq) + 0.25 * dt * dt * qs_b + 0.5 * dt * vs_b;
+  const Eigen::VectorXd g_b0 = p.segment(L.bound, K);
+  Eigen::VectorXd gwn_b = p.segment(L.wake, Kw);
+  Eigen::VectorXd gb_b = Eigen::VectorXd::Zero(K);
+  addMatTVec(S_, p.segment(L.sigma, 3), gb_b);
+  addMatTVec(Ga_, g_b0, an_b);
+  Eigen::VectorXd g_b = g_b0;
+  // 4. a_{k+1} = M_s⁻¹ b, b = −2ZΩ v* − Ω² q* + Q_Γ g + Q_d (g − Γ_b,k) + Q_r r_{k+1}
+  Eigen::VectorXd b_b = Eigen::VectorXd::Zero(nq);
+  if (nq > 0) {
+    addMatTVec(MsInv_, an_b, b_b);
+    vs_b -= (2.0 * cfg_.damping_ratio) * omega_.cwiseProduct(b_b);
+    qs_b -= omega_.cwiseAbs2().cwiseProduct(b_b);
+    addMatTVec(QG_, b_b, g_b);
+    addMatTVec(Qd_, b_b, g_b);
+    addMatTVec(Qd_, b_b, gb_b, -1.0);
+  }
+  // 3. g = A_b⁻¹ rhs, rhs = −A_w Γ_w,k+1 − W_q q* − W_v v* − W_u u_{k+1} − W_ud (u_{k+1} − u_k)/dt
+  Eigen::VectorXd rhs_b = Eigen::VectorXd::Zero(K);
+  addMatTVec(AbInv_, g_b, rhs_b);
+  addMatTVec(lat_.Aw, rhs_b, gwn_b, -1.0);
+  addMatTVec(Wq_, rhs_b, qs_b, -1.0);
+  addMatTVec(Wv_, rhs_b, vs_b, -1.0);
+  if (bt) {
+    bt->setZero(kNumInputs);
+    addMatTVec(Wud_, rhs_b, *bt, 1.0 / dt);
+  }
+  if (rt) {
+    rt->setZero(kNumInputs);
+    addMatTVec(Wu_, rhs_b, *rt, -1.0);
+    addMatTVec(Wud_, rhs_b, *rt, -1.0 / dt);
+    if (nq > 0) (*rt)[kYawRate] += Qr_.dot(b_b);
+  }
+  // 2. q* = q + dt v + ¼dt² a, v* = v + ½dt a;  1. Γ_w,k+1 = [Γ_b,TE; Γ_w head]
+  gb_b.tail(Ny) += gwn_b.head(Ny);
+  out.segment(L.q, nq) = qs_b;
+  out.segment(L.v, nq) = dt * qs_b + vs_b;
+  out.segment(L.a, nq) = 0.25 * dt * dt * qs_b + 0.5 * dt * vs_b;
+  out.segment(L.wake, Kw - Ny) = gwn_b.tail(Kw - Ny);
+  out.segment(L.wake + Kw - Ny, Ny).setZero();
+  out.segment(L.bound, K) = gb_b;
+  out.segment(L.sigma, 3).setZero();
+}
+
+Eigen::VectorXd WingPlant::applyAdjoint(const Eigen::Ref<const Eigen::VectorXd>& p) const {
+  Eigen::VectorXd out(lay_.nx);
+  adjointStep(p, out);
+  return out;
 }
 
 Eigen::VectorXd WingPlant::output(const Eigen::Ref<const Eigen::VectorXd>& x,

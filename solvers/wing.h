@@ -80,6 +80,12 @@ class WingPlant {
                        const Eigen::Ref<const Eigen::VectorXd>& uk1) const;
   // A x (the step with u = 0), for matrix-free eigen solvers and Gramians.
   Eigen::VectorXd applyA(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  // Adjoint (transposed) structured step: out = Aᵀ p, and if requested bt = Bᵀ p, rt = Rᵀ p (n_u each).
+  // The reverse mode of PLANT.md §2.5 steps 1–5 at u = 0: the same operators applied transposed,
+  // O(K K_w + K² + K n_q), no n_x × n_x matrix. `out` may alias `p`.
+  void adjointStep(const Eigen::Ref<const Eigen::VectorXd>& p, Eigen::Ref<Eigen::VectorXd> out,
+                   Eigen::VectorXd* bt = nullptr, Eigen::VectorXd* rt = nullptr) const;
+  Eigen::VectorXd applyAdjoint(const Eigen::Ref<const Eigen::VectorXd>& p) const;  // Aᵀ p
 
   // y_k = C x_k + D u_k (P = 0: the unsteady load uses (Γ_b,k − Γ_b,k−1)/dt = (S Γ_b,k − σ_k)/dt).
   Eigen::VectorXd output(const Eigen::Ref<const Eigen::VectorXd>& x,

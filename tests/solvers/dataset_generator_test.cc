@@ -5,11 +5,14 @@
 
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <cstring>
 #include <fstream>
 
 #include "core/error.h"
 #include "io/dataset_file.h"
+#include "solvers/wing.h"
 #include "support/test_support.h"
 
 namespace snaprom {
@@ -21,6 +24,18 @@ nlohmann::json smallWing() {
           {"gramian_samples", 60},  {"initial_state_directions", 2},
           {"s1_speeds", {30.0}},    {"sweep_start", 20.0},
           {"sweep_end", 30.0},      {"sweep_duration", 0.3}};
+}
+
+void expectSameArrays(const Trajectory& a, const Trajectory& b, const std::string& what) {
+  ASSERT_EQ(a.x.rows(), b.x.rows()) << what;
+  ASSERT_EQ(a.x.cols(), b.x.cols()) << what;
+  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), sizeof(double) * a.x.size()), 0) << what << "/x";
+  EXPECT_EQ(std::memcmp(a.u.data(), b.u.data(), sizeof(double) * a.u.size()), 0) << what << "/u";
+  EXPECT_EQ(std::memcmp(a.y.data(), b.y.data(), sizeof(double) * a.y.size()), 0) << what << "/y";
+  EXPECT_EQ(a.rho.size(), b.rho.size());
+  if (a.rho.size()) {
+    EXPECT_EQ(std::memcmp(a.rho.data(), b.rho.data(), sizeof(double) * a.rho.size()), 0) << what;
+  }
 }
 
 TEST(DatasetGenerator, DefaultOptionsAreTheSeedStandardSet) {
@@ -79,22 +94,61 @@ TEST(DatasetGenerator, ContentsRolesAndSizes) {
     EXPECT_DOUBLE_EQ(s.rho(0, 50), 30.0);
   }
   std::cout << r.summary() << "\n";
-  // REF plant [P] spectral radii 0.97497 (V = 20) and 0.96423 (V = 30); the power-iteration estimate
-  // over 300 steps (pair of complex roots, beating modes) is within 1%.
-  EXPECT_NEAR(r.points[0].spectral_radius, 0.97497, 0.01);
-  EXPECT_NEAR(r.points[1].spectral_radius, 0.96423, 0.01);
+  // REF plant [P] spectral radii 0.97497 (V = 20) and 0.96423 (V = 30), printed with 5 decimals; and the
+  // dense eigenvalues of the explicit A (Arnoldi converged to 1e-12, so 1e-10 leaves only round-off).
+  EXPECT_NEAR(r.points[0].spectral_radius, 0.97497, 5e-6);
+  EXPECT_NEAR(r.points[1].spectral_radius, 0.96423, 5e-6);
+  for (int j = 0; j < 2; ++j) {
+    const WingEigenResult e =
+        eigenAnalysis(WingPlant(WingConfig(), d.points[static_cast<std::size_t>(j)].rho(0)));
+    EXPECT_NEAR(r.points[static_cast<std::size_t>(j)].spectral_radius, e.spectral_radius, 1e-10) << j;
+  }
 }
 
-void expectSameArrays(const Trajectory& a, const Trajectory& b, const std::string& what) {
-  ASSERT_EQ(a.x.rows(), b.x.rows()) << what;
-  ASSERT_EQ(a.x.cols(), b.x.cols()) << what;
-  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), sizeof(double) * a.x.size()), 0) << what << "/x";
-  EXPECT_EQ(std::memcmp(a.u.data(), b.u.data(), sizeof(double) * a.u.size()), 0) << what << "/u";
-  EXPECT_EQ(std::memcmp(a.y.data(), b.y.data(), sizeof(double) * a.y.size()), 0) << what << "/y";
-  EXPECT_EQ(a.rho.size(), b.rho.size());
-  if (a.rho.size()) {
-    EXPECT_EQ(std::memcmp(a.rho.data(), b.rho.data(), sizeof(double) * a.rho.size()), 0) << what;
+TEST(DatasetGenerator, AdjointRunsAreTheTransposedExplicitRecursion) {
+  // p_0 = Cᵀ e_j, p_{k+1} = Aᵀ p_k with the exact explicit operators (SPEC §4.2); the generator uses the
+  // matrix-free adjoint step, equal up to the round-off of the two factorisations (1e-12 as for the
+  // forward paths, PLANT.md §2.5).
+  auto r = generateDataset(DatasetGeneratorOptions::fromJson(smallWing()));
+  addLinearModels(r.dataset);
+  for (const auto& g : r.dataset.points) {
+    const auto& m = *g.model;
+    const auto adj = g.runsWithRole(RunRole::adjoint);
+    ASSERT_EQ(adj.size(), 6u) << g.id;
+    for (const Trajectory* t : adj) {
+      ASSERT_EQ(t->samples(), 61);
+      Eigen::MatrixXd P(m.nx(), 61);
+      P.col(0) = m.C.row(t->channel).transpose();
+      for (int k = 0; k < 60; ++k) P.col(k + 1) = m.A.transpose() * P.col(k);
+      EXPECT_TRUE(test::matricesNear(t->x, P, 1e-12, g.id + "/" + t->name));
+      EXPECT_EQ(t->u.cwiseAbs().maxCoeff(), 0.0);
+    }
   }
+}
+
+TEST(DatasetGenerator, ThreadCountDoesNotChangeTheData) {
+  // OpenMP runs the speeds in parallel; each point's arithmetic is serial, so 1 and 2 threads give
+  // the same arrays bit for bit.
+  auto j = smallWing();
+  j["speeds"] = {20.0, 24.0, 30.0};
+  const auto opt = DatasetGeneratorOptions::fromJson(j);
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const auto a = generateDataset(opt);
+  omp_set_num_threads(2);
+  const auto b = generateDataset(opt);
+  omp_set_num_threads(saved);
+  ASSERT_EQ(a.dataset.points.size(), b.dataset.points.size());
+  for (std::size_t p = 0; p < a.dataset.points.size(); ++p) {
+    const auto &ga = a.dataset.points[p], &gb = b.dataset.points[p];
+    ASSERT_EQ(ga.runs.size(), gb.runs.size());
+    for (std::size_t k = 0; k < ga.runs.size(); ++k)
+      expectSameArrays(ga.runs[k], gb.runs[k], ga.id + "/" + ga.runs[k].name);
+    EXPECT_EQ(a.points[p].spectral_radius, b.points[p].spectral_radius);
+  }
+  ASSERT_EQ(a.dataset.sweeps.size(), b.dataset.sweeps.size());
+  for (std::size_t s = 0; s < a.dataset.sweeps.size(); ++s)
+    expectSameArrays(a.dataset.sweeps[s], b.dataset.sweeps[s], a.dataset.sweeps[s].name);
 }
 
 TEST(DatasetGenerator, SameConfigGivesIdenticalFilesApartFromTheTimestamp) {

@@ -134,6 +134,41 @@ TEST(WingPlant, StructuredStepMatchesExplicitOperatorsOver500Steps) {
   }
 }
 
+TEST(WingPlant, AdjointStepIsTheTransposeOfTheExplicitOperators) {
+  for (double V : {20.0, 50.0}) {
+    const WingPlant w(WingConfig(), V);
+    const LinearModel m = w.explicitOperators();
+    std::mt19937_64 gen(test::testSeed() + 17u * static_cast<std::uint64_t>(V));
+    std::normal_distribution<double> nd;
+    Eigen::MatrixXd P(w.nx(), 4), X(w.nx(), 4);
+    for (Eigen::Index i = 0; i < P.size(); ++i) P.data()[i] = nd(gen), X.data()[i] = nd(gen);
+    Eigen::MatrixXd AtP(w.nx(), 4), BtP(6, 4), RtP(6, 4);
+    for (Eigen::Index c = 0; c < 4; ++c) {
+      Eigen::VectorXd bt, rt;
+      w.adjointStep(P.col(c), AtP.col(c), &bt, &rt);
+      BtP.col(c) = bt;
+      RtP.col(c) = rt;
+      // Duality with the structured forward step itself: <A x, p> = <x, Aᵀ p> (round-off only).
+      const double lhs = w.applyA(X.col(c)).dot(P.col(c)), rhs = X.col(c).dot(AtP.col(c));
+      EXPECT_NEAR(lhs, rhs, 1e-12 * X.col(c).norm() * AtP.col(c).norm()) << "V = " << V;
+    }
+    // Same relative round-off bound as the forward paths (PLANT.md §2.5: 1e-12).
+    EXPECT_TRUE(test::matricesNear(AtP, m.A.transpose() * P, 1e-12, "A^T p (adjoint step vs explicit)"));
+    EXPECT_TRUE(test::matricesNear(BtP, m.B.transpose() * P, 1e-12, "B^T p (adjoint step vs explicit)"));
+    EXPECT_TRUE(test::matricesNear(RtP, m.R.transpose() * P, 1e-12, "R^T p (adjoint step vs explicit)"));
+    // The generator's adjoint runs p_{k+1} = Aᵀ p_k from p_0 = Cᵀ e_j, 300 steps.
+    for (Eigen::Index j = 0; j < m.C.rows(); ++j) {
+      Eigen::MatrixXd Ps(w.nx(), 301), Pe(w.nx(), 301);
+      Ps.col(0) = Pe.col(0) = m.C.row(j).transpose();
+      for (int k = 0; k < 300; ++k) {
+        w.adjointStep(Ps.col(k), Ps.col(k + 1));
+        Pe.col(k + 1) = m.A.transpose() * Pe.col(k);
+      }
+      EXPECT_TRUE(test::matricesNear(Ps, Pe, 1e-12, "adjoint run " + std::to_string(j))) << "V = " << V;
+    }
+  }
+}
+
 TEST(WingPlant, V9StructuralZerosAndPredictorTwin) {
   const WingPlant w(WingConfig(), 30.0);
   const LinearModel m = w.explicitOperators();
