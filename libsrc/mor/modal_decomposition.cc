@@ -7,9 +7,57 @@
 
 #include "core/error.h"
 
+#ifdef EIGEN_USE_LAPACKE
+// Eigen bundles the LAPACKE declarations (Eigen/src/misc/lapacke.h) when EIGEN_USE_LAPACKE is set.
+#define SNAPROM_MOR_HAVE_LAPACKE 1
+#endif
+
 namespace snaprom {
 
 using cd = std::complex<double>;
+
+bool lapackEigenAvailable() {
+#ifdef SNAPROM_MOR_HAVE_LAPACKE
+  return true;
+#else
+  return false;
+#endif
+}
+
+namespace {
+
+#ifdef SNAPROM_MOR_HAVE_LAPACKE
+// dgeev with right eigenvectors only. A conjugate pair comes as consecutive eigenvalues, Im > 0
+// first, with v = vr(:, j) ± i vr(:, j+1); every vector has unit 2-norm (LAPACK dgeev documentation).
+void lapackEigen(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::VectorXcd& lambda, Eigen::MatrixXcd& V) {
+  const lapack_int n = static_cast<lapack_int>(A.rows());
+  Eigen::MatrixXd a = A, vr(n, n);
+  Eigen::VectorXd wr(n), wi(n);
+  double dummy = 0;
+  const lapack_int info =
+      LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'V', n, a.data(), std::max<lapack_int>(1, n), wr.data(), wi.data(),
+                    &dummy, 1, vr.data(), std::max<lapack_int>(1, n));
+  if (info != 0)
+    throw NumericalError("modal decomposition: LAPACK dgeev failed (info = " + std::to_string(info) + ")");
+  lambda.resize(n);
+  V.resize(n, n);
+  for (lapack_int j = 0; j < n; ++j) {
+    if (wi(j) == 0.0 || j + 1 >= n) {
+      lambda(j) = cd(wr(j), wi(j));
+      V.col(j) = vr.col(j).cast<cd>();
+      continue;
+    }
+    lambda(j) = cd(wr(j), wi(j));
+    lambda(j + 1) = cd(wr(j + 1), wi(j + 1));
+    V.col(j).real() = vr.col(j);
+    V.col(j).imag() = vr.col(j + 1);
+    V.col(j + 1) = V.col(j).conjugate();
+    ++j;
+  }
+}
+#endif
+
+}  // namespace
 
 void ModalDecompositionOptions::validate() const {
   if (!(real_tol >= 0)) throw OptionError("modal.real_tol", std::to_string(real_tol), "must be ≥ 0");
@@ -25,10 +73,18 @@ ModalDecomposition modalDecomposition(const Eigen::Ref<const Eigen::MatrixXd>& A
                      std::to_string(A.cols()) + ", expected square");
   const Eigen::Index n = A.rows();
   ModalDecomposition md;
-  Eigen::EigenSolver<Eigen::MatrixXd> es(A, true);
-  if (es.info() != Eigen::Success) throw NumericalError("modal decomposition: eigen solver failed");
-  md.lambda = es.eigenvalues();
-  md.V = es.eigenvectors();
+  const bool lapack = lapackEigenAvailable() && opt.backend != EigenBackend::eigen;
+  if (opt.backend == EigenBackend::lapack && !lapackEigenAvailable())
+    throw OptionError("modal.backend", "lapack", "this build has no LAPACKE; use eigen or automatic");
+#ifdef SNAPROM_MOR_HAVE_LAPACKE
+  if (lapack && n > 0) lapackEigen(A, md.lambda, md.V);
+#endif
+  if (!lapack || n == 0) {
+    Eigen::EigenSolver<Eigen::MatrixXd> es(A, true);
+    if (es.info() != Eigen::Success) throw NumericalError("modal decomposition: eigen solver failed");
+    md.lambda = es.eigenvalues();
+    md.V = es.eigenvectors();
+  }
   md.conjugate.assign(n, -1);
   std::vector<char> isReal(n, 0);
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -73,15 +129,14 @@ ModalDecomposition modalDecomposition(const Eigen::Ref<const Eigen::MatrixXd>& A
       md.W.col(md.conjugate[i]) = md.W.col(i).conjugate();
   }
   if (n > 0) {
-    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(md.V);
-    const auto& s = svd.singularValues();
-    md.cond_V = s(0) / std::max(s(n - 1), 1e-300);
+    // κ₁(V) = ‖V‖₁ ‖V⁻¹‖₁ with V⁻¹ = Wᵀ already formed: O(n²) instead of an SVD (n⁻¹κ₂ ≤ κ₁ ≤ nκ₂).
+    md.cond_V = md.V.cwiseAbs().colwise().sum().maxCoeff() * md.W.cwiseAbs().colwise().sum().maxCoeff();
     md.biorthogonality_error =
         (md.W.transpose() * md.V - Eigen::MatrixXcd::Identity(n, n)).cwiseAbs().maxCoeff();
   }
   if (md.cond_V > opt.cond_warning)
     md.warnings.push_back({"ill_conditioned_eigenvectors",
-                           "cond(V) = " + std::to_string(md.cond_V) + ": A is (nearly) defective"});
+                           "cond₁(V) = " + std::to_string(md.cond_V) + ": A is (nearly) defective"});
   for (Eigen::Index i = 0; i < n; ++i) {
     if (isReal[i])
       md.modes.push_back(Mode{i, -1, md.lambda(i)});

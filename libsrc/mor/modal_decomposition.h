@@ -16,10 +16,18 @@
 
 namespace snaprom {
 
+// Dense nonsymmetric eigensolver: LAPACK dgeev (Hessenberg QR with eigenvectors by back substitution
+// in BLAS-3 blocked form) when the build has LAPACKE, else Eigen's EigenSolver; both give unit-2-norm
+// right eigenvectors, and the decomposition (λ, Π_i = v_i w_iᵀ) is the same up to rounding.
+enum class EigenBackend { automatic, lapack, eigen };
+bool lapackEigenAvailable();
+
 struct ModalDecompositionOptions {
+  EigenBackend backend = EigenBackend::automatic;  // automatic: LAPACK when available
   // An eigenvalue is real when |Im λ| ≤ real_tol · max(1, |λ|).
   double real_tol = 1e-12;
-  // Warning "ill_conditioned_eigenvectors" when cond₂(V) exceeds this (defective or nearly defective A).
+  // Warning "ill_conditioned_eigenvectors" when cond₁(V) = ‖V‖₁‖V⁻¹‖₁ exceeds this (defective or nearly
+  // defective A).
   double cond_warning = 1e10;
   void validate() const;
 };
@@ -40,8 +48,8 @@ struct ModalDecomposition {
   Eigen::MatrixXcd W;                   // left eigenvectors, Wᵀ V = I
   std::vector<Eigen::Index> conjugate;  // index of the conjugate partner (itself for real λ)
   std::vector<Mode> modes;              // sorted by natural frequency, then by Re λ
-  double cond_V = 1.0;
-  double biorthogonality_error = 0.0;  // ‖Wᵀ V − I‖_max
+  double cond_V = 1.0;                  // 1-norm condition number ‖V‖₁‖V⁻¹‖₁
+  double biorthogonality_error = 0.0;   // ‖Wᵀ V − I‖_max
   Warnings warnings;
 };
 

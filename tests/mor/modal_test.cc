@@ -342,5 +342,68 @@ TEST(ModalMatching, RankOneMetricIsTheOneNormRatio) {
       test::matricesNearAbs(rankOneMatchingMetric(ma, ma), Eigen::MatrixXd::Identity(6, 6), 1e-10, "δ_ij"));
 }
 
+// The LAPACK (dgeev) and Eigen backends give the same decomposition: eigenvalues of a matrix built with
+// known real, complex and repeated (non-defective) eigenvalues, identical spectral projectors of the
+// simple eigenvalues (basis invariant: v wᵀ does not depend on the eigenvector scaling) and the
+// Markov parameters C A^k B = Σ λ_a^k c_a b_aᵀ. Tolerances: eigenvalue condition numbers here are
+// O(10) (T = I + 0.3·randn/√n), so 1e-10 relative covers the backward-stable solvers' rounding.
+TEST(ModalDecomposition, LapackAndEigenBackendsAgree) {
+  if (!lapackEigenAvailable()) GTEST_SKIP() << "built without LAPACKE";
+  std::mt19937_64 gen(test::testSeed() + 9);
+  const int n = 30;
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
+  std::vector<std::complex<double>> exact;
+  for (int j = 0; j < 10; ++j) {  // 10 pairs −0.1 j ± i (1 + j)
+    const double a = -0.1 * (j + 1), b = 1.0 + j;
+    L.block(2 * j, 2 * j, 2, 2) << a, b, -b, a;
+    exact.push_back({a, b});
+    exact.push_back({a, -b});
+  }
+  for (int j = 20; j < n; ++j) {  // real, with −2 three times (identical actuator poles)
+    L(j, j) = j < 23 ? -2.0 : -0.3 * (j - 19);
+    exact.push_back({L(j, j), 0.0});
+  }
+  const Eigen::MatrixXd T = Eigen::MatrixXd::Identity(n, n) + 0.3 * randn(n, n, gen) / std::sqrt(double(n));
+  StateSpace g{T * L * T.inverse(), randn(n, 2, gen), randn(3, n, gen), Eigen::MatrixXd::Zero(3, 2), 0.0};
+  ModalDecompositionOptions ol, oe;
+  ol.backend = EigenBackend::lapack;
+  oe.backend = EigenBackend::eigen;
+  const ModalDecomposition ml = modalDecomposition(g.A, ol), me = modalDecomposition(g.A, oe);
+  for (const ModalDecomposition* md : {&ml, &me}) {
+    EXPECT_LT(md->biorthogonality_error, 1e-10);
+    for (const auto& e : exact) {
+      double d = INFINITY;
+      for (Eigen::Index i = 0; i < n; ++i) d = std::min(d, std::abs(md->lambda(i) - e));
+      EXPECT_LT(d, 1e-10 * std::abs(e)) << e;
+    }
+    const PoleResidue p = poleResidue(g, *md);
+    Eigen::MatrixXd Ak = Eigen::MatrixXd::Identity(n, n);
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::MatrixXcd markov = p.c * p.lambda.array().pow(k).matrix().asDiagonal() * p.b;
+      EXPECT_LT((markov - (g.C * Ak * g.B).cast<std::complex<double>>()).norm(),
+                1e-10 * (g.C * Ak * g.B).norm())
+          << "k = " << k;
+      Ak = Ak * g.A;
+    }
+    EXPECT_EQ(md->modes.size(), 20u);
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (std::abs(ml.lambda(i) + 2.0) < 1e-6) continue;  // repeated: the eigenvectors are not unique
+    Eigen::Index j = 0;
+    (me.lambda.array() - ml.lambda(i)).abs().minCoeff(&j);
+    const Eigen::MatrixXcd Pl = ml.V.col(i) * ml.W.col(i).transpose(),
+                           Pe = me.V.col(j) * me.W.col(j).transpose();
+    EXPECT_LT((Pl - Pe).norm(), 1e-9 * Pl.norm()) << ml.lambda(i);
+  }
+  // The repeated eigenvalue's spectral projector (sum over the three) is unique.
+  Eigen::MatrixXcd Pl = Eigen::MatrixXcd::Zero(n, n), Pe = Pl;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (std::abs(ml.lambda(i) + 2.0) < 1e-6) Pl += ml.V.col(i) * ml.W.col(i).transpose();
+    if (std::abs(me.lambda(i) + 2.0) < 1e-6) Pe += me.V.col(i) * me.W.col(i).transpose();
+  }
+  EXPECT_NEAR(Pl.trace().real(), 3.0, 1e-9);
+  EXPECT_LT((Pl - Pe).norm(), 1e-9 * Pl.norm());
+}
+
 }  // namespace
 }  // namespace snaprom
