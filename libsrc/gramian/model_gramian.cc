@@ -110,13 +110,32 @@ GramianFactors gramianFactorsFromIdentifiedModel(const SnapshotSet& s,
                      " exceeds the numerical rank " + std::to_string(numrank) + " of X0 (" +
                      std::to_string(s.X0.rows()) + " x " + std::to_string(s.X0.cols()) + ")");
   const Eigen::MatrixXd Q = pod.U.leftCols(rg);
+  GramianFactors g =
+      gramianFactorsFromProjectedData(Q.transpose() * s.X0, Q.transpose() * s.X1, s, options, what);
+  g.Lc = Q * g.Lc;  // lift by the POD basis
+  g.Lo = Q * g.Lo;
+  g.timings.insert(g.timings.begin(), timings.begin(), timings.end());
+  return g;
+}
+
+GramianFactors gramianFactorsFromProjectedData(const Eigen::Ref<const Eigen::MatrixXd>& Z0,
+                                               const Eigen::Ref<const Eigen::MatrixXd>& Z1,
+                                               const SnapshotSet& s, const IdentifiedGramianOptions& options,
+                                               const std::string& what) {
+  options.validate();
+  const Eigen::Index rg = Z0.rows();
+  if (Z1.rows() != rg || Z0.cols() != s.pairs() || Z1.cols() != s.pairs())
+    throw InputError(what + ": projected snapshots are " + std::to_string(Z0.rows()) + "x" +
+                     std::to_string(Z0.cols()) + " / " + std::to_string(Z1.rows()) + "x" +
+                     std::to_string(Z1.cols()) + ", expected r_g x " + std::to_string(s.pairs()));
+  Timings timings;
   const Eigen::Index nu = s.nu();
   Eigen::MatrixXd Phi(rg + nu * (options.algebraic ? 2 : 1), s.pairs());
-  Phi.topRows(rg) = Q.transpose() * s.X0;
+  Phi.topRows(rg) = Z0;
   Phi.middleRows(rg, nu) = s.U0;
   if (options.algebraic) Phi.bottomRows(nu) = s.U1;
   Eigen::MatrixXd Tg(rg + s.ny(), s.pairs());
-  Tg.topRows(rg) = Q.transpose() * s.X1;
+  Tg.topRows(rg) = Z1;
   Tg.bottomRows(s.ny()) = s.Y0;
   internal::LeastSquares ls;
   {
@@ -130,8 +149,6 @@ GramianFactors gramianFactorsFromIdentifiedModel(const SnapshotSet& s,
   if (options.algebraic && options.include_L_in_gramian) Lterm = ls.Theta.block(0, rg + nu, rg, nu);
   GramianFactors g = gramianFactorsFromModel(F, G, H, Lterm, options.model,
                                              what + " (identified IOROM, r_g = " + std::to_string(rg) + ")");
-  g.Lc = Q * g.Lc;  // lift by the POD basis
-  g.Lo = Q * g.Lo;
   g.source = "identified_model";
   g.timings.insert(g.timings.begin(), timings.begin(), timings.end());
   if (ls.rank < Phi.rows()) {

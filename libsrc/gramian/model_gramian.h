@@ -58,4 +58,14 @@ GramianFactors gramianFactorsFromIdentifiedModel(const SnapshotSet& snapshots,
                                                  const IdentifiedGramianOptions& options = {},
                                                  const std::string& what = "point");
 
+// The same identified model from data already projected on an orthonormal basis Q (r_g columns):
+// Z0 = QᵀX0, Z1 = QᵀX1 (r_g × n_p); U0, U1, Y0 come from `snapshots`, whose X0 / X1 are not used
+// (the out-of-core fits pass sets without states, rom/out_of_core.h). The factors are returned in
+// the r_g coordinates (L_c,r, L_o,r; lift with Q). The HSVs equal those of the lifted factors.
+GramianFactors gramianFactorsFromProjectedData(const Eigen::Ref<const Eigen::MatrixXd>& Z0,
+                                               const Eigen::Ref<const Eigen::MatrixXd>& Z1,
+                                               const SnapshotSet& snapshots,
+                                               const IdentifiedGramianOptions& options = {},
+                                               const std::string& what = "point");
+
 }  // namespace snaprom

@@ -97,27 +97,7 @@ BmdProjection projectionFrom(const std::vector<GramianFactors>& gramians, const 
   p.basis_singular_values = svd.s;
   // Lines 12–18: parameter-varying test spaces.
   for (std::size_t j = 0; j < ng; ++j) {
-    const Eigen::MatrixXd LoTV = gramians[j].Lo.transpose() * p.V;  // m_o × n_z
-    if (LoTV.rows() < nz)
-      throw InputError("bmd: L_o of point " + std::to_string(j) + " has " + std::to_string(LoTV.rows()) +
-                       " columns, fewer than n_z = " + std::to_string(nz));
-    Eigen::HouseholderQR<Eigen::MatrixXd> qr(LoTV);
-    const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(LoTV.rows(), nz);
-    const Eigen::MatrixXd R = qr.matrixQR().topRows(nz).triangularView<Eigen::Upper>();
-    const Eigen::VectorXd d = R.diagonal().cwiseAbs();
-    const double rcond = d.maxCoeff() > 0 ? d.minCoeff() / d.maxCoeff() : 0.0;
-    if (!(rcond > o.test_space_rcond))
-      throw NumericalError("bmd: test space of point " + std::to_string(j) +
-                           " is singular: L_oᵀV has (diagonal) condition estimate " + std::to_string(rcond) +
-                           " (V is nearly unobservable there)");
-    if (rcond < 1e-6) {
-      std::ostringstream os;
-      os << "bmd: test space of point " << j << " is ill-conditioned (rcond of R = " << rcond << ")";
-      p.warnings.push_back({"ill_conditioned_test_space", os.str()});
-    }
-    // W = L_o Q R⁻ᵀ  ⇔  Wᵀ = R⁻¹ Qᵀ L_oᵀ
-    const Eigen::MatrixXd Wt =
-        R.triangularView<Eigen::Upper>().solve(Q.transpose() * gramians[j].Lo.transpose());
+    const Eigen::MatrixXd Wt = internal::bmdTestSpaceTranspose(gramians[j].Lo, p.V, j, o, p.warnings);
     p.W.push_back(Wt.transpose());
     p.biorthogonality_error.push_back((Wt * p.V - Eigen::MatrixXd::Identity(nz, nz)).cwiseAbs().maxCoeff());
   }
@@ -160,6 +140,36 @@ RomFit fitOrder(const RomData& data, const std::vector<GramianFactors>& gramians
 }
 
 }  // namespace
+
+namespace internal {
+
+Eigen::MatrixXd bmdTestSpaceTranspose(const Eigen::Ref<const Eigen::MatrixXd>& Lo,
+                                      const Eigen::Ref<const Eigen::MatrixXd>& V, std::size_t j,
+                                      const BmdOptions& options, Warnings& warnings) {
+  const Eigen::Index nz = V.cols();
+  const Eigen::MatrixXd LoTV = Lo.transpose() * V;  // m_o × n_z
+  if (LoTV.rows() < nz)
+    throw InputError("bmd: L_o of point " + std::to_string(j) + " has " + std::to_string(LoTV.rows()) +
+                     " columns, fewer than n_z = " + std::to_string(nz));
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(LoTV);
+  const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(LoTV.rows(), nz);
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(nz).triangularView<Eigen::Upper>();
+  const Eigen::VectorXd d = R.diagonal().cwiseAbs();
+  const double rcond = d.maxCoeff() > 0 ? d.minCoeff() / d.maxCoeff() : 0.0;
+  if (!(rcond > options.test_space_rcond))
+    throw NumericalError("bmd: test space of point " + std::to_string(j) +
+                         " is singular: L_oᵀV has (diagonal) condition estimate " + std::to_string(rcond) +
+                         " (V is nearly unobservable there)");
+  if (rcond < 1e-6) {
+    std::ostringstream os;
+    os << "bmd: test space of point " << j << " is ill-conditioned (rcond of R = " << rcond << ")";
+    warnings.push_back({"ill_conditioned_test_space", os.str()});
+  }
+  // W = L_o Q R⁻ᵀ  ⇔  Wᵀ = R⁻¹ Qᵀ L_oᵀ
+  return R.triangularView<Eigen::Upper>().solve(Q.transpose() * Lo.transpose());
+}
+
+}  // namespace internal
 
 BmdProjection bmdProjection(const std::vector<GramianFactors>& gramians, int nz, const BmdOptions& options) {
   if (gramians.empty()) throw InputError("bmd: no Gramian factors");

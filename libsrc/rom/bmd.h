@@ -50,4 +50,13 @@ struct BmdProjection {
 BmdProjection bmdProjection(const std::vector<GramianFactors>& gramians, int nz,
                             const BmdOptions& options = {});
 
+namespace internal {
+// Algorithm 1 lines 12–18 at point j: thin QR L_oᵀV = Q R, returns Wᵀ = R⁻¹ Qᵀ L_oᵀ (W = L_o Q R⁻ᵀ,
+// WᵀV = I). The out-of-core fit passes L_o and V in a point's POD coordinates. Throws
+// NumericalError when R is singular (rcond ≤ test_space_rcond), warns when rcond < 1e-6.
+Eigen::MatrixXd bmdTestSpaceTranspose(const Eigen::Ref<const Eigen::MatrixXd>& Lo,
+                                      const Eigen::Ref<const Eigen::MatrixXd>& V, std::size_t j,
+                                      const BmdOptions& options, Warnings& warnings);
+}  // namespace internal
+
 }  // namespace snaprom

@@ -1,0 +1,105 @@
+#pragma once
+// Out-of-core IOROM and BMD fits (SPEC §3, §12; issue 8): the runs stay in the HDF5 dataset file and
+// are read in chunks of columns (io/streamed_operator.h) by every pass, so memory is bounded by the
+// randomized-SVD sketch, the chunk and the n_x × n_z results, not by n_x · n_s · n_g.
+//   IOROM (seed 003 eqs. (9)–(13), (21)): Q from the randomized SVD (HMT 2011) of the stacked X0
+//     operator; QᵀX0 = Σ Vᵀ from the same SVD (U_kᵀA = Σ_k V_kᵀ holds exactly for the projected
+//     B = QᵀA), QᵀX1 from one more pass; the regressions as in rom/iorom.h.
+//   BMD (seed 003 Algorithm 1) with the identified-model Gramians of gramian/model_gramian.h: per
+//     point a randomized SVD of X0_j gives Q_j (r_g columns) and Q_jᵀX0_j, Q_jᵀX1_j; the Gramian
+//     factors stay in the r_g coordinates (L_c = Q_j L_c,r), so H_j = L_c,rᵀ L_o,r, the blocks
+//     Q_j sv(L_c,r Ũ), W_j = Q_j L_o,r Q R⁻ᵀ and W_jᵀX_j = (L_o,r Q R⁻ᵀ)ᵀ Q_jᵀX_j need no further
+//     pass over the data. Q_j are kept in a temporary file between the two stages.
+// When the snapshot matrices have rank ≤ sketch size (or a clear gap), the randomized range is exact
+// to round-off and the models equal the in-memory fits (tests/rom/out_of_core_test.cc: 1e-10).
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "gramian/model_gramian.h"
+#include "io/dataset_reader.h"
+#include "io/streamed_operator.h"
+#include "rom/bmd.h"
+#include "rom/iorom.h"
+
+namespace snaprom {
+
+struct OutOfCoreOptions {
+  // Target for the peak resident memory of the whole process, in bytes (0: none). The chunk size
+  // is chosen so that the current RSS + the planned working set + chunk buffers stay below it;
+  // InputError when even one column per chunk does not fit.
+  std::size_t memory_limit = 0;
+  // Snapshot columns read per chunk; 0 = from memory_limit (256 without a limit). Larger chunks
+  // mean fewer, larger BLAS-3 products; the cost per pass is one read of the data either way.
+  Eigen::Index chunk_columns = 0;
+  Eigen::Index max_chunk_columns = 2048;  // cap of the automatic choice
+  // Randomized SVD (linalg/randomized_svd.h): oversampling p, power iterations q, seed.
+  Eigen::Index oversampling = 10;
+  int power_iterations = 2;
+  std::uint64_t seed = 20111212;
+  SnapshotOptions snapshot;  // trims, output lag, skip (usually snapshotOptionsFromAttributes)
+  RunRole role = RunRole::training;
+  // Folder of the temporary file holding the per-point bases Q_j (BMD); empty = system temp dir.
+  std::string temp_dir;
+  void validate() const;  // OptionError naming field, value and rule
+};
+
+// What the planner chose and what the fit used (for the CLI's output and --json).
+struct OutOfCoreReport {
+  Eigen::Index chunk_columns = 0;
+  std::size_t memory_limit = 0;                         // as given (0: none)
+  std::size_t baseline_bytes = 0;                       // RSS when the fit started
+  std::size_t planned_bytes = 0;                        // working set estimate without the chunk buffer
+  std::size_t chunk_bytes = 0;                          // 8 · n_x · chunk_columns
+  std::size_t dataset_bytes = 0;                        // 8 · n_x · (all samples of the training runs)
+  long passes = 0;                                      // complete passes over the snapshot data
+  long samples_read = 0;                                // state samples read from the file
+  std::size_t peak_rss_bytes = 0;                       // getrusage after the fit
+  std::vector<Eigen::VectorXd> sketch_singular_values;  // of every randomized SVD (basis first)
+  std::string summary() const;
+};
+
+// Chunk size for a working set of `planned_bytes` on top of the current RSS (see memory_limit).
+Eigen::Index chooseChunkColumns(const OutOfCoreOptions& options, Eigen::Index nx, std::size_t planned_bytes,
+                                std::size_t baseline_bytes, Eigen::Index total_columns);
+
+// IOROM at every order in `orders` from one randomized SVD at the largest order. Throws InputError
+// when an order exceeds the numerical rank of the sketch, FileError for bad files.
+RomSweep fitIoromOutOfCore(const DatasetReader& reader, const IoromOptions& options,
+                           const std::vector<int>& orders, const OutOfCoreOptions& ooc,
+                           OutOfCoreReport* report = nullptr);
+
+// BMD with identified-model Gramians (order `gramian.order`, or max(n_z + 10, 40) when 0) at every
+// order. Throws as fitBmdSweep / gramianFactorsFromIdentifiedModel do.
+RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
+                         const IdentifiedGramianOptions& gramian, const std::vector<int>& orders,
+                         const OutOfCoreOptions& ooc, OutOfCoreReport* report = nullptr);
+
+namespace internal {
+// The snapshot set of every point without states (U0, U1, Y0 and the u / y trims as
+// SnapshotSet::build makes them, trim.x = the operator block's x̄): what the regressions need.
+std::vector<SnapshotSet> stateFreeSnapshotSets(const DatasetReader& reader, const OutOfCoreOptions& ooc,
+                                               const std::vector<Eigen::VectorXd>& xbar);
+// Pairs per point of the runs with ooc.role after ooc.snapshot.skip; bytes of all their states.
+std::vector<Eigen::Index> pairsPerPoint(const DatasetReader& reader, const OutOfCoreOptions& ooc);
+std::size_t stateBytes(const DatasetReader& reader, const OutOfCoreOptions& ooc);
+// Appends the per-point diagnostics of `part` (one point's regression) to `into`.
+void mergePointResult(RomResult& into, const RomResult& part);
+// Report with the limit, the baseline RSS (now), the dataset size and the chunk chosen for a
+// working set of `planned` bytes (chooseChunkColumns; at most `max_columns` per chunk).
+OutOfCoreReport planReport(const DatasetReader& reader, const OutOfCoreOptions& ooc, std::size_t planned,
+                           Eigen::Index max_columns);
+// The operator blocks (runs with ooc.role, state trims x̄_j as ooc.snapshot says) and the
+// state-free snapshot sets of every point; the trims' streaming pass is timed as "trims".
+struct StreamedPoints {
+  std::vector<StreamedBlock> blocks;
+  std::vector<SnapshotSet> sets;
+};
+StreamedPoints streamedPoints(const DatasetReader& reader, const OutOfCoreOptions& ooc,
+                              Eigen::Index chunk_columns, Timings& timings);
+// Grid of the reader's points (parameter names when they match).
+Grid gridOf(const DatasetReader& reader);
+}  // namespace internal
+
+}  // namespace snaprom
