@@ -74,18 +74,22 @@ std::string linePlot(const std::vector<Series>& series, const PlotOptions& o) {
   const double ml = 70, mr = o.legend ? 150 : 20, mt = o.title.empty() ? 15 : 35, mb = 50;
   const double pw = o.width - ml - mr, ph = o.height - mt - mb;
   auto ty = [&](double y) { return o.log_y ? std::log10(y) : y; };
+  auto tx = [&](double x) { return o.log_x ? std::log10(x) : x; };
+  auto valid = [&](double x, double y) {
+    return std::isfinite(x) && std::isfinite(y) && !(o.log_y && y <= 0) && !(o.log_x && x <= 0);
+  };
   double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
   for (const auto& s : series)
     for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || (o.log_y && s.y[i] <= 0)) continue;
-      x0 = std::min(x0, s.x[i]);
-      x1 = std::max(x1, s.x[i]);
+      if (!valid(s.x[i], s.y[i])) continue;
+      x0 = std::min(x0, tx(s.x[i]));
+      x1 = std::max(x1, tx(s.x[i]));
       y0 = std::min(y0, ty(s.y[i]));
       y1 = std::max(y1, ty(s.y[i]));
     }
   if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
-  if (!std::isnan(o.xmin)) x0 = o.xmin;
-  if (!std::isnan(o.xmax)) x1 = o.xmax;
+  if (!std::isnan(o.xmin)) x0 = tx(o.xmin);
+  if (!std::isnan(o.xmax)) x1 = tx(o.xmax);
   if (!std::isnan(o.ymin)) y0 = ty(o.ymin);
   if (!std::isnan(o.ymax)) y1 = ty(o.ymax);
   if (x1 <= x0) x1 = x0 + 1, x0 -= 1;
@@ -97,6 +101,24 @@ std::string linePlot(const std::vector<Series>& series, const PlotOptions& o) {
     const double pad = 0.05 * (y1 - y0);
     if (std::isnan(o.ymin)) y0 -= pad;
     if (std::isnan(o.ymax)) y1 += pad;
+  }
+  if (o.log_x) {
+    x0 = std::floor(x0 + 1e-9);
+    x1 = std::ceil(x1 - 1e-9);
+    if (x1 <= x0) x1 = x0 + 1;
+  }
+  if (o.equal_aspect && !o.log_x && !o.log_y) {
+    // Widen the range of the axis with fewer units per pixel so both scales agree.
+    const double sx = (x1 - x0) / pw, sy = (y1 - y0) / ph;
+    if (sx > sy) {
+      const double c = 0.5 * (y0 + y1);
+      y0 = c - 0.5 * sx * ph;
+      y1 = c + 0.5 * sx * ph;
+    } else {
+      const double c = 0.5 * (x0 + x1);
+      x0 = c - 0.5 * sy * pw;
+      x1 = c + 0.5 * sy * pw;
+    }
   }
   auto px = [&](double x) { return ml + (x - x0) / (x1 - x0) * pw; };
   auto py = [&](double y) { return mt + ph - (y - y0) / (y1 - y0) * ph; };
@@ -111,12 +133,19 @@ std::string linePlot(const std::vector<Series>& series, const PlotOptions& o) {
       << "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\" font-weight=\"bold\">" << esc(o.title)
       << "</text>\n";
   // Grid and ticks.
-  for (double xt : niceTicks(x0, x1)) {
+  std::vector<double> xts;
+  if (o.log_x) {
+    const int step = std::max(1, static_cast<int>(std::ceil((x1 - x0) / 8)));
+    for (double e = x0; e <= x1 + 1e-9; e += step) xts.push_back(e);
+  } else {
+    xts = niceTicks(x0, x1);
+  }
+  for (double xt : xts) {
     if (xt < x0 - 1e-12 || xt > x1 + 1e-12) continue;
     s << "<line x1=\"" << num(px(xt)) << "\" y1=\"" << num(mt) << "\" x2=\"" << num(px(xt)) << "\" y2=\""
       << num(mt + ph) << "\" stroke=\"#e0e0e0\"/>\n";
     s << "<text x=\"" << num(px(xt)) << "\" y=\"" << num(mt + ph + 16) << "\" text-anchor=\"middle\">"
-      << fmt(xt) << "</text>\n";
+      << (o.log_x ? fmt(std::pow(10.0, xt)) : fmt(xt)) << "</text>\n";
   }
   std::vector<double> yt;
   if (o.log_y) {
@@ -149,12 +178,11 @@ std::string linePlot(const std::vector<Series>& series, const PlotOptions& o) {
     std::ostringstream path;
     bool pen = false;
     for (std::size_t i = 0; i < std::min(se.x.size(), se.y.size()); ++i) {
-      const bool ok = std::isfinite(se.x[i]) && std::isfinite(se.y[i]) && !(o.log_y && se.y[i] <= 0);
-      if (!ok) {
+      if (!valid(se.x[i], se.y[i])) {
         pen = false;
         continue;
       }
-      path << (pen ? " L" : " M") << num(px(se.x[i])) << "," << num(py(ty(se.y[i])));
+      path << (pen ? " L" : " M") << num(px(tx(se.x[i]))) << "," << num(py(ty(se.y[i])));
       pen = true;
     }
     if (se.line && !path.str().empty())
@@ -162,18 +190,22 @@ std::string linePlot(const std::vector<Series>& series, const PlotOptions& o) {
         << (se.dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n";
     if (se.markers)
       for (std::size_t i = 0; i < std::min(se.x.size(), se.y.size()); ++i)
-        if (std::isfinite(se.x[i]) && std::isfinite(se.y[i]) && !(o.log_y && se.y[i] <= 0))
-          s << "<circle cx=\"" << num(px(se.x[i])) << "\" cy=\"" << num(py(ty(se.y[i])))
-            << "\" r=\"2.5\" fill=\"" << c << "\"/>\n";
+        if (valid(se.x[i], se.y[i]))
+          s << "<circle cx=\"" << num(px(tx(se.x[i]))) << "\" cy=\"" << num(py(ty(se.y[i]))) << "\" r=\""
+            << num(se.marker_radius) << "\" fill=\"" << c << "\"/>\n";
   }
   s << "</g>\n";
   if (o.legend) {
     double ly = mt + 10;
     for (std::size_t k = 0; k < series.size(); ++k) {
       const std::string c = series[k].color.empty() ? paletteColor(k) : series[k].color;
-      s << "<line x1=\"" << num(ml + pw + 10) << "\" y1=\"" << num(ly) << "\" x2=\"" << num(ml + pw + 34)
-        << "\" y2=\"" << num(ly) << "\" stroke=\"" << c << "\" stroke-width=\"2\""
-        << (series[k].dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n";
+      if (series[k].line || !series[k].markers)
+        s << "<line x1=\"" << num(ml + pw + 10) << "\" y1=\"" << num(ly) << "\" x2=\"" << num(ml + pw + 34)
+          << "\" y2=\"" << num(ly) << "\" stroke=\"" << c << "\" stroke-width=\"2\""
+          << (series[k].dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n";
+      else  // scatter series: a marker in the legend
+        s << "<circle cx=\"" << num(ml + pw + 22) << "\" cy=\"" << num(ly) << "\" r=\""
+          << num(std::max(3.0, series[k].marker_radius)) << "\" fill=\"" << c << "\"/>\n";
       s << "<text x=\"" << num(ml + pw + 40) << "\" y=\"" << num(ly + 4) << "\">" << esc(series[k].label)
         << "</text>\n";
       ly += 18;

@@ -14,12 +14,15 @@ struct Series {
   bool markers = false;  // draw a marker at every point
   bool line = true;      // connect the points
   bool dashed = false;
+  double marker_radius = 2.5;  // pixels (scatter plots: markers = true, line = false)
 };
 
 struct PlotOptions {
   std::string title, xlabel, ylabel;
   int width = 640, height = 400;  // pixels
   bool log_y = false;             // log10 y axis (non-positive values are skipped)
+  bool log_x = false;             // log10 x axis (non-positive values are skipped), e.g. Bode plots
+  bool equal_aspect = false;      // same data units per pixel on both axes (pole maps); linear axes only
   bool legend = true;
   // Axis limits; NaN = automatic.
   double xmin = std::numeric_limits<double>::quiet_NaN(), xmax = std::numeric_limits<double>::quiet_NaN();
