@@ -133,28 +133,22 @@ std::string linePlot(const std::vector<Series>& series, const PlotOptions& o) {
       << "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\" font-weight=\"bold\">" << esc(o.title)
       << "</text>\n";
   // Grid and ticks.
-  std::vector<double> xts;
-  if (o.log_x) {
-    const int step = std::max(1, static_cast<int>(std::ceil((x1 - x0) / 8)));
-    for (double e = x0; e <= x1 + 1e-9; e += step) xts.push_back(e);
-  } else {
-    xts = niceTicks(x0, x1);
-  }
-  for (double xt : xts) {
+  // Ticks: whole decades (about 8 at most) on a log axis, "nice" values on a linear one.
+  auto ticks = [](bool log, double lo, double hi) {
+    if (!log) return niceTicks(lo, hi);
+    std::vector<double> t;
+    const int step = std::max(1, static_cast<int>(std::ceil((hi - lo) / 8)));
+    for (double e = lo; e <= hi + 1e-9; e += step) t.push_back(e);
+    return t;
+  };
+  for (double xt : ticks(o.log_x, x0, x1)) {
     if (xt < x0 - 1e-12 || xt > x1 + 1e-12) continue;
     s << "<line x1=\"" << num(px(xt)) << "\" y1=\"" << num(mt) << "\" x2=\"" << num(px(xt)) << "\" y2=\""
       << num(mt + ph) << "\" stroke=\"#e0e0e0\"/>\n";
     s << "<text x=\"" << num(px(xt)) << "\" y=\"" << num(mt + ph + 16) << "\" text-anchor=\"middle\">"
       << (o.log_x ? fmt(std::pow(10.0, xt)) : fmt(xt)) << "</text>\n";
   }
-  std::vector<double> yt;
-  if (o.log_y) {
-    const int step = std::max(1, static_cast<int>(std::ceil((y1 - y0) / 8)));
-    for (double e = y0; e <= y1 + 1e-9; e += step) yt.push_back(e);
-  } else {
-    yt = niceTicks(y0, y1);
-  }
-  for (double v : yt) {
+  for (double v : ticks(o.log_y, y0, y1)) {
     if (v < y0 - 1e-12 || v > y1 + 1e-12) continue;
     s << "<line x1=\"" << num(ml) << "\" y1=\"" << num(py(v)) << "\" x2=\"" << num(ml + pw) << "\" y2=\""
       << num(py(v)) << "\" stroke=\"#e0e0e0\"/>\n";
