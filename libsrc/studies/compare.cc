@@ -14,6 +14,7 @@
 #include "io/snapshot_conventions.h"
 #include "report/svg_plot.h"
 #include "studies/error_metrics.h"
+#include "studies/findings.h"
 
 namespace snaprom {
 
@@ -177,17 +178,6 @@ Training trainingData(const Dataset& d, const std::vector<std::size_t>& points) 
   return t;
 }
 
-// Output trim along rho, interpolated between the training sets' trims.
-Eigen::MatrixXd outputTrimAlong(const RomData& data, const Eigen::Ref<const Eigen::MatrixXd>& rho) {
-  Eigen::MatrixXd yb(data.ny(), rho.cols());
-  for (Eigen::Index k = 0; k < rho.cols(); ++k) {
-    yb.col(k).setZero();
-    for (auto [i, w] : data.grid.weights(Eigen::VectorXd(rho.col(k)), OutOfGrid::clamp))
-      yb.col(k) += w * data.points[i].trim.y;
-  }
-  return yb;
-}
-
 // A validation case: inputs, recorded outputs and parameter along the run.
 struct Case {
   std::string name, signal;
@@ -240,19 +230,45 @@ std::vector<std::size_t> subsetIndices(std::size_t n, int ng) {
   return idx;
 }
 
-double median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+// Every method of `full` fitted again on the grid points `indices` (S3 sub-grids, LOSO), with the
+// Gramians of those points (a point's Gramian does not depend on the grid). A method that cannot be
+// fitted there is left out with a warning.
+struct Refit {
+  Training training;
+  std::vector<MethodSweep> sweeps;
+};
 
-std::string pct(double v) {
-  return report::formatNumber(v, 3) + " %";
+Refit refitOnPoints(const Dataset& d, const std::vector<std::size_t>& indices,
+                    const std::vector<MethodSweep>& full, const std::vector<GramianFactors>& gram,
+                    const CompareOptions& options, Warnings& warnings) {
+  Refit out{trainingData(d, indices), {}};
+  std::vector<GramianFactors> g;
+  if (!gram.empty())
+    for (std::size_t i : indices) g.push_back(gram[i]);
+  for (const auto& s0 : full) {
+    try {
+      out.sweeps.push_back(fitMethodSweep(s0.method, out.training.data, g.empty() ? nullptr : &g,
+                                          options.orders, options.method_options));
+    } catch (const InputError& e) {
+      warnings.push_back(
+          {"method_skipped", std::string(toString(s0.method)) + " on a sub-grid: " + e.what()});
+    }
+  }
+  return out;
 }
 
 }  // namespace
+
+std::vector<int> summaryOrders(const std::vector<int>& available, int extra) {
+  std::vector<int> out;
+  for (int o : {1, 2, 4, 6, 8, 10, 14, 20, 30, 40})
+    if (std::find(available.begin(), available.end(), o) != available.end()) out.push_back(o);
+  if (extra > 0 && std::find(available.begin(), available.end(), extra) != available.end() &&
+      std::find(out.begin(), out.end(), extra) == out.end())
+    out.push_back(extra);
+  std::sort(out.begin(), out.end());
+  return out;
+}
 
 std::vector<const ErrorCurve*> CompareResult::curvesOf(const std::string& study,
                                                        const std::string& case_name) const {
@@ -397,10 +413,25 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
         h.rho = c.rho.row(0).segment(lag, M).transpose();
         res.histories.push_back(std::move(h));
       }
-      for (auto& [m, v] : sim) res.sim_seconds_per_step[m] = median(v);
+      for (auto& [m, v] : sim) res.sim_seconds_per_step[m] = medianOfFinite(v);
       if (wants(options, "S2")) res.ran.push_back("S2");
       if (wants(options, "S4")) res.ran.push_back("S4");
     }
+  }
+  // Diagnostics on the manoeuvres at the summary orders (why a method is good or bad).
+  if (!sweep_cases.empty()) {
+    std::vector<DiagnosticCase> dc;
+    for (const auto& c : sweep_cases) dc.push_back({c.run, c.rho});
+    std::vector<const LinearModel*> ops;
+    if (d.dt > 0)
+      for (const auto& p : d.points) ops.push_back(p.model ? &*p.model : nullptr);
+    std::vector<int> fitted = options.orders;
+    fitted.push_back(options.detail_order);
+    const auto t0 = std::chrono::steady_clock::now();
+    res.diagnostics = modelDiagnostics(sweeps, full.data, ops, dc,
+                                       summaryOrders(fitted, options.detail_order), res.primary_output, lag);
+    res.timings.emplace_back("diagnostics",
+                             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   ++step;
   // LOSO when there is no sweep.
@@ -413,30 +444,16 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
         std::vector<std::size_t> keep;
         for (std::size_t i = 0; i < d.points.size(); ++i)
           if (i != j) keep.push_back(i);
-        Training sub = trainingData(d, keep);
-        std::vector<GramianFactors> g;
-        for (std::size_t i : keep)
-          if (need_bmd) g.push_back(gram[i]);
+        const Refit sub = refitOnPoints(d, keep, sweeps, gram, options, res.warnings);
         const GridPoint& p = d.points[j];
         std::vector<const Trajectory*> runs = p.runsWithRole(RunRole::validation);
         if (runs.empty()) runs = p.runsWithRole(RunRole::training);
-        for (const auto& s0 : sweeps) {
-          const Method mth = s0.method;
-          MethodSweep s;
-          try {
-            s = fitMethodSweep(mth, sub.data, need_bmd ? &g : nullptr, options.orders,
-                               options.method_options);
-          } catch (const InputError& e) {
-            res.warnings.push_back(
-                {"method_skipped", std::string(toString(mth)) + " on a sub-grid: " + e.what()});
-            continue;
-          }
+        for (const auto& s : sub.sweeps)
           for (const auto* r : runs) {
             Case c{p.id + "/" + r->name, signalOf(r->name), r, frozenRho(p.rho, r->u.cols())};
             res.curves.push_back(
-                evaluate(s, c, sub.data, lag, "LOSO", options.detail_order, nullptr, nullptr));
+                evaluate(s, c, sub.training.data, lag, "LOSO", options.detail_order, nullptr, nullptr));
           }
-        }
       }
       res.ran.push_back("LOSO");
     }
@@ -468,24 +485,12 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
           }
           continue;
         }
-        Training sub = trainingData(d, idx);
-        std::vector<GramianFactors> g;
-        for (std::size_t i : idx)
-          if (need_bmd) g.push_back(gram[i]);
-        for (const auto& s0 : sweeps) {
-          const Method mth = s0.method;
-          MethodSweep s;
-          try {
-            s = fitMethodSweep(mth, sub.data, need_bmd ? &g : nullptr, options.orders,
-                               options.method_options);
-          } catch (const InputError& e) {
-            res.warnings.push_back(
-                {"method_skipped", std::string(toString(mth)) + " on a sub-grid: " + e.what()});
-            continue;
-          }
+        const Refit sub = refitOnPoints(d, idx, sweeps, gram, options, res.warnings);
+        for (const auto& s : sub.sweeps) {
           Case c = *prbs;
           c.name = cname.str();
-          res.curves.push_back(evaluate(s, c, sub.data, lag, "S3", options.detail_order, nullptr, nullptr));
+          res.curves.push_back(
+              evaluate(s, c, sub.training.data, lag, "S3", options.detail_order, nullptr, nullptr));
         }
       }
       res.ran.push_back("S3");
@@ -494,141 +499,12 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
   reportProgress(progress, "studies", total_steps, total_steps);
 
   // ---------------------------------------------------------------- findings (seed 003 Sec. 4)
-  const int po = res.primary_output;
-  auto errAt = [&](const ErrorCurve& c, int order) {
-    for (std::size_t k = 0; k < c.orders.size(); ++k)
-      if (c.orders[k] == order) return c.errors[k](po);
-    return std::numeric_limits<double>::quiet_NaN();
-  };
-  const std::string main_study =
-      !res.curvesOf("S2").empty() ? "S2" : (!res.curvesOf("LOSO").empty() ? "LOSO" : "S1");
-  const auto main_curves = res.curvesOf(main_study);
-  std::set<std::string> cases;
-  for (const auto* c : main_curves) cases.insert(c->case_name);
-  const bool have = [&] {
-    for (auto m : {"bmd", "iorom", "admdc"})
-      if (std::none_of(main_curves.begin(), main_curves.end(),
-                       [&](const ErrorCurve* c) { return c->method == m; }))
-        return false;
-    return !main_curves.empty();
-  }();
-  if (have) {
-    // 1. BMD lowest at low orders (n_z ≤ 10).
-    std::map<std::string, std::vector<double>> low;
-    int bmd_best = 0, pairs = 0;
-    for (const auto& cn : cases)
-      for (int o : options.orders) {
-        if (o > 10) continue;
-        std::map<std::string, double> e;
-        for (const auto* c : main_curves)
-          if (c->case_name == cn) e[c->method] = errAt(*c, o);
-        if (!e.count("bmd") || !std::isfinite(e["bmd"])) continue;
-        ++pairs;
-        bool best = true;
-        for (auto& [m, v] : e) {
-          low[m].push_back(v);
-          if (m != "bmd" && std::isfinite(v) && v < e["bmd"]) best = false;
-        }
-        bmd_best += best;
-      }
-    if (pairs > 0) {
-      const double mb = median(low["bmd"]), mi = median(low["iorom"]), ma = median(low["admdc"]);
-      const bool agrees = mb <= mi && mb <= ma;
-      std::ostringstream os;
-      os << "**BMD at low order (n_z ≤ 10, " << main_study << ")**: BMD has the lowest error in " << bmd_best
-         << " of " << pairs << " (case, n_z) pairs; median errors BMD " << pct(mb) << ", IOROM " << pct(mi)
-         << ", aDMDc " << pct(ma) << ". "
-         << (agrees ? "Agrees with seed 003 (Figs. 2, 4)."
-                    : "Disagrees with seed 003, which reports BMD lowest at low orders.");
-      res.findings.push_back(os.str());
-    }
-    // 2. Convergence at high orders: spread among methods at the five highest common orders.
-    std::vector<int> common = options.orders;
-    std::sort(common.begin(), common.end());
-    std::vector<double> spreads;
-    std::map<std::string, std::vector<double>> high;
-    for (std::size_t k = common.size() > 5 ? common.size() - 5 : 0; k < common.size(); ++k)
-      for (const auto& cn : cases) {
-        double lo = INFINITY, hi = 0;
-        for (const auto* c : main_curves)
-          if (c->case_name == cn) {
-            const double v = errAt(*c, common[k]);
-            if (!std::isfinite(v)) continue;
-            lo = std::min(lo, v);
-            hi = std::max(hi, v);
-            high[c->method].push_back(v);
-          }
-        if (std::isfinite(lo) && lo > 0) spreads.push_back(hi / lo);
-      }
-    if (!spreads.empty()) {
-      const double sp = median(spreads);
-      std::ostringstream os;
-      os << "**Convergence at high order (n_z = " << common[common.size() > 5 ? common.size() - 5 : 0] << "…"
-         << common.back() << ")**: median ratio of the largest to the smallest method error "
-         << report::formatNumber(sp, 3) << " (medians BMD " << pct(median(high["bmd"])) << ", IOROM "
-         << pct(median(high["iorom"])) << ", aDMDc " << pct(median(high["admdc"])) << "). "
-         << (sp < 2.0 ? "The methods converge, as seed 003 reports (ratio below 2)."
-                      : "The methods have not converged within a factor 2 at these orders, unlike seed 003.");
-      res.findings.push_back(os.str());
-    }
-  }
-  if (res.sim_seconds_per_step.count("admdc") &&
-      (res.sim_seconds_per_step.count("bmd") || res.sim_seconds_per_step.count("iorom"))) {
-    const double a = res.sim_seconds_per_step["admdc"];
-    const double b = res.sim_seconds_per_step.count("bmd") ? res.sim_seconds_per_step["bmd"]
-                                                           : res.sim_seconds_per_step["iorom"];
-    std::ostringstream os;
-    os << "**Cost of the aDMDc bank**: simulating the manoeuvre at n_z = " << options.detail_order
-       << " takes " << report::formatNumber(a * 1e6, 3) << " µs per step with aDMDc's " << d.points.size()
-       << " parallel local models (lifted n_x = " << d.nx() << " states interpolated) against "
-       << report::formatNumber(b * 1e6, 3) << " µs for one interpolated LPV model ("
-       << report::formatNumber(a / std::max(b, 1e-12), 3)
-       << "×). aDMDc needs the whole bank at run time; BMD and IOROM do not.";
-    res.findings.push_back(os.str());
-  }
-  {
-    // 4. Grid density: degradation of the coarsest grid relative to the full grid, per method.
-    const auto s3 = res.curvesOf("S3");
-    if (!s3.empty()) {
-      std::string coarse, fine;
-      std::size_t cmin = SIZE_MAX, cmax = 0;
-      for (const auto* c : s3) {
-        const std::size_t ng = std::stoul(c->case_name.substr(c->case_name.rfind('=') + 1));
-        if (ng < cmin) cmin = ng, coarse = c->case_name;
-        if (ng > cmax) cmax = ng, fine = c->case_name;
-      }
-      std::ostringstream os;
-      os << "**Grid density (S3, n_g = " << cmin << " vs " << cmax << ")**: worst error ratio over n_z —";
-      std::map<std::string, double> worst;
-      for (const auto* cc : s3) {
-        if (cc->case_name != coarse) continue;
-        for (const auto* cf : s3) {
-          if (cf->case_name != fine || cf->method != cc->method) continue;
-          double w = 0;
-          int worse = 0;
-          for (std::size_t k = 0; k < cc->orders.size(); ++k) {
-            const double a = cc->errors[k](po), b = errAt(*cf, cc->orders[k]);
-            if (std::isfinite(a) && std::isfinite(b) && b > 0) {
-              w = std::max(w, a / b);
-              worse += a > 2 * b;
-            }
-          }
-          worst[cc->method] = w;
-          os << " " << cc->method << " " << report::formatNumber(w, 3) << "× (" << worse
-             << " orders worse than 2×);";
-        }
-      }
-      if (worst.count("admdc") && (worst.count("bmd") || worst.count("iorom"))) {
-        const bool agrees = std::max(worst.count("bmd") ? worst["bmd"] : 0.0,
-                                     worst.count("iorom") ? worst["iorom"] : 0.0) > worst["admdc"];
-        os << (agrees ? " Coarse grids hurt the matrix-interpolating IOROM/BMD more than aDMDc at some "
-                        "orders, as in seed 003 Fig. 5."
-                      : " Here aDMDc degrades at least as much as IOROM/BMD on the coarse grid, unlike seed "
-                        "003 Fig. 5.");
-      }
-      res.findings.push_back(os.str());
-    }
-  }
+  FindingsOptions fo;
+  fo.orders = options.orders;
+  fo.detail_order = options.detail_order;
+  fo.grid_points = d.points.size();
+  fo.state_dimension = static_cast<long>(d.nx());
+  for (const auto& f : paperFindings(res, fo)) res.findings.push_back(f.text);
   return res;
 }
 
@@ -638,10 +514,9 @@ std::string CompareResult::summaryTable(const std::vector<int>& orders_in) const
   if (cs.empty()) return "(no study produced errors)\n";
   std::vector<int> orders = orders_in;
   if (orders.empty()) {
-    std::set<int> all;
-    for (const auto* c : cs) all.insert(c->orders.begin(), c->orders.end());
-    for (int o : {1, 2, 4, 6, 8, 10, 14, 20, 30, 40})
-      if (all.count(o)) orders.push_back(o);
+    std::vector<int> all;
+    for (const auto* c : cs) all.insert(all.end(), c->orders.begin(), c->orders.end());
+    orders = summaryOrders(all);
   }
   std::ostringstream os;
   os << study << ": relative error of " << output_names[primary_output] << " in % (‖y − ŷ‖₂/‖y − ȳ‖₂)\n";

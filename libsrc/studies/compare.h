@@ -18,6 +18,7 @@
 #include "gramian/dataset_gramians.h"
 #include "report/report_writer.h"
 #include "studies/method_sweep.h"
+#include "studies/model_diagnostics.h"
 
 namespace snaprom {
 
@@ -38,6 +39,10 @@ struct CompareOptions {
   // "1:30", "1:2:30", "4,8,12" → orders.
   static std::vector<int> parseOrders(const std::string& spec);
 };
+
+// The orders of the summary table and of the diagnostics: 1, 2, 4, 6, 8, 10, 14, 20, 30, 40 where
+// available, plus `extra` (e.g. the detail order).
+std::vector<int> summaryOrders(const std::vector<int>& available, int extra = 0);
 
 // Error of one method on one validation case, per order and output.
 struct ErrorCurve {
@@ -78,7 +83,10 @@ struct CompareResult {
   std::map<std::string, double> sim_seconds_per_step;  // method → mean over S2 at detail_order
   std::string gramian_source;
   std::vector<std::string> ran, skipped;  // studies run / skipped with the reason
-  std::vector<std::string> findings;      // paper findings checked, with numbers
+  std::vector<std::string> findings;      // paper findings checked, with numbers (studies/findings.h)
+  // Basis / regression / exact-operator diagnostics at the summary orders on the S2 manoeuvres
+  // (studies/model_diagnostics.h); empty without sweeps.
+  std::vector<ModelDiagnostic> diagnostics;
   Warnings warnings;
   Timings timings;
 

@@ -26,14 +26,6 @@ std::string slug(std::string s) {
   return s;
 }
 
-std::string methodLabel(const std::string& m) {
-  if (m == "bmd") return "BMD";
-  if (m == "iorom") return "IOROM";
-  if (m == "admdc") return "aDMDc";
-  if (m == "dmdc") return "DMDc";
-  return m;
-}
-
 std::string methodColor(const std::string& m) {
   if (m == "bmd") return report::paletteColor(0);
   if (m == "iorom") return report::paletteColor(1);
@@ -173,6 +165,52 @@ report::Report comparisonReport(const CompareResult& r) {
             " (seed 003 Fig. 3)",
         3);
     historyFigures(rep, r, {r.primary_output}, "history", "Truth vs each method");
+  }
+  if (!r.diagnostics.empty()) {
+    rep.heading("Model diagnostics (what limits each method)", 3);
+    const bool exact = std::any_of(r.diagnostics.begin(), r.diagnostics.end(), [](const ModelDiagnostic& d) {
+      return std::isfinite(d.exact_projection_error);
+    });
+    rep.paragraph(
+        "Per method and order: the one-step regression residual ‖T − ΘΦ‖_F/‖T‖_F of seed 003 eq. (21) "
+        "(median and "
+        "largest over the grid points), the largest spectral radius of the local models and how many are "
+        "unstable, and for the fixed-basis models (IOROM Q, BMD V) the share of the training states and of "
+        "the "
+        "manoeuvres' states outside span(V), ‖(I − VVᵀ)X‖_F/‖X‖_F. " +
+        std::string(
+            exact ? "The dataset stores the solver's operators, so the last column gives the error of the "
+                    "same basis with the exact operators (F_j = W_jᵀA_jV, G_j = W_jᵀB_j, L_j = W_jᵀR_j, "
+                    "H_j = C_jV; W_j = V for IOROM): when it is close to the fitted model's error, the "
+                    "basis and not the regression limits the method."
+                  : "With the solver's operators stored in the dataset (`snaprom plant export-linear`) "
+                    "the table would also show the error of the same basis with the exact operators."));
+    Table t;
+    t.name = "diagnostics";
+    t.caption = "Model diagnostics on the manoeuvres (errors: median over the sweeps, " +
+                r.output_names[r.primary_output] + ", %)";
+    t.header = {"method",
+                "n_z",
+                "residual median",
+                "residual max",
+                "max ρ(F_j)",
+                "unstable",
+                "train states outside V (%)",
+                "validation states outside V (%)",
+                "error fitted (%)"};
+    if (exact) t.header.push_back("error exact operators, same basis (%)");
+    auto num = [](double v) { return std::isfinite(v) ? formatNumber(v, 3) : std::string(""); };
+    for (const auto& d : r.diagnostics) {
+      std::vector<std::string> row = {
+          methodLabel(d.method),      std::to_string(d.order),
+          num(d.median_residual),     num(d.max_residual),
+          num(d.max_spectral_radius), std::to_string(d.unstable_points) + "/" + std::to_string(d.points),
+          num(d.train_unexplained),   num(d.validation_unexplained),
+          num(d.fitted_error)};
+      if (exact) row.push_back(num(d.exact_projection_error));
+      t.rows.push_back(row);
+    }
+    rep.table(t);
   }
   if (!r.curvesOf("S1").empty()) {
     rep.heading("S1 — fixed-parameter sine runs (seed 003 Fig. 2)");

@@ -4,6 +4,7 @@
 // where ȳ is the output trim at the current parameter (the studies compare responses about trim;
 // for data stored as deviations ȳ = 0 and this is the paper's ‖y − ŷ‖/‖y‖).
 #include <Eigen/Dense>
+#include <vector>
 
 namespace snaprom {
 
@@ -12,5 +13,8 @@ namespace snaprom {
 Eigen::VectorXd relativeErrorPercent(const Eigen::Ref<const Eigen::MatrixXd>& y,
                                      const Eigen::Ref<const Eigen::MatrixXd>& yhat,
                                      const Eigen::Ref<const Eigen::MatrixXd>& ybar);
+
+// Median of the finite entries (NaN when there are none): summaries over cases / grid points.
+double medianOfFinite(std::vector<double> values);
 
 }  // namespace snaprom

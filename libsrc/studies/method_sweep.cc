@@ -41,6 +41,14 @@ std::vector<Method> methodsFromList(const std::string& list) {
   return out;
 }
 
+std::string methodLabel(const std::string& m) {
+  if (m == "bmd") return "BMD";
+  if (m == "iorom") return "IOROM";
+  if (m == "admdc") return "aDMDc";
+  if (m == "dmdc") return "DMDc";
+  return m;
+}
+
 void MethodOptions::validate() const {
   dmdc.validate();
   iorom.validate();
@@ -81,6 +89,20 @@ auto sweepDroppingInfeasible(std::vector<int> orders, FitFn fit, const char* met
   return std::make_pair(orders, std::move(best));
 }
 
+// Moves the fits of a sweep into study models; `attach` moves the model (bank or LPV) of one fit.
+template <typename Sweep, typename Attach>
+void collect(Method method, Sweep& sweep, MethodSweep& out, Attach attach) {
+  for (auto& w : sweep.warnings) out.warnings.push_back(w);
+  for (auto& f : sweep.fits) {
+    StudyModel m;
+    m.method = method;
+    m.order = f.result.order;
+    attach(f, m);
+    m.result = std::move(f.result);
+    out.models.push_back(std::move(m));
+  }
+}
+
 }  // namespace
 
 MethodSweep fitMethodSweep(Method method, const RomData& data, const std::vector<GramianFactors>* gramians,
@@ -102,15 +124,8 @@ MethodSweep fitMethodSweep(Method method, const RomData& data, const std::vector
       auto [ok, sweep] = sweepDroppingInfeasible(
           sorted, [&](const std::vector<int>& ord) { return fitAdmdcSweep(data, o, ord); }, toString(method));
       fitted = ok;
-      for (auto& w : sweep.warnings) out.warnings.push_back(w);
-      for (auto& f : sweep.fits) {
-        StudyModel m;
-        m.method = method;
-        m.order = f.result.order;
-        m.bank = std::make_shared<AdmdcBank>(std::move(f.bank));
-        m.result = std::move(f.result);
-        out.models.push_back(std::move(m));
-      }
+      collect(method, sweep, out,
+              [](auto& f, StudyModel& m) { m.bank = std::make_shared<AdmdcBank>(std::move(f.bank)); });
       break;
     }
     case Method::iorom:
@@ -118,22 +133,15 @@ MethodSweep fitMethodSweep(Method method, const RomData& data, const std::vector
       if (method == Method::bmd && (!gramians || gramians->size() != data.points.size()))
         throw InputError("bmd: Gramian factors of every grid point are required");
       auto [ok, sweep] = sweepDroppingInfeasible(
-          orders,
+          sorted,
           [&](const std::vector<int>& ord) {
             return method == Method::iorom ? fitIoromSweep(data, options.iorom, ord)
                                            : fitBmdSweep(data, *gramians, options.bmd, ord);
           },
           toString(method));
       fitted = ok;
-      for (auto& w : sweep.warnings) out.warnings.push_back(w);
-      for (auto& f : sweep.fits) {
-        StudyModel m;
-        m.method = method;
-        m.order = f.result.order;
-        m.lpv = std::make_shared<LpvModel>(std::move(f.model));
-        m.result = std::move(f.result);
-        out.models.push_back(std::move(m));
-      }
+      collect(method, sweep, out,
+              [](auto& f, StudyModel& m) { m.lpv = std::make_shared<LpvModel>(std::move(f.model)); });
       break;
     }
   }

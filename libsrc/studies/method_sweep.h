@@ -24,6 +24,9 @@ enum class Method { dmdc, admdc, iorom, bmd };
 const char* toString(Method m);
 Method methodFromString(const std::string& s);  // dmdc|admdc|iorom|bmd
 std::vector<Method> methodsFromList(const std::string& comma_separated);
+// Display name for reports: "bmd" → "BMD", "iorom" → "IOROM", "admdc" → "aDMDc", "dmdc" → "DMDc"
+// (anything else unchanged).
+std::string methodLabel(const std::string& method);
 
 struct MethodOptions {
   DmdcOptions dmdc;  // dmdc (algebraic forced off) and admdc (algebraic as set, default on)

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/QR>
+#include <cmath>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -182,6 +183,59 @@ TEST(Compare, ExactLpvSystemIsPredictedToRoundOffByIoromAndBmd) {
   EXPECT_TRUE(admdc_reported);
   EXPECT_FALSE(r.findings.empty());
   EXPECT_EQ(r.poles.size(), 2u + (r.fit_seconds.count("admdc") ? 1u : 0u));
+}
+
+// Model diagnostics against the exact answer: at the true order the fixed bases span every state
+// (training and manoeuvre) and the exact operators projected on them, W_jᵀA_jV …, reproduce the
+// outputs (the subspace is invariant); at order 2 neither holds.
+TEST(Compare, DiagnosticsOnTheExactSystem) {
+  std::mt19937_64 g(test::testSeed() + 3);
+  const System s = makeSystem(g);
+  Dataset d = makeDataset(s, g, true);
+  for (auto& p : d.points) {
+    LinearModel m;
+    m.A = s.T * s.A(p.rho(0)) * s.T.transpose();
+    m.B = s.T * s.B;
+    m.R = s.T * s.R;
+    m.C = s.C * s.T.transpose();
+    m.D = s.D;
+    m.P = Eigen::MatrixXd::Zero(kNy, kNu);
+    p.model = m;
+  }
+  CompareOptions o;
+  o.methods = {Method::iorom, Method::bmd};
+  o.orders = {2, 6};
+  o.detail_order = 6;
+  o.studies = {"S2"};
+  o.gramians.source = GramianSource::runs;
+  const CompareResult r = runComparison(d, o, {}, "synthetic-with-operators");
+  ASSERT_EQ(r.diagnostics.size(), 4u);  // 2 methods × 2 orders
+  // Round-off: the states are exactly 6-dimensional, so what lies outside span(V) is ~1e-14 of the
+  // norm; 1e-8 % is far above that and far below any truncation (order 2 leaves > 1 %).
+  constexpr double kExactPercent = 1e-6, kSpanPercent = 1e-8;
+  for (const auto& dg : r.diagnostics) {
+    SCOPED_TRACE(dg.method + " n_z = " + std::to_string(dg.order));
+    EXPECT_EQ(dg.points, 4);
+    if (dg.order == 6) {
+      ASSERT_TRUE(std::isfinite(dg.exact_projection_error));
+      EXPECT_LT(dg.train_unexplained, kSpanPercent);
+      EXPECT_LT(dg.validation_unexplained, kSpanPercent);
+      EXPECT_LT(dg.exact_projection_error, kExactPercent);
+      EXPECT_LT(dg.fitted_error, kExactPercent);
+      EXPECT_LT(dg.max_residual, 1e-10);
+      EXPECT_EQ(dg.unstable_points, 0);
+    } else {
+      EXPECT_GT(dg.train_unexplained, 1.0);
+      EXPECT_GT(dg.validation_unexplained, 1.0);
+      EXPECT_FALSE(dg.exact_projection_error < 1.0);  // may diverge (inf/NaN): not exact either way
+    }
+  }
+  const std::string md = [&] {
+    test::TempDir tmp;
+    comparisonReport(r).write(tmp / "rep");
+    return slurp(tmp / "rep/report.md");
+  }();
+  EXPECT_NE(md.find("error exact operators, same basis"), std::string::npos);
 }
 
 TEST(Compare, LeaveOnePointOutWhenThereIsNoSweep) {

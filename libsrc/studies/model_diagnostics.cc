@@ -1,0 +1,123 @@
+#include "studies/model_diagnostics.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "studies/error_metrics.h"
+
+namespace snaprom {
+
+namespace {
+
+template <typename Member>
+Eigen::MatrixXd trimAlong(const RomData& data, const Eigen::Ref<const Eigen::MatrixXd>& rho, Member member) {
+  const Eigen::Index n = data.points.empty() ? 0 : (data.points.front().trim.*member).size();
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(n, rho.cols());
+  for (Eigen::Index k = 0; k < rho.cols(); ++k)
+    for (auto [i, w] : data.grid.weights(Eigen::VectorXd(rho.col(k)), OutOfGrid::clamp))
+      out.col(k) += w * (data.points[i].trim.*member);
+  return out;
+}
+
+// Accumulates ‖X‖² and ‖(I − VVᵀ)X‖² (V orthonormal columns).
+struct Capture {
+  double total = 0, outside = 0;
+  void add(const Eigen::MatrixXd& V, const Eigen::Ref<const Eigen::MatrixXd>& X) {
+    total += X.squaredNorm();
+    outside += (X - V * (V.transpose() * X)).squaredNorm();
+  }
+  double percent() const { return total > 0 ? 100.0 * std::sqrt(outside / total) : ModelDiagnostic::kNaN; }
+};
+
+// The fitted model's basis with the exact operators of every point (see the header).
+LpvModel exactProjection(const LpvModel& fitted, const std::vector<const LinearModel*>& ops) {
+  LpvModel m = fitted;
+  const Eigen::MatrixXd& V = fitted.V;
+  for (std::size_t j = 0; j < m.points.size(); ++j) {
+    LocalModel& lm = m.points[j];
+    const LinearModel& op = *ops[j];
+    const Eigen::MatrixXd Wt = (lm.W.size() ? lm.W : V).transpose();
+    lm.F = Wt * (op.A * V);
+    lm.G = Wt * op.B;
+    lm.L = op.R.size() ? Eigen::MatrixXd(Wt * op.R) : Eigen::MatrixXd::Zero(V.cols(), op.nu());
+    lm.H = op.C * V;
+    lm.D = op.D;
+    lm.P = op.P.size() ? op.P : Eigen::MatrixXd::Zero(op.ny(), op.nu());
+  }
+  return m;
+}
+
+double caseError(const StudyModel& m, const DiagnosticCase& c, const RomData& data, int po, int lag) {
+  const Trajectory& r = *c.run;
+  const Eigen::Index M = r.u.cols() - lag;
+  Eigen::VectorXd x0;
+  if (r.hasStates()) x0 = r.x.col(0);
+  const Prediction p = predict(m, c.rho, r.u, r.hasStates() ? &x0 : nullptr);
+  const Eigen::VectorXd e = relativeErrorPercent(r.y.middleCols(lag, M), p.y.leftCols(M),
+                                                 outputTrimAlong(data, c.rho.middleCols(lag, M)));
+  return e(po);
+}
+
+}  // namespace
+
+Eigen::MatrixXd outputTrimAlong(const RomData& data, const Eigen::Ref<const Eigen::MatrixXd>& rho) {
+  return trimAlong(data, rho, &Trim::y);
+}
+
+Eigen::MatrixXd stateTrimAlong(const RomData& data, const Eigen::Ref<const Eigen::MatrixXd>& rho) {
+  return trimAlong(data, rho, &Trim::x);
+}
+
+std::vector<ModelDiagnostic> modelDiagnostics(const std::vector<MethodSweep>& sweeps, const RomData& training,
+                                              const std::vector<const LinearModel*>& operators,
+                                              const std::vector<DiagnosticCase>& cases,
+                                              const std::vector<int>& orders, int po, int lag) {
+  std::vector<ModelDiagnostic> out;
+  const bool exact =
+      !operators.empty() && operators.size() == training.points.size() &&
+      std::all_of(operators.begin(), operators.end(), [&](const LinearModel* op) {
+        return op && op->nx() == training.nx() && op->nu() == training.nu() && op->ny() == training.ny();
+      });
+  for (const auto& s : sweeps)
+    for (const auto& m : s.models) {
+      if (std::find(orders.begin(), orders.end(), m.order) == orders.end()) continue;
+      ModelDiagnostic d;
+      d.method = toString(s.method);
+      d.order = m.order;
+      const RomResult& res = m.result;
+      d.points = static_cast<int>(res.spectral_radius.size());
+      if (!res.regression_residual.empty()) {
+        d.median_residual = medianOfFinite(res.regression_residual);
+        d.max_residual = *std::max_element(res.regression_residual.begin(), res.regression_residual.end());
+      }
+      if (!res.spectral_radius.empty()) {
+        d.max_spectral_radius = *std::max_element(res.spectral_radius.begin(), res.spectral_radius.end());
+        d.unstable_points = static_cast<int>(std::count_if(
+            res.spectral_radius.begin(), res.spectral_radius.end(), [](double r) { return !(r < 1.0); }));
+      }
+      if (m.lpv && m.lpv->hasBasis()) {
+        const Eigen::MatrixXd& V = m.lpv->V;
+        Capture train, val;
+        for (const auto& p : training.points) train.add(V, p.X0);
+        for (const auto& c : cases)
+          if (c.run->hasStates()) val.add(V, c.run->x - stateTrimAlong(training, c.rho));
+        d.train_unexplained = train.percent();
+        d.validation_unexplained = val.percent();
+      }
+      std::vector<double> fitted, projected;
+      for (const auto& c : cases) {
+        fitted.push_back(caseError(m, c, training, po, lag));
+        if (exact && m.lpv && m.lpv->hasBasis()) {
+          StudyModel pm = m;
+          pm.lpv = std::make_shared<const LpvModel>(exactProjection(*m.lpv, operators));
+          projected.push_back(caseError(pm, c, training, po, lag));
+        }
+      }
+      d.fitted_error = medianOfFinite(fitted);
+      d.exact_projection_error = medianOfFinite(projected);
+      out.push_back(std::move(d));
+    }
+  return out;
+}
+
+}  // namespace snaprom
