@@ -1,5 +1,6 @@
 #include "linalg/randomized_svd.h"
 
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -30,11 +31,71 @@ void RandomizedSvdOptions::validate() const {
     throw OptionError("decay_warning_ratio", num(decay_warning_ratio), "must be in (0, 1]");
 }
 
-Eigen::MatrixXd orthonormalBasis(const Eigen::Ref<const Eigen::MatrixXd>& Y) {
+namespace {
+
+// Thin Householder QR Y = Q R (m ≥ l): LAPACK dgeqrf + dorgqr when the build has LAPACKE (blocked,
+// BLAS-3), else Eigen's HouseholderQR. R is written when non-null.
+void householderQr(const Eigen::Ref<const Eigen::MatrixXd>& Y, Eigen::MatrixXd& Q, Eigen::MatrixXd* R) {
+  const Eigen::Index m = Y.rows(), l = Y.cols();
+#ifdef EIGEN_USE_LAPACKE
+  Q = Y;
+  if (l == 0) {
+    if (R) R->resize(0, 0);
+    return;
+  }
+  Eigen::VectorXd tau(l);
+  const auto lm = static_cast<lapack_int>(m), ll = static_cast<lapack_int>(l);
+  lapack_int info = LAPACKE_dgeqrf(LAPACK_COL_MAJOR, lm, ll, Q.data(), lm, tau.data());
+  if (info == 0) {
+    if (R) *R = Q.topRows(l).triangularView<Eigen::Upper>();
+    info = LAPACKE_dorgqr(LAPACK_COL_MAJOR, lm, ll, ll, Q.data(), lm, tau.data());
+  }
+  if (info != 0)
+    throw NumericalError("randomizedSvd: LAPACK Householder QR of a " + std::to_string(m) + " x " +
+                         std::to_string(l) + " block failed (info = " + std::to_string(info) + ")");
+#else
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Y);
-  Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(Y.rows(), Y.cols());
+  if (R) *R = qr.matrixQR().topRows(l).triangularView<Eigen::Upper>();
+  Q = Eigen::MatrixXd::Identity(m, l);
   qr.householderQ().applyThisOnTheLeft(Q);
+#endif
+}
+
+}  // namespace
+
+Eigen::MatrixXd orthonormalBasis(const Eigen::Ref<const Eigen::MatrixXd>& Y) {
+  Eigen::MatrixXd Q;
+  householderQr(Y, Q, nullptr);
   return Q;
+}
+
+bool choleskyQr2(const Eigen::Ref<const Eigen::MatrixXd>& Y, Eigen::MatrixXd& Q, Eigen::MatrixXd& R) {
+  const Eigen::Index l = Y.cols();
+  if (Y.rows() < l) return false;
+  // Orthogonality loss of the first pass that the second still repairs to O(u): ‖Q₁ᵀQ₁ − I‖_F ≈
+  // u·cond(Y)², so this admits cond(Y) up to about 3e7 (Yamamoto et al. 2015, ETNA 44, Thm. 3.2).
+  constexpr double kFirstPassOrthogonality = 0.1;
+  Q = Y;
+  Eigen::MatrixXd G(l, l), Rp(l, l);
+  for (int pass = 0; pass < 2; ++pass) {
+    G.setZero();
+    G.selfadjointView<Eigen::Lower>().rankUpdate(Q.transpose());  // G = QᵀQ (SYRK)
+    if (pass == 1) {
+      Eigen::MatrixXd D = G.selfadjointView<Eigen::Lower>();
+      D.diagonal().array() -= 1.0;
+      if (!(D.norm() <= kFirstPassOrthogonality)) return false;
+    }
+    const Eigen::LLT<Eigen::MatrixXd> llt(G);  // G = RᵀR
+    if (llt.info() != Eigen::Success) return false;
+    Rp = llt.matrixU();
+    if (!(Rp.diagonal().array() > 0.0).all() || !Rp.allFinite()) return false;
+    Rp.triangularView<Eigen::Upper>().solveInPlace<Eigen::OnTheRight>(Q);  // Q ← Q R⁻¹ (TRSM)
+    if (pass == 0)
+      R = Rp;
+    else
+      R = Rp.triangularView<Eigen::Upper>() * R;  // Y = Q R₂ R₁
+  }
+  return true;
 }
 
 double residualNormEstimate(const LinearOperator& A, const Eigen::Ref<const Eigen::MatrixXd>& U,
@@ -76,42 +137,58 @@ SvdResult randomizedSvd(const LinearOperator& A, const RandomizedSvdOptions& opt
   res.sketch_size = l;
   const long passes0 = A.passes();
 
-  Eigen::MatrixXd Q(m, l), Z(n, l);
+  const bool cholesky = options.orthonormalisation == RandomizedSvdOptions::Orthonormalisation::kCholeskyQr2;
+  double t_products = 0.0, t_orth = 0.0;
+  Eigen::MatrixXd T;  // work block of the orthonormalisations
+  // Y ← orth(Y), and R of Y = Q R when requested.
+  auto orthonormalise = [&](Eigen::MatrixXd& Y, Eigen::MatrixXd* R) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Eigen::MatrixXd Rw;
+    if (!(cholesky && choleskyQr2(Y, T, Rw))) householderQr(Y, T, &Rw);
+    Y.swap(T);
+    if (R) *R = std::move(Rw);
+    t_orth += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  auto product = [&](bool transpose, const Eigen::MatrixXd& X, Eigen::MatrixXd& Y) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (transpose)
+      A.applyTranspose(X, Y);
+    else
+      A.apply(X, Y);
+    t_products += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+
+  Eigen::MatrixXd Q(m, l), Z(n, l), R;
   {
-    ScopedTimer t(res.timings, "sketch");
-    const Eigen::MatrixXd Omega = gaussianMatrix(n, l, options.seed);
-    A.apply(Omega, Q);  // Y = AΩ, HMT Alg. 4.1 step 2
-    if (!Q.allFinite()) throw InputError("randomizedSvd: the operator produced NaN/Inf (A Ω)");
-    Q = orthonormalBasis(Q);
-  }
-  {
-    ScopedTimer t(res.timings, "power_iterations");
-    for (int it = 0; it < options.power_iterations; ++it) {  // HMT Alg. 4.4
-      A.applyTranspose(Q, Z);
-      Z = orthonormalBasis(Z);
-      A.apply(Z, Q);
-      Q = orthonormalBasis(Q);
+    Eigen::MatrixXd Omega;
+    {
+      ScopedTimer t(res.timings, "sketch");
+      Omega = gaussianMatrix(n, l, options.seed);
     }
+    product(false, Omega, Q);  // Y = AΩ, HMT Alg. 4.1 step 2
   }
-  {
-    ScopedTimer t(res.timings, "project");
-    A.applyTranspose(Q, Z);  // Z = AᵀQ = Bᵀ
+  if (!Q.allFinite()) throw InputError("randomizedSvd: the operator produced NaN/Inf (A Ω)");
+  orthonormalise(Q, nullptr);
+  for (int it = 0; it < options.power_iterations; ++it) {  // HMT Alg. 4.4
+    product(true, Q, Z);
+    orthonormalise(Z, nullptr);
+    product(false, Z, Q);
+    orthonormalise(Q, nullptr);
   }
+  product(true, Q, Z);  // Z = AᵀQ = Bᵀ
+  // Bᵀ = Q_b R, R = U_r Σ V_rᵀ  ⇒  B = V_r Σ (Q_b U_r)ᵀ, so U = Q V_r, V = Q_b U_r (HMT Alg. 5.1).
+  orthonormalise(Z, &R);
+  res.timings.emplace_back("products", t_products);
+  res.timings.emplace_back("orthonormalise", t_orth);
   {
     ScopedTimer t(res.timings, "small_svd");
-    // Bᵀ = Q_b R (Householder), R = U_r Σ V_rᵀ  ⇒  B = V_r Σ (Q_b U_r)ᵀ, so U = Q V_r, V = Q_b U_r.
-    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Z);
-    const Eigen::MatrixXd R = qr.matrixQR().topRows(l).triangularView<Eigen::Upper>();
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
     if (svd.info() != Eigen::Success)
       throw NumericalError("randomizedSvd: SVD of the projected matrix failed");
     res.sketch_singular_values = svd.singularValues();
     res.S = res.sketch_singular_values.head(k);
     res.U.noalias() = Q * svd.matrixV().leftCols(k);
-    Eigen::MatrixXd Vb = Eigen::MatrixXd::Zero(n, k);
-    Vb.topRows(l) = svd.matrixU().leftCols(k);
-    qr.householderQ().applyThisOnTheLeft(Vb);
-    res.V = std::move(Vb);
+    res.V.noalias() = Z * svd.matrixU().leftCols(k);
   }
   res.passes = A.passes() - passes0;
   if (options.error_estimate_iterations > 0) {

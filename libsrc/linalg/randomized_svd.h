@@ -6,8 +6,11 @@
 // 2q + 2 passes over the data, each a BLAS-3 product with l columns, so the same code runs on
 // in-memory, stacked multi-point and HDF5-streamed snapshot sets (linalg/linear_operator.h).
 // Expected error (HMT eq. 1.11 / Cor. 10.10): E‖A − UΣVᵀ‖ ≲ (1 + 4√(2 min(m,n)/(k−1)))^{1/(2q+1)} σ_{k+1}.
-// Deterministic for a given seed, independent of the thread count (counter-based sketch, Householder
-// orthonormalisation with a fixed order of operations).
+// Orthonormalisation by CholeskyQR2 (Fukaya, Nakatsukasa, Yanagisawa, Yamamoto 2014: two passes of
+// R = chol(YᵀY), Y ← Y R⁻¹, all SYRK/TRSM, BLAS-3) with a Householder QR fallback when Y is too
+// ill-conditioned for it (cond(Y) ≳ u^{-1/2}); the l × l and n × l factors stay small.
+// Deterministic for a given seed, independent of the OpenMP thread count (counter-based sketch,
+// fixed order of operations).
 #include <Eigen/Dense>
 #include <cstdint>
 
@@ -33,6 +36,12 @@ struct RandomizedSvdOptions {
   // Warn ("not_decayed") when σ_l / σ_k of the sketch exceeds this: the spectrum has not decayed
   // over the oversampling columns, so the trailing triplets may be inaccurate (raise q or p).
   double decay_warning_ratio = 0.9;
+  // Orthonormalisation of the m × l and n × l blocks (sketch, power iterations, projection).
+  enum class Orthonormalisation {
+    kCholeskyQr2,  // CholeskyQR2, Householder when its Gram matrix is too ill-conditioned (default)
+    kHouseholder,  // Householder QR every time (LAPACK dgeqrf + dorgqr when available)
+  };
+  Orthonormalisation orthonormalisation = Orthonormalisation::kCholeskyQr2;
   void validate() const;  // OptionError naming field, value and rule
 };
 
@@ -42,6 +51,12 @@ SvdResult randomizedSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, const Random
 
 // Orthonormal basis of the column space of Y (m × l, m ≥ l) by Householder QR: the thin Q factor.
 Eigen::MatrixXd orthonormalBasis(const Eigen::Ref<const Eigen::MatrixXd>& Y);
+
+// Thin QR Y = Q R (m × l, m ≥ l; Q orthonormal, R upper triangular l × l) by CholeskyQR2. Returns
+// false, leaving Q and R unspecified, when Y is too ill-conditioned for it: a Cholesky breakdown,
+// or a first pass whose Q₁ has ‖Q₁ᵀQ₁ − I‖_F > 0.1 (then the second pass would not restore
+// orthogonality to round-off; Yamamoto et al. 2015 show O(u) orthogonality and residual below that).
+bool choleskyQr2(const Eigen::Ref<const Eigen::MatrixXd>& Y, Eigen::MatrixXd& Q, Eigen::MatrixXd& R);
 
 // Power-iteration estimate of ‖A − U diag(S) Vᵀ‖₂ (HMT §4.3 style a posteriori check), starting
 // from a seeded Gaussian vector; `iterations` steps of two operator passes each.

@@ -75,6 +75,14 @@ std::vector<Designed> spectra() {
   };
 }
 
+// 3000 × 400 with σ_i = 1/(1 + i): the gap σ_20/σ_21 ≈ 1.05 amplifies round-off differences.
+Eigen::MatrixXd harmonicMatrix(std::uint64_t seed_offset) {
+  std::mt19937_64 g(test::testSeed() + seed_offset);
+  const Designed d{"harmonic", 3000, 400, [](Eigen::Index i) { return 1.0 / (1.0 + double(i)); }};
+  Eigen::VectorXd s;
+  return build(d, s, g);
+}
+
 // HMT: E‖A − UΣVᵀ‖ ≤ (1 + ε)σ_{k+1} with q = 2; issue 2 asks for ε = 0.1. An absolute floor of
 // 1e-13·σ_1 covers round-off when σ_{k+1} = 0 (rank-deficient case).
 constexpr double kErrorFactor = 1.1;
@@ -138,10 +146,7 @@ TEST(RandomizedSvd, SameSeedSameBitsDifferentSeedSameAccuracy) {
 // build) partitions its GEMMs by its own thread count, so across BLAS thread counts the results agree
 // to round-off only; bitwise identity needs a fixed OPENBLAS_NUM_THREADS (documented limitation).
 TEST(RandomizedSvd, IndependentOfThreadCount) {
-  std::mt19937_64 g(test::testSeed() + 5);
-  const Designed d{"threads", 3000, 400, [](Eigen::Index i) { return 1.0 / (1.0 + double(i)); }};
-  Eigen::VectorXd s;
-  const Eigen::MatrixXd A = build(d, s, g);
+  const Eigen::MatrixXd A = harmonicMatrix(5);
   RandomizedSvdOptions o;
   o.rank = 20;
   const int saved = omp_get_max_threads();
@@ -231,6 +236,56 @@ TEST(RandomizedSvd, RejectsBadOptionsAndSizes) {
   EXPECT_EQ(r.sketch_size, 10);
   EXPECT_TRUE(
       test::matricesNear(r.S, Eigen::BDCSVD<Eigen::MatrixXd>(A).singularValues().head(3), 1e-13, "S"));
+}
+
+// CholeskyQR2 (Fukaya et al. 2014; Yamamoto et al. 2015): for cond(Y) below about u^{-1/2} both
+// the orthogonality ‖QᵀQ − I‖ and the residual ‖Y − QR‖/‖Y‖ are O(u) (bounds with constants of order
+// m l²u; 1e-13 relative is ≈ 500 u, far below them for these sizes, yet 1e6× above what a failed
+// second pass leaves). Beyond that limit it must refuse, so that the Householder fallback runs.
+TEST(CholeskyQr2, OrthonormalAndExactBelowTheLimitRefusesAbove) {
+  std::mt19937_64 g(test::testSeed() + 23);
+  const Eigen::Index m = 2000, l = 30;
+  const Eigen::MatrixXd U = randomOrthonormal(m, l, g), W = randomOrthonormal(l, l, g);
+  for (double cond : {1.0, 1e4, 1e6, 1e12}) {
+    Eigen::VectorXd c(l);
+    for (Eigen::Index i = 0; i < l; ++i) c(i) = std::pow(cond, -double(i) / double(l - 1));
+    const Eigen::MatrixXd Y = U * c.asDiagonal() * W.transpose();
+    Eigen::MatrixXd Q, R;
+    const bool ok = choleskyQr2(Y, Q, R);
+    if (cond > 1e9) {
+      EXPECT_FALSE(ok) << "cond " << cond;
+      continue;
+    }
+    ASSERT_TRUE(ok) << "cond " << cond;
+    EXPECT_LE(orthoError(Q), 1e-13) << "cond " << cond;
+    EXPECT_LE((Y - Q * R).norm(), 1e-13 * Y.norm()) << "cond " << cond;
+    EXPECT_TRUE(R.isUpperTriangular(0.0)) << "cond " << cond;
+    EXPECT_TRUE((R.diagonal().array() > 0).all()) << "cond " << cond;
+    // The singular values of R are those of Y (designed) to O(u σ_1).
+    const Eigen::VectorXd sr = Eigen::JacobiSVD<Eigen::MatrixXd>(R).singularValues();
+    EXPECT_LE((sr - c).cwiseAbs().maxCoeff(), 1e-13) << "cond " << cond;
+  }
+  Eigen::MatrixXd Yd = Eigen::MatrixXd::Random(500, 10), Q, R;
+  Yd.col(7) = Yd.col(2) - 3.0 * Yd.col(5);  // exactly rank deficient
+  EXPECT_FALSE(choleskyQr2(Yd, Q, R));
+}
+
+// The orthonormalisation changes round-off only: CholeskyQR2 and Householder give the same
+// approximation up to round-off amplified by the gap σ_k/σ_{k+1} ≈ 1.05 (tolerances as across BLAS
+// thread counts above).
+TEST(RandomizedSvd, CholeskyQr2AndHouseholderAgree) {
+  const Eigen::MatrixXd A = harmonicMatrix(29);
+  RandomizedSvdOptions o;
+  o.rank = 20;
+  const SvdResult c = randomizedSvd(A, o);
+  o.orthonormalisation = RandomizedSvdOptions::Orthonormalisation::kHouseholder;
+  const SvdResult h = randomizedSvd(A, o);
+  EXPECT_TRUE(test::matricesNear(c.S, h.S, 1e-12, "S, CholeskyQR2 vs Householder"));
+  EXPECT_TRUE(test::matricesNear(c.U * c.S.asDiagonal() * c.V.transpose(),
+                                 h.U * h.S.asDiagonal() * h.V.transpose(), 1e-10,
+                                 "U S V^T, CholeskyQR2 vs Householder"));
+  EXPECT_LE(orthoError(c.U), kOrthoTol);
+  EXPECT_LE(orthoError(c.V), kOrthoTol);
 }
 
 TEST(ExactSvd, MethodsAgreeWithDesignedSpectrum) {
