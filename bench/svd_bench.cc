@@ -1,11 +1,14 @@
 // Randomized vs exact thin SVD on snapshot-like matrices (issue 8): m × n = 20000 × 2000 and
 // 20000 × 500 with a decaying spectrum, rank k = 20, oversampling p = 10, q = 2 power iterations.
-// Prints, measured in the same run: wall times and the speed ratio exact / randomized, the error
-// ratio ‖A − UΣVᵀ‖₂ / σ_{k+1} of both, achieved GFLOP/s and GB/s of the sketch passes against a
-// DGEMM and a STREAM-triad measurement, and (with --python) scikit-learn's randomized_svd and
-// NumPy's svd on the same matrix (bench/svd_baseline.py, /usr/bin/python3).
+// Prints, measured in the same run: wall times and the speed ratios of the randomized SVD against
+// LAPACK gesdd, Eigen BDCSVD, scikit-learn's randomized_svd (normalizer "QR" = the same algorithm,
+// and sklearn's default "auto") and NumPy's svd (bench/svd_baseline.py through /usr/bin/python3,
+// skipped with a message when it or sklearn is missing); the error ratio ‖A − UΣVᵀ‖₂ / σ_{k+1} of
+// each; and the achieved GFLOP/s and GB/s of the randomized SVD's products against a DGEMM and a
+// STREAM-triad measurement in the same process.
 //
-// usage: bench_svd [--sizes 20000x2000,20000x500] [--python] [--repeat 3] [--tmp DIR] [--no-exact]
+// usage: bench_svd [--sizes 20000x2000,20000x500] [--no-python] [--no-exact] [--no-bdcsvd]
+//                  [--repeat 5] [--tmp DIR]
 #include <omp.h>
 
 #include <Eigen/Dense>
@@ -54,13 +57,14 @@ double residualNorm(const MatrixXd& A, const MatrixXd& U, const VectorXd& S, con
   return std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
 }
 
+// DGEMM 2000³ through the same Eigen → OpenBLAS path as the library, best of 5 after a warm-up.
 double dgemmGflops() {
   const Index s = 2000;
   const MatrixXd A = snaprom::gaussianMatrix(s, s, 7), B = snaprom::gaussianMatrix(s, s, 8);
   MatrixXd C(s, s);
-  C.noalias() = A * B;  // warm-up
+  C.noalias() = A * B;
   double best = 1e30;
-  for (int r = 0; r < 3; ++r) {
+  for (int r = 0; r < 5; ++r) {
     const auto t0 = Clock::now();
     C.noalias() = A * B;
     best = std::min(best, seconds(t0));
@@ -68,12 +72,12 @@ double dgemmGflops() {
   return 2.0 * double(s) * s * s / best / 1e9;
 }
 
-// STREAM triad a = b + 3 c over 3 × 80 MB (OpenMP), best of 5, counting 24 bytes per element.
+// STREAM triad a = b + 3 c over 3 × 80 MB (OpenMP), best of 10, counting 24 bytes per element.
 double triadGBs() {
   const std::size_t n = 10'000'000;
   std::vector<double> a(n), b(n, 1.0), c(n, 2.0);
   double best = 1e30;
-  for (int r = 0; r < 6; ++r) {
+  for (int r = 0; r < 11; ++r) {
     const auto t0 = Clock::now();
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) a[i] = b[i] + 3.0 * c[i];
@@ -99,13 +103,17 @@ void writeNpy(const std::filesystem::path& file, const MatrixXd& A) {
   out.write(reinterpret_cast<const char*>(A.data()), std::streamsize(sizeof(double) * A.size()));
 }
 
+bool pythonAvailable() {
+  return std::system("/usr/bin/python3 -c 'import numpy, sklearn' > /dev/null 2>&1") == 0;
+}
+
 std::map<std::string, double> runPython(const std::filesystem::path& npy, Index k, Index p, int q,
-                                        double sigma_k1) {
+                                        double sigma_k1, int repeat) {
   const std::string script = std::string(SNAPROM_SOURCE_DIR) + "/bench/svd_baseline.py";
   const std::string out = npy.string() + ".txt";
   std::ostringstream cmd;
   cmd << "/usr/bin/python3 " << script << " " << npy.string() << " --rank " << k << " --oversampling " << p
-      << " --power-iterations " << q << " --sigma-k1 " << sigma_k1 << " > " << out;
+      << " --power-iterations " << q << " --sigma-k1 " << sigma_k1 << " --repeat " << repeat << " > " << out;
   std::map<std::string, double> r;
   if (std::system(cmd.str().c_str()) != 0) {
     std::printf("  python baseline failed: %s\n", cmd.str().c_str());
@@ -119,21 +127,48 @@ std::map<std::string, double> runPython(const std::filesystem::path& npy, Index 
   return r;
 }
 
+struct Timed {
+  snaprom::SvdResult svd;
+  double seconds = 1e30;
+};
+
+Timed bestRandomized(const MatrixXd& A, const snaprom::RandomizedSvdOptions& o, int repeat) {
+  Timed best;
+  for (int r = 0; r < repeat; ++r) {
+    const auto t0 = Clock::now();
+    snaprom::SvdResult run = snaprom::randomizedSvd(A, o);
+    const double t = seconds(t0);
+    if (t < best.seconds) best = {std::move(run), t};
+  }
+  return best;
+}
+
+double phase(const snaprom::SvdResult& r, const std::string& name) {
+  double t = 0;
+  for (const auto& [n, s] : r.timings)
+    if (n == name) t += s;
+  return t;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<std::pair<Index, Index>> sizes = {{20000, 2000}, {20000, 500}};
-  bool python = false, exact = true;
-  int repeat = 3;
+  bool python = true, exact = true, bdcsvd = true;
+  int repeat = 5;
   std::filesystem::path tmp = std::filesystem::temp_directory_path();
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--python") {
       python = true;
+    } else if (a == "--no-python") {
+      python = false;
     } else if (a == "--no-exact") {
       exact = false;
+    } else if (a == "--no-bdcsvd") {
+      bdcsvd = false;
     } else if (a == "--repeat" && i + 1 < argc) {
-      repeat = std::atoi(argv[++i]);
+      repeat = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--tmp" && i + 1 < argc) {
       tmp = argv[++i];
     } else if (a == "--sizes" && i + 1 < argc) {
@@ -145,9 +180,14 @@ int main(int argc, char** argv) {
       }
     } else {
       std::fprintf(stderr,
-                   "usage: bench_svd [--sizes MxN,...] [--python] [--repeat R] [--tmp DIR] [--no-exact]\n");
+                   "usage: bench_svd [--sizes MxN,...] [--no-python] [--no-exact] [--no-bdcsvd] [--repeat R] "
+                   "[--tmp DIR]\n");
       return 2;
     }
+  }
+  if (python && !pythonAvailable()) {
+    std::printf("python baselines skipped: /usr/bin/python3 with numpy and scikit-learn not found\n");
+    python = false;
   }
   const Index k = 20, p = 10;
   const int q = 2;
@@ -166,31 +206,27 @@ int main(int argc, char** argv) {
     o.rank = k;
     o.oversampling = p;
     o.power_iterations = q;
-    snaprom::SvdResult rs;
-    double t_rand = 1e30;
-    for (int r = 0; r < repeat; ++r) {
-      t0 = Clock::now();
-      snaprom::SvdResult run = snaprom::randomizedSvd(A, o);
-      const double t = seconds(t0);
-      if (t < t_rand) {
-        t_rand = t;
-        rs = std::move(run);
-      }
-    }
-    double t_pass = 0;
-    for (const auto& [name, t] : rs.timings)
-      if (name == "sketch" || name == "power_iterations" || name == "project") t_pass += t;
+    const Timed rnd = bestRandomized(A, o, repeat);
+    const snaprom::SvdResult& rs = rnd.svd;
+    const double t_rand = rnd.seconds;
+    o.orthonormalisation = snaprom::RandomizedSvdOptions::Orthonormalisation::kHouseholder;
+    const Timed hh = bestRandomized(A, o, repeat);
+
+    const Index l = rs.sketch_size;
+    const double t_prod = phase(rs, "products");
     const double bytes = double(rs.passes) * double(m) * double(n) * 8.0;
-    const double flops = double(rs.passes) * 2.0 * double(m) * double(n) * double(rs.sketch_size);
-    std::printf("  randomized phases:");
+    const double flops = double(rs.passes) * 2.0 * double(m) * double(n) * double(l);
+    std::printf("  randomized (CholeskyQR2): %.3f s (best of %d), %ld passes, l = %ld; phases:", t_rand,
+                repeat, rs.passes, long(l));
     for (const auto& [name, t] : rs.timings) std::printf(" %s %.3f s", name.c_str(), t);
-    std::printf("\n");
+    std::printf("\n  randomized (Householder): %.3f s (orthonormalise %.3f s) -> CholeskyQR2 %.2fx faster\n",
+                hh.seconds, phase(hh.svd, "orthonormalise"), hh.seconds / t_rand);
     std::printf(
-        "  randomized: %.3f s (best of %d), %ld passes; passes incl. orthonormalisation %.3f s = %.1f GB/s "
-        "(%.0f%% of triad), "
-        "%.1f GFLOP/s (%.0f%% of DGEMM)\n",
-        t_rand, repeat, rs.passes, t_pass, bytes / t_pass / 1e9, 100.0 * bytes / t_pass / 1e9 / gbs,
-        flops / t_pass / 1e9, 100.0 * flops / t_pass / 1e9 / gflops);
+        "  ROOFLINE products: %.1f GFLOP/s = %.0f%% of DGEMM, %.1f GB/s = %.0f%% of triad "
+        "(%.1f flop/byte: compute-bound); whole fit %.1f GFLOP/s = %.0f%% of DGEMM\n",
+        flops / t_prod / 1e9, 100.0 * flops / t_prod / 1e9 / gflops, bytes / t_prod / 1e9,
+        100.0 * bytes / t_prod / 1e9 / gbs, 2.0 * double(l) / 8.0, flops / t_rand / 1e9,
+        100.0 * flops / t_rand / 1e9 / gflops);
 
     VectorXd s_exact;
     double t_exact = 0, err_exact = 0;
@@ -204,30 +240,46 @@ int main(int argc, char** argv) {
     } else {
       s_exact = snaprom::exactSvd(A, {snaprom::ExactSvdOptions::Method::kAuto, 0, false, false}).S;
     }
+    double t_bdc = 0, err_bdc = 0;
+    if (exact && bdcsvd) {
+      snaprom::ExactSvdOptions eo;
+      eo.method = snaprom::ExactSvdOptions::Method::kBdcSvd;
+      t0 = Clock::now();
+      const snaprom::SvdResult rb = snaprom::exactSvd(A, eo);
+      t_bdc = seconds(t0);
+      err_bdc = residualNorm(A, rb.U.leftCols(k), rb.S.head(k), rb.V.leftCols(k));
+      std::printf("  exact (bdcsvd): %.3f s\n", t_bdc);
+    }
     const double sk1 = s_exact(k);
     const double err_rand = residualNorm(A, rs.U, rs.S, rs.V);
     std::printf("  sigma_k = %.6e, sigma_{k+1} = %.6e\n", s_exact(k - 1), sk1);
     std::printf("  error ratio ||A - U S V^T||_2 / sigma_{k+1}: randomized %.6f", err_rand / sk1);
-    if (exact) std::printf(", exact %.6f", err_exact / sk1);
+    if (exact) std::printf(", gesdd %.6f", err_exact / sk1);
+    if (exact && bdcsvd) std::printf(", bdcsvd %.6f", err_bdc / sk1);
     std::printf("\n  max relative error of the %ld singular values: %.2e\n", long(k),
                 ((rs.S - s_exact.head(k)).array() / s_exact.head(k).array()).abs().maxCoeff());
-    if (exact) std::printf("  SPEED RATIO exact / randomized: %.1fx\n", t_exact / t_rand);
+    if (exact) std::printf("  RATIO gesdd / randomized: %.1fx\n", t_exact / t_rand);
+    if (exact && bdcsvd) std::printf("  RATIO bdcsvd / randomized: %.1fx\n", t_bdc / t_rand);
 
     if (python) {
       const std::filesystem::path npy =
           tmp / ("snaprom_svd_bench_" + std::to_string(m) + "x" + std::to_string(n) + ".npy");
       writeNpy(npy, A);
-      const auto py = runPython(npy, k, p, q, sk1);
+      const auto py = runPython(npy, k, p, q, sk1, repeat);
       std::filesystem::remove(npy);
       std::filesystem::remove(npy.string() + ".txt");
-      if (py.count("sklearn_time")) {
-        std::printf("  sklearn randomized_svd: %.3f s, error ratio %.6f -> snaprom is %.1fx faster\n",
-                    py.at("sklearn_time"), py.at("sklearn_error_ratio"), py.at("sklearn_time") / t_rand);
+      for (const char* norm : {"QR", "auto"}) {
+        const std::string key = std::string("sklearn_") + norm;
+        if (!py.count(key + "_time")) continue;
+        std::printf("  sklearn randomized_svd (normalizer %s): %.3f s, error ratio %.6f\n", norm,
+                    py.at(key + "_time"), py.at(key + "_error_ratio"));
+        std::printf("  RATIO sklearn(%s) / randomized: %.2fx\n", norm, py.at(key + "_time") / t_rand);
       }
       if (py.count("numpy_time")) {
-        std::printf("  numpy svd: %.3f s, error ratio %.6f -> snaprom randomized is %.1fx faster",
-                    py.at("numpy_time"), py.at("numpy_error_ratio"), py.at("numpy_time") / t_rand);
-        if (exact) std::printf(", snaprom exact / numpy %.2f", t_exact / py.at("numpy_time"));
+        std::printf("  numpy svd: %.3f s, error ratio %.6f\n", py.at("numpy_time"),
+                    py.at("numpy_error_ratio"));
+        std::printf("  RATIO numpy svd / randomized: %.1fx", py.at("numpy_time") / t_rand);
+        if (exact) std::printf(" (gesdd / numpy svd %.2f)", t_exact / py.at("numpy_time"));
         std::printf("\n");
       }
     }
