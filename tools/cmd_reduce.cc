@@ -5,8 +5,8 @@
 //                     residualization and balanced truncation afterwards (--order);
 //   --method align    modal alignment (seed 001), AGSSD grid thinning (--delta), CMCA mode selection
 //                     (--modes N).
-// Writes the model file and, with --report DIR, CSV tables (poles before/after, ν-gap over frequency
-// at grid points and midpoints, σ_max Bode data) plus a Markdown summary.
+// Writes the model file and, with --report DIR, the report of reduce_report.h (pole maps and migration,
+// ν-gap over frequency and grid, Bode at chosen points; md + html + csv + svg).
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -23,13 +23,14 @@
 #include "mor/modal_matching.h"
 #include "mor/norms.h"
 #include "mor/oblique_projection.h"
-#include "mor/reduction_check.h"
+#include "reduce_report.h"
 
 namespace snaprom::cli {
 namespace {
 
 struct Args {
-  std::string method, input, output, report, band, keep, input_filter, output_filter, distance = "h2";
+  std::string method, input, output, report, band, keep, input_filter, output_filter, bode_points,
+      distance = "h2";
   int order = 0, modes = 0;
   double epsilon = 1e-6, tol = 0.1, delta = 0.0, sigma = -1.0, wmin = 0.01, wmax = 1000.0;
   bool no_hsv_weighting = false, residualize = false;
@@ -43,12 +44,6 @@ std::pair<double, double> parsePair(const std::string& s, const std::string& fie
   } catch (const std::logic_error&) {
     throw OptionError(field, s, "expected A:B (two numbers)");
   }
-}
-
-void writeCsv(const std::filesystem::path& p, const std::string& content) {
-  std::ofstream f(p);
-  if (!f) throw FileError(p.string(), "", "cannot write report file");
-  f << content;
 }
 
 Runner setup(CLI::App& sub, Context& ctx) {
@@ -74,7 +69,10 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("--distance", a->distance, "align: h2 or hinf (σ-shifted)")
       ->check(CLI::IsMember({"h2", "hinf"}));
   sub.add_option("--sigma", a->sigma, "align: σ of the shifted norms (negative = automatic)");
-  sub.add_option("--report", a->report, "folder for CSV/Markdown report files");
+  sub.add_option("--report", a->report,
+                 "report folder: report.md/.html, tables (CSV), figures (SVG), raw poles/ν-gap/Bode CSV");
+  sub.add_option("--bode-points", a->bode_points,
+                 "report: point ids for the Bode plots, comma separated (default: first, middle, last)");
   sub.add_option("--wmin", a->wmin, "report: lowest frequency [rad/s]");
   sub.add_option("--wmax", a->wmax, "report: highest frequency [rad/s]");
   sub.add_option("input", a->input, "dataset file with points/*/model groups (.h5)")->required();
@@ -248,60 +246,22 @@ Runner setup(CLI::App& sub, Context& ctx) {
     writeModelFile(model, a->output, wo);
     ctx.info("wrote " + a->output + " (n_z = " + std::to_string(model.nz()) + ")");
     if (!a->report.empty()) {
-      namespace fs = std::filesystem;
-      fs::create_directories(a->report);
-      const Eigen::VectorXd w = logspace(a->wmin, a->wmax, 200);
-      const ReductionCheck chk = checkReduction(fullUsed, gridUsed, model, w);
-      std::ostringstream poles, nug, bodes;
-      poles << "point,rho,model,re,im\n";
-      for (std::size_t k = 0; k < chk.poles_full.size(); ++k) {
-        for (Eigen::Index i = 0; i < chk.poles_full[k].size(); ++i)
-          poles << ids[k] << "," << gridUsed.value(k) << ",full," << chk.poles_full[k](i).real() << ","
-                << chk.poles_full[k](i).imag() << "\n";
-        for (Eigen::Index i = 0; i < chk.poles_reduced[k].size(); ++i)
-          poles << ids[k] << "," << gridUsed.value(k) << ",reduced," << chk.poles_reduced[k](i).real() << ","
-                << chk.poles_reduced[k](i).imag() << "\n";
+      ReduceReportInput ri;
+      ri.method = a->method;
+      ri.dataset = a->input;
+      ri.summary = summary;
+      ri.ids = ids;
+      ri.grid = gridUsed;
+      ri.full = fullUsed;
+      ri.model = model;
+      ri.wmin = a->wmin;
+      ri.wmax = a->wmax;
+      if (!a->bode_points.empty()) {
+        std::stringstream ss(a->bode_points);
+        for (std::string t; std::getline(ss, t, ',');) ri.bode_points.push_back(t);
       }
-      nug << "omega";
-      for (std::size_t k = 0; k < ids.size(); ++k) nug << ",grid_" << ids[k];
-      for (Eigen::Index k = 0; k < chk.nu_gap_mid.cols(); ++k) nug << ",mid_" << ids[k] << "_" << ids[k + 1];
-      nug << "\n";
-      for (Eigen::Index q = 0; q < w.size(); ++q) {
-        nug << w(q);
-        for (Eigen::Index k = 0; k < chk.nu_gap_grid.cols(); ++k) nug << "," << chk.nu_gap_grid(q, k);
-        for (Eigen::Index k = 0; k < chk.nu_gap_mid.cols(); ++k) nug << "," << chk.nu_gap_mid(q, k);
-        nug << "\n";
-      }
-      bodes << "omega";
-      for (const auto& id : ids) bodes << ",full_" << id << ",reduced_" << id;
-      bodes << "\n";
-      std::vector<FrequencyResponse> ff, fr;
-      for (std::size_t k = 0; k < ids.size(); ++k) {
-        ff.emplace_back(fullUsed[k]);
-        fr.emplace_back(fromLocalModel(model.points[k], model.dt));
-      }
-      for (Eigen::Index q = 0; q < w.size(); ++q) {
-        bodes << w(q);
-        for (std::size_t k = 0; k < ids.size(); ++k)
-          bodes << "," << ff[k].sigmaMax(w(q)) << "," << fr[k].sigmaMax(w(q));
-        bodes << "\n";
-      }
-      writeCsv(fs::path(a->report) / "poles.csv", poles.str());
-      writeCsv(fs::path(a->report) / "nu_gap.csv", nug.str());
-      writeCsv(fs::path(a->report) / "bode_sigma_max.csv", bodes.str());
-      std::ostringstream md;
-      md << "# snaprom reduce (" << a->method << ")\n\n```\n"
-         << summary << "\n"
-         << chk.summary() << "\n```\n\n"
-         << "| point | ρ | max ν-gap |\n|---|---|---|\n";
-      for (std::size_t k = 0; k < ids.size(); ++k)
-        md << "| " << ids[k] << " | " << gridUsed.value(k) << " | " << chk.max_nu_gap_grid(k) << " |\n";
-      md << "\nFiles: poles.csv (pole migration, full and reduced), nu_gap.csv (pointwise ν-gap, seed 000 "
-            "eq. 33, "
-            "at grid points and midpoints), bode_sigma_max.csv.\n";
-      writeCsv(fs::path(a->report) / "summary.md", md.str());
-      info["max_nu_gap_grid"] = chk.max_nu_gap_grid.maxCoeff();
-      if (chk.max_nu_gap_mid.size()) info["max_nu_gap_mid"] = chk.max_nu_gap_mid.maxCoeff();
+      const nlohmann::json rj = writeReduceReport(ri, a->report);
+      for (const auto& [k, v] : rj.items()) info[k] = v;
       ctx.info("report written to " + a->report);
     }
     info["n_z"] = model.nz();

@@ -3,10 +3,16 @@
 // basis invariant); a dataset without models is refused with exit code 2.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "io/dataset_file.h"
 #include "lpv/model_file.h"
+#include "mor/norms.h"
 #include "mor/oblique_projection.h"
 #include "support/test_support.h"
 
@@ -84,6 +90,120 @@ TEST(ReduceCli, ObliqueModalAlignWriteModels) {
     const auto r = test::runCli("reduce --method align --modes 2 d.h5 -o ma.h5", tmp.path());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(readModelFile((tmp / "ma.h5").string()).nz(), 4);
+  }
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::vector<std::vector<std::string>> readCsv(const std::filesystem::path& p) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(slurp(p));
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> r;
+    std::stringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) r.push_back(c);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+// The report of `reduce --report`: every file present, the tables' CSV rows are the Markdown rows, the
+// ν-gap in the table is the one recomputed here from the written model file (nuGapPerFrequency on the
+// same frequency grid), the figures are non-trivial SVGs holding every pole, and the HTML renders in
+// headless Chromium with every figure inline. A reduction to the full order gives κ ≈ 0 (the
+// transfer function is reproduced), a truncation to 3 of 6 states does not: the test cannot pass on a
+// report that ignores the models.
+TEST(ReduceCli, ReportTablesFiguresAndBrowserRender) {
+  if (test::cliPath().empty()) GTEST_SKIP() << "snaprom CLI not built";
+  test::TempDir tmp;
+  const Dataset d = gridDataset(true);
+  writeDataset(d, (tmp / "d.h5").string());
+  for (int order : {6, 3}) {
+    const std::string rep = "rep" + std::to_string(order);
+    const auto r = test::runCli("reduce --method oblique --order " + std::to_string(order) + " d.h5 -o m" +
+                                    std::to_string(order) + ".h5 --report " + rep +
+                                    " --wmin 0.1 --wmax 100 --bode-points P001 --json",
+                                tmp.path());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto dir = tmp / rep;
+    for (const char* f :
+         {"report.md", "report.html", "points.csv", "midpoints.csv", "poles.csv", "nu_gap.csv",
+          "bode_sigma_max.csv", "poles.svg", "pole_migration_frequency.svg", "pole_migration_damping.svg",
+          "nu_gap_frequency_grid.svg", "nu_gap_frequency_mid.svg", "nu_gap_grid.svg", "bode_P001.svg"})
+      EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+    EXPECT_FALSE(std::filesystem::exists(dir / "bode_P000.svg"));  // --bode-points chose P001 only
+    // Table CSV = Markdown table rows.
+    const std::string md = slurp(dir / "report.md");
+    for (const char* t : {"points.csv", "midpoints.csv"}) {
+      const auto rows = readCsv(dir / t);
+      ASSERT_GE(rows.size(), 3u) << t;
+      for (const auto& row : rows) {
+        std::string mdrow = "|";
+        for (const auto& c : row) mdrow += " " + c + " |";
+        EXPECT_NE(md.find(mdrow), std::string::npos) << mdrow;
+      }
+    }
+    // The table's max ν-gap per point is the ν-gap of the written model, recomputed independently.
+    const LpvModel m = readModelFile((tmp / ("m" + std::to_string(order) + ".h5")).string());
+    const auto rows = readCsv(dir / "points.csv");
+    ASSERT_EQ(rows.size(), 4u);
+    ASSERT_EQ(rows[0][5], "max ν-gap");
+    const Eigen::VectorXd w = logspace(0.1, 100, 200);
+    double worst = 0;
+    for (int k = 0; k < 3; ++k) {
+      const NuGapResult ng =
+          nuGapPerFrequency(fromLinearModel(*d.points[k].model, 0.0), fromLocalModel(m.points[k], 0.0), w);
+      worst = std::max(worst, ng.max);
+      EXPECT_EQ(rows[k + 1][0], d.points[k].id);
+      EXPECT_NEAR(std::stod(rows[k + 1][5]), ng.max, 1e-3 * ng.max + 1e-12) << "point " << k;  // 4 digits
+      EXPECT_EQ(rows[k + 1][4], "yes");  // oblique projection of a stable grid: stable frozen models
+    }
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_NEAR(j.at("max_nu_gap_grid").get<double>(), worst, 1e-9 + 1e-6 * worst);
+    if (order == 6)
+      EXPECT_LT(worst, 1e-8);  // full order: same transfer function
+    else
+      EXPECT_GT(worst, 1e-2);  // two of three modes truncated
+    // Figures: SVG documents with content; the pole map holds every pole (6 + order per point, 3 points,
+    // plus one legend marker per series).
+    std::size_t svgs = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+      if (e.path().extension() == ".svg") {
+        ++svgs;
+        const std::string s = slurp(e.path());
+        EXPECT_EQ(s.rfind("<svg", 0), 0u) << e.path();
+        EXPECT_GT(s.size(), 2000u) << e.path();
+        EXPECT_EQ(s.find("nan"), std::string::npos) << e.path();
+      }
+    EXPECT_EQ(svgs, 7u);
+    std::size_t circles = 0;
+    const std::string poles = slurp(dir / "poles.svg");
+    for (auto p = poles.find("<circle"); p != std::string::npos; p = poles.find("<circle", p + 1)) ++circles;
+    EXPECT_EQ(circles, 3u * (6 + order) + 2u);
+    // Pole migration: the three full-order pairs (1, 3, 5 rad/s, upper half plane) at three points.
+    const std::string mig = slurp(dir / "pole_migration_frequency.svg");
+    circles = 0;
+    for (auto p = mig.find("<circle"); p != std::string::npos; p = mig.find("<circle", p + 1)) ++circles;
+    EXPECT_GE(circles, 9u + 2u);
+    if (order != 3) continue;
+    const auto b = test::renderInBrowser(dir / "report.html", tmp.path());
+    if (!b.available) continue;  // chromium not installed
+    EXPECT_EQ(b.exit_code, 0) << b.log;
+    EXPECT_EQ(b.log.find("CONSOLE"), std::string::npos) << b.log;
+    EXPECT_EQ(b.log.find("Uncaught"), std::string::npos) << b.log;
+    std::size_t n = 0;
+    for (auto p = b.dom.find("<svg"); p != std::string::npos; p = b.dom.find("<svg", p + 1)) ++n;
+    EXPECT_EQ(n, svgs);
+    ASSERT_TRUE(std::filesystem::exists(b.screenshot)) << b.log;
+    EXPECT_GT(std::filesystem::file_size(b.screenshot), 20000u) << "screenshot looks blank";
+    if (const char* keep = std::getenv("SNAPROM_SCREENSHOT_DIR"); keep && *keep)
+      std::filesystem::copy_file(b.screenshot, std::filesystem::path(keep) / "reduce_report.png",
+                                 std::filesystem::copy_options::overwrite_existing);
   }
 }
 
