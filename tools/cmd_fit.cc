@@ -13,6 +13,8 @@
 #include "gramian/dataset_gramians.h"
 #include "io/atomic_file.h"
 #include "io/dataset_file.h"
+#include "io/dataset_reader.h"
+#include "io/memory_usage.h"
 #include "io/snapshot_conventions.h"
 #include "lpv/lpv_diagnostics.h"
 #include "lpv/model_file.h"
@@ -20,6 +22,7 @@
 #include "rom/admdc.h"
 #include "rom/bmd.h"
 #include "rom/iorom.h"
+#include "rom/out_of_core.h"
 
 namespace snaprom::cli {
 namespace {
@@ -31,7 +34,25 @@ struct Args {
   bool algebraic = false, no_algebraic = false, no_basis = false, hsv_weighting = false;
   double hsv_threshold = 0.0;
   std::string role = "training";
+  std::string memory_limit;
+  bool out_of_core = false;
+  long chunk_columns = 0;
+  int gramian_order = 40;
 };
+
+// Bytes the in-memory fit needs beyond the process's RSS: readDataset holds every run (all
+// signals), RomData the X0 and X1 of the training runs, the stacked SVD a copy of X0 and its U.
+std::size_t inMemoryBytes(const DatasetReader& r, RunRole role) {
+  std::size_t all = 0, train = 0;
+  const std::size_t per = static_cast<std::size_t>(r.info().nx + r.info().nu + r.info().ny);
+  for (const auto& p : r.info().points)
+    for (const auto& run : p.runs) {
+      all += static_cast<std::size_t>(run.samples) * per;
+      if (run.role == role)
+        train += static_cast<std::size_t>(run.samples) * static_cast<std::size_t>(r.info().nx);
+    }
+  return 8 * (all + 4 * train);
+}
 
 std::vector<int> parseOrders(const std::string& s) {
   std::vector<int> out;
@@ -116,6 +137,18 @@ Runner setup(CLI::App& sub, Context& ctx) {
                  "out-of-grid policy stored in the model: error, clamp, extrapolate")
       ->check(CLI::IsMember({"error", "clamp", "extrapolate"}));
   sub.add_option("--role", a->role, "runs used for training (role)");
+  sub.add_option("--memory-limit", a->memory_limit,
+                 "peak memory target (e.g. 200M, 2G): iorom/bmd stream the runs from the file in chunks "
+                 "(randomized SVD) when the in-memory fit would exceed it; peak RSS is reported");
+  sub.add_flag("--out-of-core", a->out_of_core,
+               "iorom/bmd: always stream the runs from the file (bmd: identified-model Gramians)");
+  sub.add_option("--gramian-order", a->gramian_order,
+                 "bmd with identified-model Gramians: order r_g of the IOROM identified at each point "
+                 "(authors: 40; 0 = max(n_z + 10, 40))")
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--chunk-columns", a->chunk_columns,
+                 "out of core: snapshot columns per chunk (0 = from --memory-limit)")
+      ->check(CLI::NonNegativeNumber);
   sub.add_option("input", a->input, "dataset file (.h5)")->required();
   sub.add_option("-o,--output", a->output, "model file (.h5)")->required();
   return [a, &ctx]() {
@@ -134,13 +167,49 @@ Runner setup(CLI::App& sub, Context& ctx) {
     checkOutputPath(a->output, {a->input});
     const RunRole role = runRoleFromString(a->role);
 
-    ctx.info("reading " + a->input);
-    ReadOptions ro;
-    ro.sweeps = false;
-    ro.models = a->method == "bmd";
-    const Dataset ds = readDataset(a->input, ro);
-    const SnapshotOptions so = snapshotOptionsFromAttributes(ds);
-    const RomData data = RomData::fromDataset(ds, so, role);
+    const std::size_t limit = a->memory_limit.empty() ? 0 : parseByteSize(a->memory_limit, "memory-limit");
+    const DatasetReader reader(a->input);
+    const SnapshotOptions so = snapshotOptionsFromAttributes(reader.info().attributes, nullptr);
+    const bool can_stream = a->method == "iorom" || a->method == "bmd";
+    bool stream = a->out_of_core;
+    if (limit > 0 && !stream) {
+      const std::size_t need = currentRssBytes() + inMemoryBytes(reader, role);
+      if (need > limit) {
+        if (!can_stream)
+          throw InputError("fit --method " + a->method + ": the in-memory fit needs ~" + formatBytes(need) +
+                           " > --memory-limit " + formatBytes(limit) +
+                           " and only iorom and bmd have an out-of-core path");
+        stream = true;
+        ctx.info("in-memory fit would need ~" + formatBytes(need) + " > " + formatBytes(limit) +
+                 ": fitting out of core");
+      }
+    }
+    if (stream && !can_stream)
+      throw OptionError("out-of-core", a->method, "only iorom and bmd have an out-of-core path");
+    if (stream && a->method == "bmd") {
+      if (a->gramian != "automatic" && a->gramian != "identified")
+        throw OptionError("gramian", a->gramian,
+                          "the out-of-core bmd fit uses identified-model Gramians (automatic or identified)");
+      if (orders.empty() && a->order == 0)
+        throw OptionError("order", "0", "the out-of-core bmd fit needs --order N or --orders A:B");
+    }
+    Dataset ds;
+    RomData data;
+    if (!stream) {
+      ctx.info("reading " + a->input);
+      ReadOptions ro;
+      ro.sweeps = false;
+      ro.models = a->method == "bmd";
+      ds = readDataset(a->input, ro);
+      data = RomData::fromDataset(ds, so, role);
+    }
+    const double dt = reader.info().dt;
+    OutOfCoreOptions ooc;
+    ooc.memory_limit = limit;
+    ooc.chunk_columns = a->chunk_columns;
+    ooc.snapshot = so;
+    ooc.role = role;
+    OutOfCoreReport ooc_report;
     auto prog = ctx.progress();
 
     nlohmann::json opts = {{"method", a->method},
@@ -162,7 +231,11 @@ Runner setup(CLI::App& sub, Context& ctx) {
       IoromOptions o;
       o.order = want.front();
       o.algebraic = algebraic;
-      if (orders.empty()) {
+      if (stream) {
+        RomSweep s = fitIoromOutOfCore(reader, o, want, ooc, &ooc_report);
+        shared = s.warnings;
+        for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
+      } else if (orders.empty()) {
         RomFit f = fitIorom(data, o);
         lpvFits.emplace_back(std::move(f.model), std::move(f.result));
       } else {
@@ -170,10 +243,27 @@ Runner setup(CLI::App& sub, Context& ctx) {
         shared = s.warnings;
         for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
       }
+    } else if (a->method == "bmd" && stream) {
+      IdentifiedGramianOptions go;
+      go.order = a->gramian_order;
+      go.nz_hint = *std::max_element(want.begin(), want.end());
+      ctx.info("gramians: identified (out of core: IOROM of order " + std::to_string(go.order) +
+               " identified at each point from its streamed POD)");
+      opts["gramian"] = "identified";
+      opts["gramian_reason"] = "out-of-core fit";
+      opts["hsv_weighting"] = a->hsv_weighting;
+      BmdOptions o;
+      o.order = want.front();
+      o.algebraic = algebraic;
+      o.hsv_weighting = a->hsv_weighting;
+      RomSweep s = fitBmdOutOfCore(reader, o, go, want, ooc, &ooc_report);
+      shared = s.warnings;
+      for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
     } else if (a->method == "bmd") {
       DatasetGramianOptions go;
       go.source = gramianSourceFromString(a->gramian);
       go.identified.nz_hint = *std::max_element(want.begin(), want.end());
+      go.identified.order = a->gramian_order;
       const DatasetGramians g = gramiansForDataset(ds, data.points, go);
       ctx.info("gramians: " + std::string(toString(g.used)) + " (" + g.reason + ")");
       for (const auto& w : g.warnings) ctx.warn(w.message);
@@ -218,7 +308,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       Row row;
       row.nz = r.order;
       row.file = orders.empty() ? a->output : orderPath(a->output, r.order, width);
-      if (m.dt == 0.0) m.dt = ds.dt;
+      if (m.dt == 0.0) m.dt = dt;
       m.interpolation = interpolationFromString(a->interpolation);
       m.out_of_grid = outOfGridFromString(a->out_of_grid);
       nlohmann::json oj = opts;
@@ -254,6 +344,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       finish(f.model, f.result, &c);
     }
 
+    ooc_report.peak_rss_bytes = peakRssBytes();  // after the model files are written
     if (ctx.json) {
       nlohmann::json j = nlohmann::json::array();
       for (const auto& r : rows)
@@ -264,13 +355,27 @@ Runner setup(CLI::App& sub, Context& ctx) {
                      {"unstable_points", r.unstable},
                      {"max_neighbour_jump", r.jump},
                      {"warnings", r.warnings}});
-      printJson({{"method", a->method}, {"algebraic", algebraic}, {"models", j}});
+      nlohmann::json mem = {{"path", stream ? "out_of_core" : "in_memory"},
+                            {"memory_limit_bytes", limit},
+                            {"peak_rss_bytes", ooc_report.peak_rss_bytes}};
+      if (stream) {
+        mem["chunk_columns"] = ooc_report.chunk_columns;
+        mem["dataset_state_bytes"] = ooc_report.dataset_bytes;
+        mem["passes"] = ooc_report.passes;
+        mem["baseline_rss_bytes"] = ooc_report.baseline_bytes;
+      }
+      printJson({{"method", a->method}, {"algebraic", algebraic}, {"models", j}, {"memory", mem}});
     } else {
       std::printf("%-5s %-14s %-14s %-9s %-12s %-8s %s\n", "n_z", "residual(max)", "spec.radius", "unstable",
                   "jump(max)", "warnings", "file");
       for (const auto& r : rows)
         std::printf("%-5d %-14.4e %-14.6f %-9d %-12.4g %-8zu %s\n", r.nz, r.residual, r.radius, r.unstable,
                     r.jump, r.warnings, r.file.c_str());
+      if (stream)
+        std::printf("%s\n", ooc_report.summary().c_str());
+      else if (limit > 0)
+        std::printf("in memory: peak RSS %s (limit %s)\n", formatBytes(ooc_report.peak_rss_bytes).c_str(),
+                    formatBytes(limit).c_str());
     }
     return 0;
   };

@@ -123,9 +123,9 @@ OutOfCoreReport planReport(const DatasetReader& reader, const OutOfCoreOptions& 
   rep.memory_limit = ooc.memory_limit;
   rep.baseline_bytes = currentRssBytes();
   rep.dataset_bytes = stateBytes(reader, ooc);
-  rep.planned_bytes = planned;
+  rep.planned_bytes = planned + ooc.reserve_bytes;
   const Eigen::Index nx = reader.info().nx;
-  rep.chunk_columns = chooseChunkColumns(ooc, nx, planned, rep.baseline_bytes, max_columns);
+  rep.chunk_columns = chooseChunkColumns(ooc, nx, rep.planned_bytes, rep.baseline_bytes, max_columns);
   rep.chunk_bytes = 8 * static_cast<std::size_t>(nx * rep.chunk_columns);
   return rep;
 }

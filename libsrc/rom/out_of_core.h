@@ -34,6 +34,9 @@ struct OutOfCoreOptions {
   // mean fewer, larger BLAS-3 products; the cost per pass is one read of the data either way.
   Eigen::Index chunk_columns = 0;
   Eigen::Index max_chunk_columns = 2048;  // cap of the automatic choice
+  // Allowance for memory the plan does not itemise (HDF5 chunk caches, BLAS packing buffers,
+  // allocator slack), counted with the working set. Measured: ≈ 2–4 MiB on Linux / OpenBLAS.
+  std::size_t reserve_bytes = std::size_t(8) << 20;
   // Randomized SVD (linalg/randomized_svd.h): oversampling p, power iterations q, seed.
   Eigen::Index oversampling = 10;
   int power_iterations = 2;
