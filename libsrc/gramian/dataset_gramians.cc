@@ -135,6 +135,9 @@ DatasetGramians gramiansForDataset(const Dataset& dataset, const std::vector<Sna
           o = observabilityFromInitialStateRuns(ini, T, ybar, options.initial_state,
                                                 what + " initial-state runs");
         }
+        // Compress first: the HSVs of makeGramianFactors then need an n_x × n_x SVD, not m_c × m_o.
+        compressFactor(c.L);
+        compressFactor(o.L);
         g = makeGramianFactors(std::move(c), std::move(o), "runs", options.impulse.check, what);
         break;
       }
