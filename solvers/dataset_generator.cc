@@ -18,8 +18,43 @@
 #include "signals/sine.h"
 #include "solvers/frozen_plant.h"
 
+#if defined(__GNUC__) && !defined(_WIN32)
+// OpenBLAS's thread control (weak: null when OpenBLAS is not linked, e.g. SNAPROM_USE_BLAS=OFF).
+extern "C" {
+void openblas_set_num_threads(int) __attribute__((weak));
+int openblas_get_num_threads(void) __attribute__((weak));
+}
+#define SNAPROM_OPENBLAS_THREADS 1
+#endif
+
 namespace snaprom {
 namespace {
+
+// One OpenBLAS thread while the OpenMP loop over speeds runs, restored on scope exit. Pthread
+// OpenBLAS workers spin (sched_yield) after each call and only compete with the OpenMP workers
+// here (measured: 0.3 s user + 0.2 s system of ~3.9 s CPU for the default set); one thread also
+// makes the small GEMMs (POD directions) independent of OpenBLAS's own threading.
+class SerialBlasScope {
+ public:
+  SerialBlasScope() {
+#ifdef SNAPROM_OPENBLAS_THREADS
+    if (openblas_set_num_threads && openblas_get_num_threads) {
+      saved_ = openblas_get_num_threads();
+      if (saved_ > 1) openblas_set_num_threads(1);
+    }
+#endif
+  }
+  ~SerialBlasScope() {
+#ifdef SNAPROM_OPENBLAS_THREADS
+    if (saved_ > 1) openblas_set_num_threads(saved_);
+#endif
+  }
+  SerialBlasScope(const SerialBlasScope&) = delete;
+  SerialBlasScope& operator=(const SerialBlasScope&) = delete;
+
+ private:
+  int saved_ = 0;
+};
 
 std::string num(double v) {
   std::ostringstream s;
@@ -93,18 +128,44 @@ std::vector<int> impulseChannels(const DatasetGeneratorOptions& o, const PlantFa
   return ch;
 }
 
-// Runs the plant from x0 with inputs U (n_u × (T+1)); u_{T+1} = u_T for the last output.
-Trajectory run(const FrozenPlant& p, const Eigen::MatrixXd& U, const Eigen::VectorXd& x0) {
-  Trajectory t;
-  t.u = U;
-  t.x.resize(p.nx(), U.cols());
-  t.y.resize(p.ny(), U.cols());
-  t.x.col(0) = x0;
-  const Eigen::Index T1 = U.cols();
-  for (Eigen::Index k = 0; k < T1; ++k) {
-    const Eigen::Index k1 = std::min(k + 1, T1 - 1);
-    t.y.col(k) = p.output(t.x.col(k), U.col(k), U.col(k1));
-    if (k + 1 < T1) p.step(t.x.col(k), U.col(k), U.col(k + 1), t.x.col(k + 1));
+// Runs the plant from the columns of X0 with inputs U[i] (n_u × (T_i+1)); u_{T+1} = u_T for the last
+// output. The runs go side by side through FrozenPlant::stepBatch (bit-identical to one at a time);
+// they are ordered by decreasing length so that the runs still going are always the leading columns.
+std::vector<Trajectory> runBatch(const FrozenPlant& p, const std::vector<Eigen::MatrixXd>& U,
+                                 const Eigen::MatrixXd& X0) {
+  const std::size_t nb = U.size();
+  std::vector<Trajectory> t(nb);
+  std::vector<std::size_t> order(nb);
+  for (std::size_t i = 0; i < nb; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return U[a].cols() > U[b].cols(); });
+  const Eigen::Index n = static_cast<Eigen::Index>(nb);
+  Eigen::MatrixXd X(p.nx(), n), Xn(p.nx(), n), Uk(p.nu(), n), Uk1(p.nu(), n);
+  for (std::size_t s = 0; s < nb; ++s) {
+    const std::size_t i = order[s];
+    t[i].u = U[i];
+    t[i].x.resize(p.nx(), U[i].cols());
+    t[i].y.resize(p.ny(), U[i].cols());
+    X.col(static_cast<Eigen::Index>(s)) = X0.col(static_cast<Eigen::Index>(i));
+  }
+  const Eigen::Index T1max = nb ? U[order[0]].cols() : 0;
+  for (Eigen::Index k = 0; k < T1max; ++k) {
+    Eigen::Index ns = 0;  // runs that take a step k → k+1
+    for (std::size_t s = 0; s < nb; ++s) {
+      const std::size_t i = order[s];
+      const Eigen::Index T1 = U[i].cols(), c = static_cast<Eigen::Index>(s);
+      if (k >= T1) break;
+      t[i].x.col(k) = X.col(c);
+      t[i].y.col(k) = p.output(X.col(c), U[i].col(k), U[i].col(std::min(k + 1, T1 - 1)));
+      if (k + 1 < T1) {
+        Uk.col(c) = U[i].col(k);
+        Uk1.col(c) = U[i].col(k + 1);
+        ++ns;
+      }
+    }
+    if (ns == 0) break;
+    p.stepBatch(X.leftCols(ns), Uk.leftCols(ns), Uk1.leftCols(ns), Xn.leftCols(ns));
+    X.swap(Xn);  // columns >= ns belong to finished runs
   }
   return t;
 }
@@ -350,6 +411,7 @@ std::string DatasetGeneratorResult::summary() const {
 
 DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const Progress& progress) {
   opt.validate();
+  const SerialBlasScope serial_blas;
   DatasetGeneratorResult res;
   const auto t0 = std::chrono::steady_clock::now();
   const PlantFamily fam = family(opt);
@@ -420,36 +482,58 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
       g.rho = Eigen::VectorXd::Constant(1, V);
       g.trim = Trim{Eigen::VectorXd::Zero(nx), Eigen::VectorXd::Zero(nu), Eigen::VectorXd::Zero(p.ny())};
       const Eigen::VectorXd x0 = Eigen::VectorXd::Zero(nx);
-      // Training run.
-      Eigen::MatrixXd U;
+      // Runs from known initial states, side by side: training, impulse responses, validation.
+      std::vector<Eigen::MatrixXd> U;
+      std::vector<Eigen::VectorXd> X0;
       if (opt.training_signal == "impulse") {
         signals::ImpulseSequenceOptions io;
         io.samples = ntrain;
         io.amplitudes.assign(amp.data(), amp.data() + nu);
         io.spacing = opt.impulse_spacing;
         io.seed = sj;
-        U = signals::impulseSequence(io);
+        U.push_back(signals::impulseSequence(io));
       } else {
         signals::RandomHoldOptions ro;
         ro.samples = ntrain;
         ro.amplitudes.assign(amp.data(), amp.data() + nu);
         ro.start_at_zero = true;
         ro.seed = sj;
-        U = signals::randomHold(ro);
+        U.push_back(signals::randomHold(ro));
       }
-      Trajectory tr = run(p, U, x0);
-      tr.name = "train";
-      tr.role = RunRole::training;
-      g.runs.push_back(std::move(tr));
+      X0.push_back(x0);
       // Impulse responses (SPEC §4.1): impulse of amplitude a_c at k = 0 from trim.
       for (int c : imp) {
         // The state consistent with u_0 when the plant sat at trim before (u_{-1} = 0):
         // x_0 = x̄ + R u_0 — otherwise channels that act only through R (α, p, q_r, r: B = 0 there,
         // PLANT.md V9) would give an identically zero response.
-        const Eigen::MatrixXd Ui = signals::singleImpulse(static_cast<int>(nu), ngram, c, amp(c), 0);
+        U.push_back(signals::singleImpulse(static_cast<int>(nu), ngram, c, amp(c), 0));
         Eigen::VectorXd xi(nx);
-        p.step(x0, Eigen::VectorXd::Zero(nu), Ui.col(0), xi);
-        Trajectory t = run(p, Ui, xi);
+        p.step(x0, Eigen::VectorXd::Zero(nu), U.back().col(0), xi);
+        X0.push_back(xi);
+      }
+      bool sine = false;
+      if (opt.validation) {
+        const double fr = signals::reducedFrequency(V, cbar);
+        for (double vs : opt.s1_speeds)
+          if (!sine && std::abs(vs - V) < 1e-9 * V) {
+            sine = true;
+            U.push_back(seedSine(amp, fr, ntrain, dt));
+            X0.push_back(x0);
+          }
+        U.push_back(prbs9(amp, ntrain, opt.seed));
+        X0.push_back(x0);
+      }
+      Eigen::MatrixXd X0m(nx, static_cast<Eigen::Index>(X0.size()));
+      for (std::size_t i = 0; i < X0.size(); ++i) X0m.col(static_cast<Eigen::Index>(i)) = X0[i];
+      std::vector<Trajectory> fwd = runBatch(p, U, X0m);
+      U.clear();
+      std::size_t next = 0;
+      Trajectory tr = std::move(fwd[next++]);
+      tr.name = "train";
+      tr.role = RunRole::training;
+      g.runs.push_back(std::move(tr));
+      for (int c : imp) {
+        Trajectory t = std::move(fwd[next++]);
         t.name = "impulse_" + fam.inputs[static_cast<std::size_t>(c)];
         t.role = RunRole::impulse;
         t.channel = c;
@@ -464,9 +548,11 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
             podDirections(X.leftCols(X.cols() - 1), opt.initial_state_directions, sj ^ 0x9e3779b97f4a7c15ull);
         const double c =
             opt.initial_state_amplitude > 0.0 ? opt.initial_state_amplitude : X.colwise().norm().maxCoeff();
-        const Eigen::MatrixXd U0 = Eigen::MatrixXd::Zero(nu, ngram);
+        const std::vector<Eigen::MatrixXd> U0(static_cast<std::size_t>(Dir.cols()),
+                                              Eigen::MatrixXd::Zero(nu, ngram));
+        std::vector<Trajectory> ini = runBatch(p, U0, c * Dir);
         for (Eigen::Index l = 0; l < Dir.cols(); ++l) {
-          Trajectory t = run(p, U0, c * Dir.col(l));
+          Trajectory t = std::move(ini[static_cast<std::size_t>(l)]);
           char nm[32];
           std::snprintf(nm, sizeof nm, "initial_%02d", static_cast<int>(l));
           t.name = nm;
@@ -478,34 +564,39 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
         }
       }
       // Adjoint runs (SPEC §4.2): p_0 = Cᵀ e_j, p_{k+1} = Aᵀ p_k by the plant's adjoint step (the
-      // wing: structured step transposed, no dense operator) — the observability factor of every
-      // output at full rank (initial-state runs give rank ≤ p).
+      // wing: structured step transposed, no dense operator), all outputs side by side — the
+      // observability factor of every output at full rank (initial-state runs give rank ≤ p).
       if (opt.adjoint_runs) {
-        const Eigen::MatrixXd C = p.outputMatrix();
-        for (Eigen::Index jy = 0; jy < C.rows(); ++jy) {
-          Trajectory t;
+        Eigen::MatrixXd P = p.outputMatrix().transpose(), Pn(nx, P.cols());
+        std::vector<Trajectory> adj(static_cast<std::size_t>(P.cols()));
+        for (Eigen::Index jy = 0; jy < P.cols(); ++jy) {
+          Trajectory& t = adj[static_cast<std::size_t>(jy)];
           t.name = "adjoint_" + fam.outputs[static_cast<std::size_t>(jy)];
           t.role = RunRole::adjoint;
           t.channel = static_cast<int>(jy);
           t.amplitude = 1.0;
           t.x.resize(nx, ngram);
           t.u = Eigen::MatrixXd::Zero(nu, ngram);
-          t.y = Eigen::MatrixXd::Zero(C.rows(), ngram);
-          t.x.col(0) = C.row(jy).transpose();
-          for (int k = 0; k + 1 < ngram; ++k) p.adjointStep(t.x.col(k), t.x.col(k + 1));
-          g.runs.push_back(std::move(t));
+          t.y = Eigen::MatrixXd::Zero(P.cols(), ngram);
         }
+        for (int k = 0; k < ngram; ++k) {
+          for (Eigen::Index jy = 0; jy < P.cols(); ++jy)
+            adj[static_cast<std::size_t>(jy)].x.col(k) = P.col(jy);
+          if (k + 1 < ngram) {
+            p.adjointStepBatch(P, Pn);
+            P.swap(Pn);
+          }
+        }
+        for (auto& t : adj) g.runs.push_back(std::move(t));
       }
       if (opt.validation) {
-        const double fr = signals::reducedFrequency(V, cbar);
-        for (double vs : opt.s1_speeds)
-          if (std::abs(vs - V) < 1e-9 * V) {
-            Trajectory t = run(p, seedSine(amp, fr, ntrain, dt), x0);
-            t.name = "validation_sine";
-            t.role = RunRole::validation;
-            g.runs.push_back(std::move(t));
-          }
-        Trajectory t = run(p, prbs9(amp, ntrain, opt.seed), x0);
+        if (sine) {
+          Trajectory t = std::move(fwd[next++]);
+          t.name = "validation_sine";
+          t.role = RunRole::validation;
+          g.runs.push_back(std::move(t));
+        }
+        Trajectory t = std::move(fwd[next++]);
         t.name = "validation_prbs";
         t.role = RunRole::validation;
         g.runs.push_back(std::move(t));
@@ -628,6 +719,7 @@ void addLinearModels(Dataset& d, const Progress& progress) {
     throw InputError(std::string("dataset attribute generator_options is not valid JSON: ") + e.what());
   }
   const int n = static_cast<int>(d.points.size());
+  const SerialBlasScope serial_blas;
   std::vector<std::string> errors(static_cast<std::size_t>(n));
   std::size_t done = 0;
 #pragma omp parallel for schedule(dynamic)

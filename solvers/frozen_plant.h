@@ -27,6 +27,13 @@ class FrozenPlant {
   virtual void step(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& uk,
                     const Eigen::Ref<const Eigen::VectorXd>& uk1,
                     Eigen::Ref<Eigen::VectorXd> xnext) const = 0;
+  // step() for independent runs side by side (column c = run c), bit-identical to one step per
+  // column. Default: that loop; the wing shares each operator column across the batch.
+  virtual void stepBatch(const Eigen::Ref<const Eigen::MatrixXd>& X,
+                         const Eigen::Ref<const Eigen::MatrixXd>& Uk,
+                         const Eigen::Ref<const Eigen::MatrixXd>& Uk1, Eigen::Ref<Eigen::MatrixXd> Xn) const {
+    for (Eigen::Index c = 0; c < X.cols(); ++c) step(X.col(c), Uk.col(c), Uk1.col(c), Xn.col(c));
+  }
   virtual Eigen::VectorXd output(const Eigen::Ref<const Eigen::VectorXd>& x,
                                  const Eigen::Ref<const Eigen::VectorXd>& uk,
                                  const Eigen::Ref<const Eigen::VectorXd>& uk1) const = 0;
@@ -35,6 +42,10 @@ class FrozenPlant {
   // structured step transposed (no n_x × n_x matrix).
   virtual void adjointStep(const Eigen::Ref<const Eigen::VectorXd>& p,
                            Eigen::Ref<Eigen::VectorXd> out) const = 0;
+  virtual void adjointStepBatch(const Eigen::Ref<const Eigen::MatrixXd>& P,
+                                Eigen::Ref<Eigen::MatrixXd> Out) const {
+    for (Eigen::Index c = 0; c < P.cols(); ++c) adjointStep(P.col(c), Out.col(c));
+  }
   virtual Eigen::MatrixXd outputMatrix() const = 0;  // C (n_y × n_x)
   // ρ(A) from eigenvalues (not an estimate): Arnoldi on the step for the wing, dense for A2D.
   virtual double spectralRadius() const = 0;

@@ -20,6 +20,15 @@ class WingFrozen final : public FrozenPlant {
             const Eigen::Ref<const Eigen::VectorXd>& uk1, Eigen::Ref<Eigen::VectorXd> xnext) const override {
     p_.step(x, uk, uk1, xnext);
   }
+  void stepBatch(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::MatrixXd>& Uk,
+                 const Eigen::Ref<const Eigen::MatrixXd>& Uk1,
+                 Eigen::Ref<Eigen::MatrixXd> Xn) const override {
+    p_.stepBatch(X, Uk, Uk1, Xn);
+  }
+  void adjointStepBatch(const Eigen::Ref<const Eigen::MatrixXd>& P,
+                        Eigen::Ref<Eigen::MatrixXd> Out) const override {
+    p_.adjointStepBatch(P, Out);
+  }
   Eigen::VectorXd output(const Eigen::Ref<const Eigen::VectorXd>& x,
                          const Eigen::Ref<const Eigen::VectorXd>& uk,
                          const Eigen::Ref<const Eigen::VectorXd>& uk1) const override {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "core/error.h"
 
@@ -12,26 +13,64 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
-// y += α A x by column axpys: coefficient-wise Eigen expressions only, so no BLAS gemv call (whose
-// thread start-up dominates the small per-step products on a loaded machine). Serial on purpose:
-// the per-step products are memory-bound, and on the shared 2-core machine an OpenMP split of
-// A_w Γ_w measured 4–7× slower than one thread (bench/plant_bench.cc). Zero entries of x (an
-// empty wake) are skipped.
-void addMatVec(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::VectorXd>& x,
-               Eigen::Ref<Eigen::VectorXd> y, double alpha = 1.0) {
-  const Eigen::Index n = A.cols();
-  if (A.rows() == 0) return;
+// y[0..R) += Σ_j (α x_j) A[0..R, j] over the columns j of an R-row block (column stride m), with
+// the R partial sums held in registers. Each entry is summed in column order j = 0, 1, … exactly as
+// the column-axpy loop `y += (α x_j) A.col(j)` does, so the result is the same bit for bit.
+template <int R>
+inline void rowBlockAxpy(const double* A, Eigen::Index m, Eigen::Index n, const double* x, double* y,
+                         double alpha) {
+  double acc[R];
+  for (int r = 0; r < R; ++r) acc[r] = y[r];
   for (Eigen::Index j = 0; j < n; ++j) {
     const double xj = alpha * x[j];
-    if (xj != 0.0) y += xj * A.col(j);
+    if (xj == 0.0) continue;
+    const double* a = A + j * m;
+    for (int r = 0; r < R; ++r) acc[r] += xj * a[r];
   }
+  for (int r = 0; r < R; ++r) y[r] = acc[r];
 }
 
-// y += α Aᵀ x by column dot products (serial, no BLAS call, for the reasons of addMatVec).
-void addMatTVec(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::VectorXd>& x,
-                Eigen::Ref<Eigen::VectorXd> y, double alpha = 1.0) {
-  if (A.rows() == 0) return;
-  for (Eigen::Index j = 0; j < A.cols(); ++j) y[j] += alpha * A.col(j).dot(x);
+// Y += α A X. Plain loops only, so no BLAS gemm/gemv call (whose thread start-up dominates the small
+// per-step products on a loaded machine). Serial on purpose: on the shared 2-core machine an OpenMP
+// split of A_w Γ_w measured 4–7× slower than one thread (bench/plant_bench.cc). Zero entries of X (an
+// empty wake) are skipped. Rows go in register blocks of 32/8/1 (1.7× faster than column axpys
+// at K = 64); every column of Y gets exactly the arithmetic of one matrix-vector product, so a batch
+// of runs is bit-identical to one run at a time, and a row block of A is reused from cache for all.
+void addMatVec(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::MatrixXd>& X,
+               Eigen::Ref<Eigen::MatrixXd> Y, double alpha = 1.0) {
+  const Eigen::Index m = A.rows(), n = A.cols(), nb = X.cols();
+  Eigen::Index i0 = 0;
+  auto blocks = [&](auto width) {
+    constexpr int R = decltype(width)::value;
+    for (; i0 + R <= m; i0 += R)
+      for (Eigen::Index c = 0; c < nb; ++c)
+        rowBlockAxpy<R>(A.data() + i0, m, n, X.col(c).data(), Y.col(c).data() + i0, alpha);
+  };
+  blocks(std::integral_constant<int, 32>());
+  blocks(std::integral_constant<int, 8>());
+  blocks(std::integral_constant<int, 1>());
+}
+
+// a · x over m entries in a fixed order (8 interleaved partial sums, then a fixed reduction), so the
+// value does not depend on the alignment of the data as Eigen's vectorised dot does.
+inline double fixedOrderDot(const double* a, const double* x, Eigen::Index m) {
+  double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  Eigen::Index i = 0;
+  for (; i + 8 <= m; i += 8)
+    for (int r = 0; r < 8; ++r) s[r] += a[i + r] * x[i + r];
+  double t = ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
+  for (; i < m; ++i) t += a[i] * x[i];
+  return t;
+}
+
+// Y += α Aᵀ X by column dot products (serial, no BLAS call, for the reasons of addMatVec).
+void addMatTVec(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::MatrixXd>& X,
+                Eigen::Ref<Eigen::MatrixXd> Y, double alpha = 1.0) {
+  const Eigen::Index m = A.rows(), nb = X.cols();
+  if (m == 0) return;
+  for (Eigen::Index j = 0; j < A.cols(); ++j)
+    for (Eigen::Index c = 0; c < nb; ++c)
+      Y(j, c) += alpha * fixedOrderDot(A.data() + j * m, X.col(c).data(), m);
 }
 
 double sgn(double y) {
@@ -239,52 +278,73 @@ void WingPlant::assemble() {
 
 void WingPlant::step(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& uk,
                      const Eigen::Ref<const Eigen::VectorXd>& uk1, Eigen::Ref<Eigen::VectorXd> xn) const {
-  const WingStateLayout& L = lay_;
-  if (x.size() != L.nx || xn.size() != L.nx || uk.size() != kNumInputs || uk1.size() != kNumInputs)
+  if (x.size() != lay_.nx || xn.size() != lay_.nx || uk.size() != kNumInputs || uk1.size() != kNumInputs)
     throw InputError("WingPlant::step: x has " + std::to_string(x.size()) +
-                     " entries (n_x = " + std::to_string(L.nx) + "), u has " + std::to_string(uk.size()) +
+                     " entries (n_x = " + std::to_string(lay_.nx) + "), u has " + std::to_string(uk.size()) +
                      "/" + std::to_string(uk1.size()) + " (n_u = 6)");
+  stepBatch(x, uk, uk1, xn);
+}
+
+void WingPlant::stepBatch(const Eigen::Ref<const Eigen::MatrixXd>& X,
+                          const Eigen::Ref<const Eigen::MatrixXd>& Uk,
+                          const Eigen::Ref<const Eigen::MatrixXd>& Uk1,
+                          Eigen::Ref<Eigen::MatrixXd> Xn) const {
+  const WingStateLayout& L = lay_;
+  const Eigen::Index nb = X.cols();
+  if (X.rows() != L.nx || Xn.rows() != L.nx || Uk.rows() != kNumInputs || Uk1.rows() != kNumInputs ||
+      Xn.cols() != nb || Uk.cols() != nb || Uk1.cols() != nb)
+    throw InputError("WingPlant::stepBatch: X is " + std::to_string(X.rows()) + " x " + std::to_string(nb) +
+                     ", X_next " + std::to_string(Xn.rows()) + " x " + std::to_string(Xn.cols()) + ", U_k " +
+                     std::to_string(Uk.rows()) + " x " + std::to_string(Uk.cols()) + ", U_k+1 " +
+                     std::to_string(Uk1.rows()) + " x " + std::to_string(Uk1.cols()) +
+                     " (expected n_x = " + std::to_string(L.nx) + " and n_u = 6 rows, equal columns)");
   const double dt = dt_;
   const Eigen::Index nq = L.nq, K = L.K, Kw = L.Kw, Ny = lat_.Ny;
-  const auto q = x.segment(L.q, nq), v = x.segment(L.v, nq), a = x.segment(L.a, nq);
-  const auto gw = x.segment(L.wake, Kw), gb = x.segment(L.bound, K);
-  // 1. wake shift (Kutta: first row takes the TE bound row)
-  Eigen::VectorXd gwn(Kw);
-  gwn.head(Ny) = gb.tail(Ny);
-  gwn.tail(Kw - Ny) = gw.head(Kw - Ny);
-  // 2. Newmark predictor
-  const Eigen::VectorXd qs = q + dt * v + 0.25 * dt * dt * a;
-  const Eigen::VectorXd vs = v + 0.5 * dt * a;
+  const auto gb = X.middleRows(L.bound, K);
+  Eigen::MatrixXd gwn(Kw, nb), qs(nq, nb), vs(nq, nb), du(kNumInputs, nb);
+  for (Eigen::Index c = 0; c < nb; ++c) {
+    const auto x = X.col(c);
+    // 1. wake shift (Kutta: first row takes the TE bound row)
+    gwn.col(c).head(Ny) = x.segment(L.bound + K - Ny, Ny);
+    gwn.col(c).tail(Kw - Ny) = x.segment(L.wake, Kw - Ny);
+    // 2. Newmark predictor
+    qs.col(c) = x.segment(L.q, nq) + dt * x.segment(L.v, nq) + 0.25 * dt * dt * x.segment(L.a, nq);
+    vs.col(c) = x.segment(L.v, nq) + 0.5 * dt * x.segment(L.a, nq);
+    du.col(c) = (Uk1.col(c) - Uk.col(c)) / dt;
+  }
   // 3. predicted bound circulation
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(K);
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(K, nb);
   addMatVec(lat_.Aw, gwn, rhs, -1.0);
   addMatVec(Wq_, qs, rhs, -1.0);
   addMatVec(Wv_, vs, rhs, -1.0);
-  addMatVec(Wu_, uk1, rhs, -1.0);
-  addMatVec(Wud_, (uk1 - uk) / dt, rhs, -1.0);
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(K);
+  addMatVec(Wu_, Uk1, rhs, -1.0);
+  addMatVec(Wud_, du, rhs, -1.0);
+  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(K, nb);
   addMatVec(AbInv_, rhs, g);
-  Eigen::VectorXd an(nq);
+  Eigen::MatrixXd an = Eigen::MatrixXd::Zero(nq, nb);
   if (nq > 0) {
     // 4. n_q × n_q Newmark system
-    Eigen::VectorXd b =
-        -(2.0 * cfg_.damping_ratio) * omega_.cwiseProduct(vs) - omega_.cwiseAbs2().cwiseProduct(qs);
+    Eigen::MatrixXd b(nq, nb);
+    for (Eigen::Index c = 0; c < nb; ++c)
+      b.col(c) = -(2.0 * cfg_.damping_ratio) * omega_.cwiseProduct(vs.col(c)) -
+                 omega_.cwiseAbs2().cwiseProduct(qs.col(c));
     addMatVec(QG_, g, b);
     addMatVec(Qd_, g - gb, b);
-    b += Qr_ * uk1[kYawRate];
-    an.setZero();
+    for (Eigen::Index c = 0; c < nb; ++c) b.col(c) += Qr_ * Uk1(kYawRate, c);
     addMatVec(MsInv_, b, an);
   }
-  // 5. correct
-  Eigen::VectorXd sig = Eigen::VectorXd::Zero(3);
+  // 5. correct (X is read completely before Xn is written: they may alias)
+  Eigen::MatrixXd sig = Eigen::MatrixXd::Zero(3, nb);
   addMatVec(S_, gb, sig);
-  xn.segment(L.bound, K) = g;
-  addMatVec(Ga_, an, xn.segment(L.bound, K));
-  xn.segment(L.q, nq) = qs + 0.25 * dt * dt * an;
-  xn.segment(L.v, nq) = vs + 0.5 * dt * an;
-  xn.segment(L.a, nq) = an;
-  xn.segment(L.wake, Kw) = gwn;
-  xn.segment(L.sigma, 3) = sig;
+  Xn.middleRows(L.bound, K) = g;
+  addMatVec(Ga_, an, Xn.middleRows(L.bound, K));
+  for (Eigen::Index c = 0; c < nb; ++c) {
+    Xn.col(c).segment(L.q, nq) = qs.col(c) + 0.25 * dt * dt * an.col(c);
+    Xn.col(c).segment(L.v, nq) = vs.col(c) + 0.5 * dt * an.col(c);
+  }
+  Xn.middleRows(L.a, nq) = an;
+  Xn.middleRows(L.wake, Kw) = gwn;
+  Xn.middleRows(L.sigma, 3) = sig;
 }
 
 Eigen::VectorXd WingPlant::step(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -302,57 +362,71 @@ Eigen::VectorXd WingPlant::applyA(const Eigen::Ref<const Eigen::VectorXd>& x) co
 
 void WingPlant::adjointStep(const Eigen::Ref<const Eigen::VectorXd>& p, Eigen::Ref<Eigen::VectorXd> out,
                             Eigen::VectorXd* bt, Eigen::VectorXd* rt) const {
-  const WingStateLayout& L = lay_;
-  if (p.size() != L.nx || out.size() != L.nx)
+  if (p.size() != lay_.nx || out.size() != lay_.nx)
     throw InputError("WingPlant::adjointStep: p has " + std::to_string(p.size()) + " entries, out " +
-                     std::to_string(out.size()) + " (n_x = " + std::to_string(L.nx) + ")");
+                     std::to_string(out.size()) + " (n_x = " + std::to_string(lay_.nx) + ")");
+  Eigen::MatrixXd btm, rtm;
+  adjointStepBatch(p, out, bt ? &btm : nullptr, rt ? &rtm : nullptr);
+  if (bt) *bt = btm.col(0);
+  if (rt) *rt = rtm.col(0);
+}
+
+void WingPlant::adjointStepBatch(const Eigen::Ref<const Eigen::MatrixXd>& P, Eigen::Ref<Eigen::MatrixXd> Out,
+                                 Eigen::MatrixXd* Bt, Eigen::MatrixXd* Rt) const {
+  const WingStateLayout& L = lay_;
+  const Eigen::Index nb = P.cols();
+  if (P.rows() != L.nx || Out.rows() != L.nx || Out.cols() != nb)
+    throw InputError("WingPlant::adjointStepBatch: P is " + std::to_string(P.rows()) + " x " +
+                     std::to_string(nb) + ", Out " + std::to_string(Out.rows()) + " x " +
+                     std::to_string(Out.cols()) + " (expected n_x = " + std::to_string(L.nx) +
+                     " rows, equal columns)");
   const double dt = dt_;
   const Eigen::Index nq = L.nq, K = L.K, Kw = L.Kw, Ny = lat_.Ny;
-  // Adjoints of the step's intermediates, in reverse order of step() (suffix _b = adjoint).
+  // Adjoints of the step's intermediates, in reverse order of stepBatch() (suffix _b = adjoint).
   // 5. x_{k+1} = [q* + ¼dt² a, v* + ½dt a, a, Γ_w,k+1, g + G_a a, S Γ_b,k]
-  Eigen::VectorXd qs_b = p.segment(L.q, nq), vs_b = p.segment(L.v, nq);
-  Eigen::VectorXd an_b = p.segment(L.a, nq) + 0.25 * dt * dt * qs_b + 0.5 * dt * vs_b;
-  const Eigen::VectorXd g_b0 = p.segment(L.bound, K);
-  Eigen::VectorXd gwn_b = p.segment(L.wake, Kw);
-  Eigen::VectorXd gb_b = Eigen::VectorXd::Zero(K);
-  addMatTVec(S_, p.segment(L.sigma, 3), gb_b);
-  addMatTVec(Ga_, g_b0, an_b);
-  Eigen::VectorXd g_b = g_b0;
+  Eigen::MatrixXd qs_b = P.middleRows(L.q, nq), vs_b = P.middleRows(L.v, nq);
+  Eigen::MatrixXd an_b = P.middleRows(L.a, nq) + 0.25 * dt * dt * qs_b + 0.5 * dt * vs_b;
+  Eigen::MatrixXd g_b = P.middleRows(L.bound, K);
+  Eigen::MatrixXd gwn_b = P.middleRows(L.wake, Kw);
+  Eigen::MatrixXd gb_b = Eigen::MatrixXd::Zero(K, nb);
+  addMatTVec(S_, P.middleRows(L.sigma, 3), gb_b);
+  addMatTVec(Ga_, g_b, an_b);
   // 4. a_{k+1} = M_s⁻¹ b, b = −2ZΩ v* − Ω² q* + Q_Γ g + Q_d (g − Γ_b,k) + Q_r r_{k+1}
-  Eigen::VectorXd b_b = Eigen::VectorXd::Zero(nq);
+  Eigen::MatrixXd b_b = Eigen::MatrixXd::Zero(nq, nb);
   if (nq > 0) {
     addMatTVec(MsInv_, an_b, b_b);
-    vs_b -= (2.0 * cfg_.damping_ratio) * omega_.cwiseProduct(b_b);
-    qs_b -= omega_.cwiseAbs2().cwiseProduct(b_b);
+    vs_b -= (2.0 * cfg_.damping_ratio) * omega_.asDiagonal() * b_b;
+    qs_b -= omega_.cwiseAbs2().asDiagonal() * b_b;
     addMatTVec(QG_, b_b, g_b);
     addMatTVec(Qd_, b_b, g_b);
     addMatTVec(Qd_, b_b, gb_b, -1.0);
   }
   // 3. g = A_b⁻¹ rhs, rhs = −A_w Γ_w,k+1 − W_q q* − W_v v* − W_u u_{k+1} − W_ud (u_{k+1} − u_k)/dt
-  Eigen::VectorXd rhs_b = Eigen::VectorXd::Zero(K);
+  Eigen::MatrixXd rhs_b = Eigen::MatrixXd::Zero(K, nb);
   addMatTVec(AbInv_, g_b, rhs_b);
   addMatTVec(lat_.Aw, rhs_b, gwn_b, -1.0);
   addMatTVec(Wq_, rhs_b, qs_b, -1.0);
   addMatTVec(Wv_, rhs_b, vs_b, -1.0);
-  if (bt) {
-    bt->setZero(kNumInputs);
-    addMatTVec(Wud_, rhs_b, *bt, 1.0 / dt);
+  if (Bt) {
+    Bt->setZero(kNumInputs, nb);
+    addMatTVec(Wud_, rhs_b, *Bt, 1.0 / dt);
   }
-  if (rt) {
-    rt->setZero(kNumInputs);
-    addMatTVec(Wu_, rhs_b, *rt, -1.0);
-    addMatTVec(Wud_, rhs_b, *rt, -1.0 / dt);
-    if (nq > 0) (*rt)[kYawRate] += Qr_.dot(b_b);
+  if (Rt) {
+    Rt->setZero(kNumInputs, nb);
+    addMatTVec(Wu_, rhs_b, *Rt, -1.0);
+    addMatTVec(Wud_, rhs_b, *Rt, -1.0 / dt);
+    if (nq > 0) Rt->row(kYawRate) += Qr_.transpose() * b_b;
   }
-  // 2. q* = q + dt v + ¼dt² a, v* = v + ½dt a;  1. Γ_w,k+1 = [Γ_b,TE; Γ_w head]
-  gb_b.tail(Ny) += gwn_b.head(Ny);
-  out.segment(L.q, nq) = qs_b;
-  out.segment(L.v, nq) = dt * qs_b + vs_b;
-  out.segment(L.a, nq) = 0.25 * dt * dt * qs_b + 0.5 * dt * vs_b;
-  out.segment(L.wake, Kw - Ny) = gwn_b.tail(Kw - Ny);
-  out.segment(L.wake + Kw - Ny, Ny).setZero();
-  out.segment(L.bound, K) = gb_b;
-  out.segment(L.sigma, 3).setZero();
+  // 2. q* = q + dt v + ¼dt² a, v* = v + ½dt a;  1. Γ_w,k+1 = [Γ_b,TE; Γ_w head]. P is read completely
+  // above, so Out may alias it.
+  gb_b.bottomRows(Ny) += gwn_b.topRows(Ny);
+  Out.middleRows(L.q, nq) = qs_b;
+  Out.middleRows(L.v, nq) = dt * qs_b + vs_b;
+  Out.middleRows(L.a, nq) = 0.25 * dt * dt * qs_b + 0.5 * dt * vs_b;
+  Out.middleRows(L.wake, Kw - Ny) = gwn_b.bottomRows(Kw - Ny);
+  Out.middleRows(L.wake + Kw - Ny, Ny).setZero();
+  Out.middleRows(L.bound, K) = gb_b;
+  Out.middleRows(L.sigma, 3).setZero();
 }
 
 Eigen::VectorXd WingPlant::applyAdjoint(const Eigen::Ref<const Eigen::VectorXd>& p) const {

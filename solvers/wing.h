@@ -78,6 +78,11 @@ class WingPlant {
   Eigen::VectorXd step(const Eigen::Ref<const Eigen::VectorXd>& x,
                        const Eigen::Ref<const Eigen::VectorXd>& uk,
                        const Eigen::Ref<const Eigen::VectorXd>& uk1) const;
+  // Several independent runs at once: column c of X, U_k, U_k+1 is one run's x_k, u_k, u_{k+1}.
+  // Each column gets exactly the arithmetic of step() (bit-identical); the batch loads every operator
+  // column once for all runs (the per-step products are memory-bound). Xn may alias X.
+  void stepBatch(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::MatrixXd>& Uk,
+                 const Eigen::Ref<const Eigen::MatrixXd>& Uk1, Eigen::Ref<Eigen::MatrixXd> Xn) const;
   // A x (the step with u = 0), for matrix-free eigen solvers and Gramians.
   Eigen::VectorXd applyA(const Eigen::Ref<const Eigen::VectorXd>& x) const;
   // Adjoint (transposed) structured step: out = Aᵀ p, and if requested bt = Bᵀ p, rt = Rᵀ p (n_u each).
@@ -86,6 +91,9 @@ class WingPlant {
   void adjointStep(const Eigen::Ref<const Eigen::VectorXd>& p, Eigen::Ref<Eigen::VectorXd> out,
                    Eigen::VectorXd* bt = nullptr, Eigen::VectorXd* rt = nullptr) const;
   Eigen::VectorXd applyAdjoint(const Eigen::Ref<const Eigen::VectorXd>& p) const;  // Aᵀ p
+  // adjointStep for the columns of P (Bt, Rt: n_u × columns), each column as adjointStep() computes it.
+  void adjointStepBatch(const Eigen::Ref<const Eigen::MatrixXd>& P, Eigen::Ref<Eigen::MatrixXd> Out,
+                        Eigen::MatrixXd* Bt = nullptr, Eigen::MatrixXd* Rt = nullptr) const;
 
   // y_k = C x_k + D u_k (P = 0: the unsteady load uses (Γ_b,k − Γ_b,k−1)/dt = (S Γ_b,k − σ_k)/dt).
   Eigen::VectorXd output(const Eigen::Ref<const Eigen::VectorXd>& x,

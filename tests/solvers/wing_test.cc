@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -167,6 +168,39 @@ TEST(WingPlant, AdjointStepIsTheTransposeOfTheExplicitOperators) {
       EXPECT_TRUE(test::matricesNear(Ps, Pe, 1e-12, "adjoint run " + std::to_string(j))) << "V = " << V;
     }
   }
+}
+
+TEST(WingPlant, BatchedStepsAreBitIdenticalToSingleSteps) {
+  // The generator runs independent trajectories side by side; each column must be exactly what one
+  // step gives (the byte-identical dataset guarantee), including zero entries skipped per column.
+  const WingPlant w(WingConfig(), 36.0);
+  std::mt19937_64 gen(test::testSeed() + 5u);
+  std::normal_distribution<double> nd;
+  Eigen::MatrixXd X(w.nx(), 5), Uk(6, 5), Uk1(6, 5);
+  for (Eigen::Index i = 0; i < X.size(); ++i) X.data()[i] = nd(gen);
+  for (Eigen::Index i = 0; i < Uk.size(); ++i) Uk.data()[i] = nd(gen), Uk1.data()[i] = nd(gen);
+  X.col(1).setZero();  // trim state, zero inputs: exercises the zero skips
+  Uk.col(1).setZero();
+  Uk1.col(1).setZero();
+  X.col(2).segment(w.layout().wake, w.layout().Kw).setZero();  // empty wake
+  Eigen::MatrixXd Xn(w.nx(), 5), Pn(w.nx(), 5);
+  w.stepBatch(X, Uk, Uk1, Xn);
+  w.adjointStepBatch(X, Pn);
+  for (Eigen::Index c = 0; c < 5; ++c) {
+    const Eigen::VectorXd xn = w.step(X.col(c), Uk.col(c), Uk1.col(c)), pn = w.applyAdjoint(X.col(c));
+    EXPECT_EQ(std::memcmp(xn.data(), Xn.col(c).data(), sizeof(double) * static_cast<std::size_t>(w.nx())), 0)
+        << "step column " << c;
+    EXPECT_EQ(std::memcmp(pn.data(), Pn.col(c).data(), sizeof(double) * static_cast<std::size_t>(w.nx())), 0)
+        << "adjoint column " << c;
+  }
+  EXPECT_EQ(Xn.col(1).cwiseAbs().maxCoeff(), 0.0);
+  // In place (X_next aliases X) gives the same.
+  Eigen::MatrixXd Y = X;
+  w.stepBatch(Y, Uk, Uk1, Y);
+  EXPECT_EQ(std::memcmp(Y.data(), Xn.data(), sizeof(double) * static_cast<std::size_t>(Y.size())), 0);
+  Y = X;
+  w.adjointStepBatch(Y, Y);
+  EXPECT_EQ(std::memcmp(Y.data(), Pn.data(), sizeof(double) * static_cast<std::size_t>(Y.size())), 0);
 }
 
 TEST(WingPlant, V9StructuralZerosAndPredictorTwin) {
