@@ -85,6 +85,38 @@ double ModalStructure::twist(int m, double eta) const {
   return t;
 }
 
+RitzBeamIntegrals ritzBeamIntegrals(const RitzBeamSpec& b) {
+  RitzBeamIntegrals R;
+  const double s = b.semi_span;
+  const int nb = b.bending, nt = b.torsion, nr = nb + nt, nq = b.quadrature_points;
+  R.beta.resize(nb);
+  for (int n = 0; n < nb; ++n) R.beta[n] = cantileverRoot(n) / s;
+  gaussLegendre(nq, s, R.eta, R.weights);
+  R.Phi.resize(nq, nb);
+  R.Psi.resize(nq, nt);
+  for (int g = 0; g < nq; ++g) {
+    for (int n = 0; n < nb; ++n) R.Phi(g, n) = cantileverShape(n, R.beta[n], s, R.eta[g]);
+    for (int n = 0; n < nt; ++n) R.Psi(g, n) = std::sin((2.0 * n + 1.0) * kPi * R.eta[g] / (2.0 * s));
+  }
+  const Eigen::VectorXd& wq = R.weights;
+  const Eigen::MatrixXd Ipp = R.Phi.transpose() * wq.asDiagonal() * R.Phi;
+  const Eigen::MatrixXd Ipt = R.Phi.transpose() * wq.asDiagonal() * R.Psi;
+  const Eigen::MatrixXd Itt = R.Psi.transpose() * wq.asDiagonal() * R.Psi;
+  const double d = b.cg_offset;
+  R.M.setZero(nr, nr);
+  R.M.topLeftCorner(nb, nb) = b.mass * Ipp;
+  R.M.topRightCorner(nb, nt) = -b.mass * d * Ipt;
+  R.M.bottomLeftCorner(nt, nb) = -b.mass * d * Ipt.transpose();
+  R.M.bottomRightCorner(nt, nt) = b.pitch_inertia * Itt;
+  R.K.setZero(nr, nr);
+  for (int n = 0; n < nb; ++n) R.K(n, n) = b.EI * std::pow(R.beta[n], 4) * Ipp(n, n);
+  for (int n = 0; n < nt; ++n) {
+    const double k = (2.0 * n + 1.0) * kPi / (2.0 * s);
+    R.K(nb + n, nb + n) = b.GJ * k * k * Itt(n, n);
+  }
+  return R;
+}
+
 ModalStructure buildModalStructure(const WingConfig& cfg) {
   ModalStructure S;
   const double s = cfg.semi_span;
@@ -100,29 +132,19 @@ ModalStructure buildModalStructure(const WingConfig& cfg) {
     S.X.resize(nr, 0);
     return S;
   }
-  Eigen::VectorXd xq, wq;
-  gaussLegendre(cfg.quadrature_points, s, xq, wq);
-  const int nq = cfg.quadrature_points;
-  Eigen::MatrixXd Phi(nq, nb), Psi(nq, nt);
-  for (int g = 0; g < nq; ++g) {
-    for (int n = 0; n < nb; ++n) Phi(g, n) = cantileverShape(n, S.beta[n], s, xq[g]);
-    for (int n = 0; n < nt; ++n) Psi(g, n) = std::sin((2.0 * n + 1.0) * kPi * xq[g] / (2.0 * s));
-  }
-  const Eigen::MatrixXd Ipp = Phi.transpose() * wq.asDiagonal() * Phi;
-  const Eigen::MatrixXd Ipt = Phi.transpose() * wq.asDiagonal() * Psi;
-  const Eigen::MatrixXd Itt = Psi.transpose() * wq.asDiagonal() * Psi;
-  const double d = (cfg.x_cg - cfg.x_ea) * cfg.chord;  // CG aft of the EA
-  S.Mr.setZero(nr, nr);
-  S.Mr.topLeftCorner(nb, nb) = cfg.mass * Ipp;
-  S.Mr.topRightCorner(nb, nt) = -cfg.mass * d * Ipt;
-  S.Mr.bottomLeftCorner(nt, nb) = -cfg.mass * d * Ipt.transpose();
-  S.Mr.bottomRightCorner(nt, nt) = cfg.pitch_inertia * Itt;
-  S.Kr.setZero(nr, nr);
-  for (int n = 0; n < nb; ++n) S.Kr(n, n) = cfg.EI * std::pow(S.beta[n], 4) * Ipp(n, n);
-  for (int n = 0; n < nt; ++n) {
-    const double k = (2.0 * n + 1.0) * kPi / (2.0 * s);
-    S.Kr(nb + n, nb + n) = cfg.GJ * k * k * Itt(n, n);
-  }
+  RitzBeamSpec spec;
+  spec.semi_span = s;
+  spec.EI = cfg.EI;
+  spec.GJ = cfg.GJ;
+  spec.mass = cfg.mass;
+  spec.pitch_inertia = cfg.pitch_inertia;
+  spec.cg_offset = (cfg.x_cg - cfg.x_ea) * cfg.chord;  // CG aft of the EA
+  spec.bending = nb;
+  spec.torsion = nt;
+  spec.quadrature_points = cfg.quadrature_points;
+  RitzBeamIntegrals R = ritzBeamIntegrals(spec);
+  S.Mr = std::move(R.M);
+  S.Kr = std::move(R.K);
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(S.Kr, S.Mr);
   if (es.info() != Eigen::Success) throw NumericalError("Ritz eigenproblem K x = w^2 M x failed");
   S.ritz_omega = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();

@@ -22,6 +22,23 @@ struct ModalStructure {
   double twist(int m, double eta) const;
 };
 
+// A uniform cantilever on [0, s] in the Ritz basis of PLANT.md §2.2 — bending φ_n (cantilever
+// eigenfunctions, n < N_b) and torsion ψ_n = sin((2n+1)πη/(2s)) (n < N_t) — tabulated at n_p
+// Gauss–Legendre points, with the consistent mass and the diagonal stiffness
+//   M = [[m∫φφᵀ, −m d∫φψᵀ], [·ᵀ, I_ea∫ψψᵀ]],  K = diag(EI β_n⁴∫φ_n², GJ ((2n+1)π/(2s))²∫ψ_n²),
+// d = x_cg − x_ea (m, > 0 aft). Shared by the wing's modes and the strip-theory (V5) model.
+struct RitzBeamSpec {
+  double semi_span = 0.0, EI = 0.0, GJ = 0.0, mass = 0.0, pitch_inertia = 0.0, cg_offset = 0.0;
+  int bending = 4, torsion = 4, quadrature_points = 256;
+};
+struct RitzBeamIntegrals {
+  Eigen::VectorXd eta, weights;  // n_p quadrature points on [0, s] (ascending) and weights
+  Eigen::VectorXd beta;          // N_b bending wavenumbers β_n (1/m)
+  Eigen::MatrixXd Phi, Psi;      // n_p × N_b bending and n_p × N_t torsion shapes
+  Eigen::MatrixXd M, K;          // (N_b + N_t)² Ritz mass and stiffness, [bending; torsion]
+};
+RitzBeamIntegrals ritzBeamIntegrals(const RitzBeamSpec& spec);
+
 // Cantilever roots β_n s of cos x cosh x = −1 (1.87510, 4.69409, 7.85476, …).
 double cantileverRoot(int n);
 // φ_n(η) for β = β_n (numerically stable form for large βs).

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "solvers/modal_structure.h"
 
 namespace snaprom {
 namespace {
@@ -15,29 +16,6 @@ std::string num(double v) {
   std::ostringstream s;
   s << v;
   return s.str();
-}
-
-// Gauss–Legendre nodes and weights on [lo, hi] (Newton on P_n, Golub–Welsch-free).
-void gaussLegendre(int n, double lo, double hi, Eigen::VectorXd& x, Eigen::VectorXd& w) {
-  x.resize(n);
-  w.resize(n);
-  for (int i = 0; i < n; ++i) {
-    double z = std::cos(M_PI * (i + 0.75) / (n + 0.5)), dp = 0.0;
-    for (int it = 0; it < 100; ++it) {
-      double p0 = 1.0, p1 = z;
-      for (int j = 2; j <= n; ++j) {
-        const double p2 = ((2.0 * j - 1.0) * z * p1 - (j - 1.0) * p0) / j;
-        p0 = p1;
-        p1 = p2;
-      }
-      dp = n * (z * p1 - p0) / (z * z - 1.0);
-      const double dz = p1 / dp;
-      z -= dz;
-      if (std::abs(dz) < 1e-15) break;
-    }
-    x(i) = 0.5 * (lo + hi) - 0.5 * (hi - lo) * z;
-    w(i) = (hi - lo) / ((1.0 - z * z) * dp * dp);
-  }
 }
 
 }  // namespace
@@ -239,50 +217,25 @@ void CantileverRitzBeam::validate() const {
 StripTheoryModel cantileverRitzModel(const CantileverRitzBeam& bm) {
   bm.validate();
   const int Nb = bm.ritz_bending, Nt = bm.ritz_torsion, np = bm.quadrature_points;
-  const double s = bm.semi_span, d = (bm.x_cg - bm.x_ea) * bm.chord;
-  Eigen::VectorXd eta, w;
-  gaussLegendre(np, 0.0, s, eta, w);
-  // Roots of 1 + cos βs cosh βs = 0 (Newton from (n − ½)π).
-  std::vector<double> bs(static_cast<std::size_t>(Nb));
-  for (int n = 0; n < Nb; ++n) {
-    double x = (n + 0.5) * M_PI;
-    if (n == 0) x = 1.875;
-    for (int it = 0; it < 60; ++it) {
-      const double f = 1.0 + std::cos(x) * std::cosh(x);
-      const double df = -std::sin(x) * std::cosh(x) + std::cos(x) * std::sinh(x);
-      x -= f / df;
-    }
-    bs[static_cast<std::size_t>(n)] = x;
-  }
+  RitzBeamSpec spec;  // PLANT.md §2.2 basis and M, K (z_cg = h − dθ), shared with the wing's modes
+  spec.semi_span = bm.semi_span;
+  spec.EI = bm.EI;
+  spec.GJ = bm.GJ;
+  spec.mass = bm.mass;
+  spec.pitch_inertia = bm.pitch_inertia;
+  spec.cg_offset = (bm.x_cg - bm.x_ea) * bm.chord;
+  spec.bending = Nb;
+  spec.torsion = Nt;
+  spec.quadrature_points = np;
+  RitzBeamIntegrals R = ritzBeamIntegrals(spec);
   StripTheoryModel m;
-  m.weights = w;
+  m.weights = std::move(R.weights);
   m.H = Eigen::MatrixXd::Zero(np, Nb + Nt);
   m.Theta = Eigen::MatrixXd::Zero(np, Nb + Nt);
-  for (int n = 0; n < Nb; ++n) {
-    const double bsn = bs[static_cast<std::size_t>(n)], be = bsn / s;
-    const double sig = (std::cosh(bsn) + std::cos(bsn)) / (std::sinh(bsn) + std::sin(bsn));
-    for (int p = 0; p < np; ++p) {
-      const double x = be * eta(p);
-      m.H(p, n) = std::cosh(x) - std::cos(x) - sig * (std::sinh(x) - std::sin(x));
-    }
-  }
-  for (int n = 0; n < Nt; ++n)
-    for (int p = 0; p < np; ++p) m.Theta(p, Nb + n) = std::sin((2 * n + 1) * M_PI * eta(p) / (2.0 * s));
-  const Eigen::MatrixXd W = w.asDiagonal();
-  // PLANT.md §2.2: M = [[m∫φφᵀ, −m d∫φψᵀ], [·ᵀ, I_ea∫ψψᵀ]] (z_cg = h − dθ), K diagonal.
-  const Eigen::MatrixXd Hb = m.H.leftCols(Nb), Tt = m.Theta.rightCols(Nt);
-  m.M = Eigen::MatrixXd::Zero(Nb + Nt, Nb + Nt);
-  m.M.topLeftCorner(Nb, Nb) = bm.mass * Hb.transpose() * W * Hb;
-  m.M.topRightCorner(Nb, Nt) = -bm.mass * d * Hb.transpose() * W * Tt;
-  m.M.bottomLeftCorner(Nt, Nb) = m.M.topRightCorner(Nb, Nt).transpose();
-  m.M.bottomRightCorner(Nt, Nt) = bm.pitch_inertia * Tt.transpose() * W * Tt;
-  m.K = Eigen::MatrixXd::Zero(Nb + Nt, Nb + Nt);
-  for (int n = 0; n < Nb; ++n)
-    m.K(n, n) = bm.EI * std::pow(bs[static_cast<std::size_t>(n)] / s, 4) *
-                (Hb.col(n).array().square() * w.array()).sum();
-  for (int n = 0; n < Nt; ++n)
-    m.K(Nb + n, Nb + n) =
-        bm.GJ * std::pow((2 * n + 1) * M_PI / (2.0 * s), 2) * (Tt.col(n).array().square() * w.array()).sum();
+  m.H.leftCols(Nb) = R.Phi;
+  m.Theta.rightCols(Nt) = R.Psi;
+  m.M = std::move(R.M);
+  m.K = std::move(R.K);
   m.semi_chord = 0.5 * bm.chord;
   m.a = (bm.x_ea * bm.chord - 0.5 * bm.chord) / (0.5 * bm.chord);
   return m;
