@@ -211,6 +211,9 @@ int main(int argc, char** argv) {
     const double t_rand = rnd.seconds;
     o.orthonormalisation = snaprom::RandomizedSvdOptions::Orthonormalisation::kHouseholder;
     const Timed hh = bestRandomized(A, o, repeat);
+    o.orthonormalisation = snaprom::RandomizedSvdOptions::Orthonormalisation::kCholeskyQr2;
+    o.single_precision_iterations = true;
+    const Timed mixed = bestRandomized(A, o, repeat);
 
     const Index l = rs.sketch_size;
     const double t_prod = phase(rs, "products");
@@ -221,6 +224,11 @@ int main(int argc, char** argv) {
     for (const auto& [name, t] : rs.timings) std::printf(" %s %.3f s", name.c_str(), t);
     std::printf("\n  randomized (Householder): %.3f s (orthonormalise %.3f s) -> CholeskyQR2 %.2fx faster\n",
                 hh.seconds, phase(hh.svd, "orthonormalise"), hh.seconds / t_rand);
+    std::printf("  randomized (float32 range finder): %.3f s, %ld passes; phases:", mixed.seconds,
+                mixed.svd.passes);
+    for (const auto& [name, t] : mixed.svd.timings) std::printf(" %s %.3f s", name.c_str(), t);
+    for (const auto& w : mixed.svd.warnings) std::printf(" [warning %s]", w.code.c_str());
+    std::printf("\n");
     std::printf(
         "  ROOFLINE products: %.1f GFLOP/s = %.0f%% of DGEMM, %.1f GB/s = %.0f%% of triad "
         "(%.1f flop/byte: compute-bound); whole fit %.1f GFLOP/s = %.0f%% of DGEMM\n",
@@ -252,14 +260,21 @@ int main(int argc, char** argv) {
     }
     const double sk1 = s_exact(k);
     const double err_rand = residualNorm(A, rs.U, rs.S, rs.V);
+    const double err_mixed = residualNorm(A, mixed.svd.U, mixed.svd.S, mixed.svd.V);
     std::printf("  sigma_k = %.6e, sigma_{k+1} = %.6e\n", s_exact(k - 1), sk1);
-    std::printf("  error ratio ||A - U S V^T||_2 / sigma_{k+1}: randomized %.6f", err_rand / sk1);
+    std::printf("  error ratio ||A - U S V^T||_2 / sigma_{k+1}: randomized %.6f, float32 range %.6f",
+                err_rand / sk1, err_mixed / sk1);
     if (exact) std::printf(", gesdd %.6f", err_exact / sk1);
     if (exact && bdcsvd) std::printf(", bdcsvd %.6f", err_bdc / sk1);
     std::printf("\n  max relative error of the %ld singular values: %.2e\n", long(k),
                 ((rs.S - s_exact.head(k)).array() / s_exact.head(k).array()).abs().maxCoeff());
-    if (exact) std::printf("  RATIO gesdd / randomized: %.1fx\n", t_exact / t_rand);
-    if (exact && bdcsvd) std::printf("  RATIO bdcsvd / randomized: %.1fx\n", t_bdc / t_rand);
+    // Ratios against the default (double) run, and [against the float32-range run].
+    auto ratio = [&](const char* what, double t) {
+      std::printf("  RATIO %s / randomized: %.2fx [float32 range: %.2fx]\n", what, t / t_rand,
+                  t / mixed.seconds);
+    };
+    if (exact) ratio("gesdd", t_exact);
+    if (exact && bdcsvd) ratio("bdcsvd", t_bdc);
 
     if (python) {
       const std::filesystem::path npy =
@@ -273,14 +288,15 @@ int main(int argc, char** argv) {
         if (!py.count(key + "_time")) continue;
         std::printf("  sklearn randomized_svd (normalizer %s): %.3f s, error ratio %.6f\n", norm,
                     py.at(key + "_time"), py.at(key + "_error_ratio"));
-        std::printf("  RATIO sklearn(%s) / randomized: %.2fx\n", norm, py.at(key + "_time") / t_rand);
+        ratio(("sklearn(" + std::string(norm) + ")").c_str(), py.at(key + "_time"));
+        std::printf("  (bound for any 6-product code on this BLAS: sklearn(%s) / products-only = %.2fx)\n",
+                    norm, py.at(key + "_time") / t_prod);
       }
       if (py.count("numpy_time")) {
         std::printf("  numpy svd: %.3f s, error ratio %.6f\n", py.at("numpy_time"),
                     py.at("numpy_error_ratio"));
-        std::printf("  RATIO numpy svd / randomized: %.1fx", py.at("numpy_time") / t_rand);
-        if (exact) std::printf(" (gesdd / numpy svd %.2f)", t_exact / py.at("numpy_time"));
-        std::printf("\n");
+        ratio("numpy svd", py.at("numpy_time"));
+        if (exact) std::printf("  gesdd / numpy svd: %.2f\n", t_exact / py.at("numpy_time"));
       }
     }
   }

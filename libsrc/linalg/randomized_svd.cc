@@ -27,6 +27,8 @@ void RandomizedSvdOptions::validate() const {
   if (error_estimate_iterations < 0 || error_estimate_iterations > 1000)
     throw OptionError("error_estimate_iterations", std::to_string(error_estimate_iterations),
                       "must be in [0, 1000]");
+  if (!(single_precision_min_ratio > 0.0 && single_precision_min_ratio < 1.0))
+    throw OptionError("single_precision_min_ratio", num(single_precision_min_ratio), "must be in (0, 1)");
   if (!(decay_warning_ratio > 0.0 && decay_warning_ratio <= 1.0))
     throw OptionError("decay_warning_ratio", num(decay_warning_ratio), "must be in (0, 1]");
 }
@@ -120,8 +122,11 @@ double residualNormEstimate(const LinearOperator& A, const Eigen::Ref<const Eige
   return est;
 }
 
-SvdResult randomizedSvd(const LinearOperator& A, const RandomizedSvdOptions& options) {
-  options.validate();
+namespace {
+
+// The algorithm; `Af` (optional) is a float copy of A for the range-finder products.
+SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::MatrixXf* Af,
+                            const RandomizedSvdOptions& options) {
   const Eigen::Index m = A.rows(), n = A.cols(), kmax = std::min(m, n);
   if (kmax == 0)
     throw InputError("randomizedSvd: the operator is empty (" + std::to_string(m) + " x " +
@@ -149,12 +154,24 @@ SvdResult randomizedSvd(const LinearOperator& A, const RandomizedSvdOptions& opt
     if (R) *R = std::move(Rw);
     t_orth += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  auto product = [&](bool transpose, const Eigen::MatrixXd& X, Eigen::MatrixXd& Y) {
+  bool single = Af != nullptr;  // range-finder products in float32 (SGEMM)
+  long float_passes = 0;
+  auto product = [&](bool transpose, const Eigen::MatrixXd& X, Eigen::MatrixXd& Y, bool range_finder) {
     const auto t0 = std::chrono::steady_clock::now();
-    if (transpose)
+    if (single && range_finder) {
+      const Eigen::MatrixXf Xf = X.cast<float>();
+      Eigen::MatrixXf Yf(transpose ? n : m, X.cols());
+      if (transpose)
+        Yf.noalias() = Af->transpose() * Xf;
+      else
+        Yf.noalias() = *Af * Xf;
+      Y = Yf.cast<double>();
+      ++float_passes;
+    } else if (transpose) {
       A.applyTranspose(X, Y);
-    else
+    } else {
       A.apply(X, Y);
+    }
     t_products += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
 
@@ -165,17 +182,29 @@ SvdResult randomizedSvd(const LinearOperator& A, const RandomizedSvdOptions& opt
       ScopedTimer t(res.timings, "sketch");
       Omega = gaussianMatrix(n, l, options.seed);
     }
-    product(false, Omega, Q);  // Y = AΩ, HMT Alg. 4.1 step 2
+    product(false, Omega, Q, true);  // Y = AΩ, HMT Alg. 4.1 step 2
   }
   if (!Q.allFinite()) throw InputError("randomizedSvd: the operator produced NaN/Inf (A Ω)");
-  orthonormalise(Q, nullptr);
+  orthonormalise(Q, single ? &R : nullptr);
+  if (single) {
+    // Float round-off (≈ 6e-8 ‖A‖) must stay far below the trailing singular values of the sketch.
+    const Eigen::VectorXd sr = Eigen::JacobiSVD<Eigen::MatrixXd>(R).singularValues();
+    if (!(sr(sr.size() - 1) >= options.single_precision_min_ratio * sr(0))) {
+      single = false;
+      res.warnings.push_back(
+          {"single_precision_off",
+           "randomizedSvd: sigma_l / sigma_1 of the sketch = " + num(sr(sr.size() - 1) / sr(0)) +
+               " < single_precision_min_ratio = " + num(options.single_precision_min_ratio) +
+               "; the power iterations ran in double precision"});
+    }
+  }
   for (int it = 0; it < options.power_iterations; ++it) {  // HMT Alg. 4.4
-    product(true, Q, Z);
+    product(true, Q, Z, true);
     orthonormalise(Z, nullptr);
-    product(false, Z, Q);
+    product(false, Z, Q, true);
     orthonormalise(Q, nullptr);
   }
-  product(true, Q, Z);  // Z = AᵀQ = Bᵀ
+  product(true, Q, Z, false);  // Z = AᵀQ = Bᵀ, always in double
   // Bᵀ = Q_b R, R = U_r Σ V_rᵀ  ⇒  B = V_r Σ (Q_b U_r)ᵀ, so U = Q V_r, V = Q_b U_r (HMT Alg. 5.1).
   orthonormalise(Z, &R);
   res.timings.emplace_back("products", t_products);
@@ -190,7 +219,7 @@ SvdResult randomizedSvd(const LinearOperator& A, const RandomizedSvdOptions& opt
     res.U.noalias() = Q * svd.matrixV().leftCols(k);
     res.V.noalias() = Z * svd.matrixU().leftCols(k);
   }
-  res.passes = A.passes() - passes0;
+  res.passes = A.passes() - passes0 + float_passes + (Af ? 1 : 0);
   if (options.error_estimate_iterations > 0) {
     ScopedTimer t(res.timings, "error_estimate");
     res.residual_norm_estimate =
@@ -215,9 +244,32 @@ SvdResult randomizedSvd(const LinearOperator& A, const RandomizedSvdOptions& opt
   return res;
 }
 
+}  // namespace
+
+SvdResult randomizedSvd(const LinearOperator& A, const RandomizedSvdOptions& options) {
+  options.validate();
+  SvdResult res = randomizedSvdImpl(A, nullptr, options);
+  if (options.single_precision_iterations)
+    res.warnings.push_back({"single_precision_off",
+                            "randomizedSvd: single_precision_iterations needs an in-memory matrix; "
+                            "the operator's products ran in double precision"});
+  return res;
+}
+
 SvdResult randomizedSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, const RandomizedSvdOptions& options) {
+  options.validate();
   const DenseOperator op(A);
-  return randomizedSvd(op, options);
+  if (!options.single_precision_iterations) return randomizedSvdImpl(op, nullptr, options);
+  const auto t0 = std::chrono::steady_clock::now();
+  Eigen::MatrixXf Af(A.rows(), A.cols());
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index j = 0; j < A.cols(); ++j) Af.col(j) = A.col(j).cast<float>();
+  const double t_convert = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!Af.allFinite())
+    throw InputError("randomizedSvd: the matrix has entries that are NaN/Inf or overflow float32");
+  SvdResult res = randomizedSvdImpl(op, &Af, options);
+  res.timings.insert(res.timings.begin(), {"convert_float", t_convert});
+  return res;
 }
 
 }  // namespace snaprom

@@ -42,6 +42,15 @@ struct RandomizedSvdOptions {
     kHouseholder,  // Householder QR every time (LAPACK dgeqrf + dorgqr when available)
   };
   Orthonormalisation orthonormalisation = Orthonormalisation::kCholeskyQr2;
+  // Mixed precision (in-memory matrix overload only; operators warn "single_precision_off"): the
+  // 2q + 1 range-finder products run in float32 (SGEMM, twice the DGEMM rate) on a float copy of A
+  // (m·n·4 extra bytes, one extra pass to convert), orthonormalisation and the final projection
+  // B = QᵀA stay in double, so U, Σ, V are the double Rayleigh–Ritz approximation on a range found
+  // in single precision. Float round-off (≈ 6e-8 ‖A‖₂) then limits the range only below
+  // σ_l ≈ single_precision_min_ratio · σ_1: when the first sketch shows σ_l/σ_1 below that, the
+  // power iterations switch back to double (warning "single_precision_off"). Default off.
+  bool single_precision_iterations = false;
+  double single_precision_min_ratio = 1e-3;
   void validate() const;  // OptionError naming field, value and rule
 };
 

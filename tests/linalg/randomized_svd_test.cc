@@ -288,6 +288,49 @@ TEST(RandomizedSvd, CholeskyQr2AndHouseholderAgree) {
   EXPECT_LE(orthoError(c.V), kOrthoTol);
 }
 
+// Mixed precision: the range is found with float32 products, the projection is double, so the
+// HMT bound (1 + ε)σ_{k+1} with ε = 0.1 still holds; singular values differ from the double run by
+// float round-off relative to σ_1 (≈ 6e-8·√n amplified by the gap ≈ 1.05: 1e-5 relative to σ_1 is
+// generous and still 1e3× below the σ_k spacing the test can resolve). A spectrum spanning more
+// than single_precision_min_ratio over the sketch switches back to double with a warning.
+TEST(RandomizedSvd, SinglePrecisionIterationsKeepTheBound) {
+  const Eigen::MatrixXd A = harmonicMatrix(31);  // σ_i = 1/(1 + i)
+  RandomizedSvdOptions o;
+  o.rank = 20;
+  const SvdResult d = randomizedSvd(A, o);
+  o.single_precision_iterations = true;
+  const SvdResult f = randomizedSvd(A, o);
+  EXPECT_TRUE(f.warnings.empty()) << f.warnings.front().message;
+  EXPECT_EQ(f.passes, 2 * o.power_iterations + 3);  // + the float conversion
+  const double sk1 = 1.0 / 21.0;
+  EXPECT_LE(spectralNorm(A - f.U * f.S.asDiagonal() * f.V.transpose()), kErrorFactor * sk1);
+  EXPECT_LE((f.S - d.S).cwiseAbs().maxCoeff(), 1e-5 * d.S(0));
+  EXPECT_LE(orthoError(f.U), kOrthoTol);
+  EXPECT_LE(orthoError(f.V), kOrthoTol);
+  // The same on 1 and 2 OpenMP threads, bit for bit.
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const SvdResult f1 = randomizedSvd(A, o);
+  omp_set_num_threads(2);
+  const SvdResult f2 = randomizedSvd(A, o);
+  omp_set_num_threads(saved);
+  EXPECT_TRUE((f1.U.array() == f2.U.array()).all());
+  EXPECT_TRUE((f1.S.array() == f2.S.array()).all());
+
+  std::mt19937_64 g(test::testSeed() + 37);
+  Eigen::VectorXd s;
+  const Eigen::MatrixXd B = build(spectra()[0], s, g);  // σ_i = e^{−i/2}: σ_20/σ_1 ≈ 7e-5
+  o.rank = 10;
+  const SvdResult b = randomizedSvd(B, o);
+  ASSERT_FALSE(b.warnings.empty());
+  EXPECT_EQ(b.warnings.front().code, "single_precision_off");
+  EXPECT_LE(spectralNorm(B - b.U * b.S.asDiagonal() * b.V.transpose()), kErrorFactor * s(10));
+  const DenseOperator op(B);
+  EXPECT_EQ(randomizedSvd(op, o).warnings.back().code, "single_precision_off");
+  o.single_precision_min_ratio = 0.0;
+  EXPECT_THROW(randomizedSvd(B, o), OptionError);
+}
+
 TEST(ExactSvd, MethodsAgreeWithDesignedSpectrum) {
   std::mt19937_64 g(test::testSeed() + 17);
   for (const Designed& d : {spectra()[1], spectra()[5], spectra()[6]}) {
