@@ -182,7 +182,9 @@ report::Report comparisonReport(const CompareResult& r) {
             exact ? "The dataset stores the solver's operators, so the last column gives the error of the "
                     "same basis with the exact operators (F_j = W_jᵀA_jV, G_j = W_jᵀB_j, L_j = W_jᵀR_j, "
                     "H_j = C_jV; W_j = V for IOROM): when it is close to the fitted model's error, the "
-                    "basis and not the regression limits the method."
+                    "basis and not the regression limits the method. The last column is the share of the "
+                    "primary output "
+                    "that the projection x → V W_jᵀx itself loses on the manoeuvres' states."
                   : "With the solver's operators stored in the dataset (`snaprom plant export-linear`) "
                     "the table would also show the error of the same basis with the exact operators."));
     Table t;
@@ -198,7 +200,10 @@ report::Report comparisonReport(const CompareResult& r) {
                 "train states outside V (%)",
                 "validation states outside V (%)",
                 "error fitted (%)"};
-    if (exact) t.header.push_back("error exact operators, same basis (%)");
+    if (exact) {
+      t.header.push_back("error exact operators, same basis (%)");
+      t.header.push_back(r.output_names[r.primary_output] + " lost by the projection (%)");
+    }
     auto num = [](double v) { return std::isfinite(v) ? formatNumber(v, 3) : std::string(""); };
     for (const auto& d : r.diagnostics) {
       std::vector<std::string> row = {
@@ -207,7 +212,10 @@ report::Report comparisonReport(const CompareResult& r) {
           num(d.max_spectral_radius), std::to_string(d.unstable_points) + "/" + std::to_string(d.points),
           num(d.train_unexplained),   num(d.validation_unexplained),
           num(d.fitted_error)};
-      if (exact) row.push_back(num(d.exact_projection_error));
+      if (exact) {
+        row.push_back(num(d.exact_projection_error));
+        row.push_back(num(d.output_projection_loss));
+      }
       t.rows.push_back(row);
     }
     rep.table(t);

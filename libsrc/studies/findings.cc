@@ -128,23 +128,35 @@ void convergence(const CompareResult& r, const FindingsOptions& o,
     if (f.agrees || !(medianOfFinite(v) > o.converged_ratio * best)) continue;
     const ModelDiagnostic* d = diagnosticAt(r, m, common.back());
     if (!d) continue;
-    os << " " << methodLabel(m) << " at n_z = " << d->order << ":";
+    std::vector<std::string> parts;
     if (std::isfinite(d->validation_unexplained))
-      os << " its basis leaves " << pct(d->validation_unexplained)
-         << " of the validation states outside its span (" << pct(d->train_unexplained)
-         << " of the training states);";
+      parts.push_back("its basis leaves " + pct(d->validation_unexplained) +
+                      " of the validation states outside its span (" + pct(d->train_unexplained) +
+                      " of the training states)" +
+                      (std::isfinite(d->output_projection_loss)
+                           ? ", and the projection onto it loses " + pct(d->output_projection_loss) + " of " +
+                                 r.output_names[po]
+                           : std::string()));
     if (std::isfinite(d->median_residual))
-      os << " median one-step regression residual " << report::formatNumber(d->median_residual, 3) << ";";
-    if (d->points > 0) os << " " << d->unstable_points << " of " << d->points << " local models unstable;";
+      parts.push_back("median one-step regression residual " + report::formatNumber(d->median_residual, 3));
+    if (d->points > 0)
+      parts.push_back(std::to_string(d->unstable_points) + " of " + std::to_string(d->points) +
+                      " local models unstable");
     if (std::isfinite(d->exact_projection_error)) {
       const bool basis = d->exact_projection_error > 0.5 * d->fitted_error;
-      os << " the same basis with the exact operators gives " << pct(d->exact_projection_error) << " (fitted "
-         << pct(d->fitted_error) << "), so the "
-         << (basis ? "basis, not the regression, limits it." : "regression, not the basis, limits it.");
+      parts.push_back(
+          "the same basis with the exact operators gives " + pct(d->exact_projection_error) + " (fitted " +
+          pct(d->fitted_error) + "), so the " +
+          (basis ? "basis, not the regression, limits it" : "regression, not the basis, limits it"));
       f.values["exact_projection_" + m] = d->exact_projection_error;
-    } else {
-      os << " (store the solver's operators, `snaprom plant export-linear`, for the exact-operator check).";
+    } else if (std::isfinite(d->validation_unexplained)) {
+      parts.push_back(
+          "with the solver's operators stored (`snaprom plant export-linear`) the report also checks "
+          "the same basis with the exact operators");
     }
+    os << " " << methodLabel(m) << " at n_z = " << d->order << ":";
+    for (std::size_t i = 0; i < parts.size(); ++i) os << (i ? "; " : " ") << parts[i];
+    os << ".";
     f.values["validation_unexplained_" + m] = d->validation_unexplained;
   }
   f.text = os.str();
@@ -189,8 +201,8 @@ void gridDensity(const CompareResult& r, const FindingsOptions& o, std::vector<F
   }
   if (coarse.empty() || coarse == fine) return;
   struct Hurt {
-    double worst = 0;
-    int count = 0, lo = 0, hi = 0;
+    double worst = 0, coarse = kNaN, fine = kNaN;  // largest ratio and the errors at that order
+    int count = 0, lo = 0, hi = 0, at = 0;
   };
   std::map<std::string, Hurt> hurt;
   for (const auto* cc : s3) {
@@ -201,7 +213,7 @@ void gridDensity(const CompareResult& r, const FindingsOptions& o, std::vector<F
       for (std::size_t k = 0; k < cc->orders.size(); ++k) {
         const double a = cc->errors[k](po), b = errAt(*cf, cc->orders[k], po);
         if (!std::isfinite(a) || !std::isfinite(b) || b <= 0) continue;
-        h.worst = std::max(h.worst, a / b);
+        if (a / b > h.worst) h.worst = a / b, h.at = cc->orders[k], h.coarse = a, h.fine = b;
         if (a > o.degraded_ratio * b) {
           if (h.count++ == 0) h.lo = cc->orders[k];
           h.hi = cc->orders[k];
@@ -224,8 +236,9 @@ void gridDensity(const CompareResult& r, const FindingsOptions& o, std::vector<F
     sep = ",";
     f.values["worst_" + std::string(m)] = h.worst;
     f.values["hurt_orders_" + std::string(m)] = h.count;
-    os << " " << methodLabel(m) << " " << report::formatNumber(h.worst, 3) << "× (" << h.count
-       << " orders worse than " << report::formatNumber(o.degraded_ratio, 3) << "×";
+    os << " " << methodLabel(m) << " " << report::formatNumber(h.worst, 3) << "× at n_z = " << h.at << " ("
+       << pct(h.coarse) << " vs " << pct(h.fine) << "; " << h.count << " orders worse than "
+       << report::formatNumber(o.degraded_ratio, 3) << "×";
     if (h.count) os << ", n_z = " << h.lo << "…" << h.hi;
     os << ")";
   }

@@ -47,6 +47,24 @@ LpvModel exactProjection(const LpvModel& fitted, const std::vector<const LinearM
   return m;
 }
 
+// ‖c(ρ)(x − V z)‖² and ‖c(ρ)x‖² over a run, z = Σ_i w_i W_iᵀ x (states about the trim at ρ_k).
+void outputLoss(const LpvModel& m, const std::vector<const LinearModel*>& ops, const RomData& data,
+                const DiagnosticCase& c, int po, double& lost, double& total) {
+  const Eigen::MatrixXd X = c.run->x - stateTrimAlong(data, c.rho);
+  for (Eigen::Index k = 0; k < X.cols(); ++k) {
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(m.V.cols());
+    Eigen::RowVectorXd crow = Eigen::RowVectorXd::Zero(X.rows());
+    for (auto [i, w] : data.grid.weights(Eigen::VectorXd(c.rho.col(k)), OutOfGrid::clamp)) {
+      const Eigen::MatrixXd& W = m.points[i].W.size() ? m.points[i].W : m.V;
+      z += w * (W.transpose() * X.col(k));
+      crow += w * ops[i]->C.row(po);
+    }
+    const double y = crow.dot(X.col(k)), e = y - crow.dot(m.V * z);
+    lost += e * e;
+    total += y * y;
+  }
+}
+
 double caseError(const StudyModel& m, const DiagnosticCase& c, const RomData& data, int po, int lag) {
   const Trajectory& r = *c.run;
   const Eigen::Index M = r.u.cols() - lag;
@@ -105,14 +123,17 @@ std::vector<ModelDiagnostic> modelDiagnostics(const std::vector<MethodSweep>& sw
         d.validation_unexplained = val.percent();
       }
       std::vector<double> fitted, projected;
+      double lost = 0, total = 0;
       for (const auto& c : cases) {
         fitted.push_back(caseError(m, c, training, po, lag));
         if (exact && m.lpv && m.lpv->hasBasis()) {
           StudyModel pm = m;
           pm.lpv = std::make_shared<const LpvModel>(exactProjection(*m.lpv, operators));
           projected.push_back(caseError(pm, c, training, po, lag));
+          if (c.run->hasStates()) outputLoss(*m.lpv, operators, training, c, po, lost, total);
         }
       }
+      if (total > 0) d.output_projection_loss = 100.0 * std::sqrt(lost / total);
       d.fitted_error = medianOfFinite(fitted);
       d.exact_projection_error = medianOfFinite(projected);
       out.push_back(std::move(d));

@@ -8,7 +8,10 @@
 //   * with the solver's operators stored in the dataset (`plant export-linear`): the error of the
 //     same basis with the exact operators, F_j = W_jᵀA_jV, G_j = W_jᵀB_j, L_j = W_jᵀR_j, H_j = C_jV
 //     (W_j = V for IOROM: Galerkin; BMD's W_j: Petrov–Galerkin), simulated like the fitted model.
-//     When this error is as large as the fitted model's, the basis — not the regression — limits it.
+//     When this error is as large as the fitted model's, the basis — not the regression — limits it;
+//     and the share of the primary output the projection itself loses on the validation states,
+//     ‖c_j(x − V W_jᵀx)‖ / ‖c_j x‖ (c_j the output row of C_j, interpolated along ρ): a basis can
+//     span most of the state norm and still miss the few states an output is made of.
 #include <Eigen/Dense>
 #include <limits>
 #include <string>
@@ -32,6 +35,7 @@ struct ModelDiagnostic {
   double train_unexplained = kNaN;       // % of the training states outside span(V) (LPV models)
   double validation_unexplained = kNaN;  // % of the validation runs' states outside span(V)
   double exact_projection_error = kNaN;  // median over the cases of the primary-output error (%)
+  double output_projection_loss = kNaN;  // % of the primary output lost by x → V W_jᵀ x (operators)
   double fitted_error = kNaN;            // the fitted model's median error on the same cases (%)
 };
 

@@ -221,12 +221,14 @@ TEST(Compare, DiagnosticsOnTheExactSystem) {
       EXPECT_LT(dg.train_unexplained, kSpanPercent);
       EXPECT_LT(dg.validation_unexplained, kSpanPercent);
       EXPECT_LT(dg.exact_projection_error, kExactPercent);
+      EXPECT_LT(dg.output_projection_loss, kSpanPercent);
       EXPECT_LT(dg.fitted_error, kExactPercent);
       EXPECT_LT(dg.max_residual, 1e-10);
       EXPECT_EQ(dg.unstable_points, 0);
     } else {
       EXPECT_GT(dg.train_unexplained, 1.0);
       EXPECT_GT(dg.validation_unexplained, 1.0);
+      EXPECT_GT(dg.output_projection_loss, 1.0);
       EXPECT_FALSE(dg.exact_projection_error < 1.0);  // may diverge (inf/NaN): not exact either way
     }
   }

@@ -64,7 +64,9 @@ TEST(Findings, GridDensityStatementFollowsTheNumbers) {
     EXPECT_DOUBLE_EQ(f->values.at("worst_bmd"), 5.0);
     EXPECT_EQ(f->values.at("hurt_orders_bmd"), 4);
     EXPECT_EQ(f->values.at("hurt_orders_admdc"), 0);
-    EXPECT_NE(f->text.find("BMD 5.00× (4 orders worse than 2.00×, n_z = 25…28)"), std::string::npos)
+    EXPECT_NE(
+        f->text.find("BMD 5.00× at n_z = 25 (2.00 % vs 0.400 %; 4 orders worse than 2.00×, n_z = 25…28)"),
+        std::string::npos)
         << f->text;
     EXPECT_NE(f->text.find("hurts BMD more than aDMDc"), std::string::npos) << f->text;
     EXPECT_NE(f->text.find("not IOROM"), std::string::npos) << f->text;
@@ -107,6 +109,7 @@ CompareResult s2Result(double iorom_high, double iorom_exact_projection) {
   d.validation_unexplained = 20.0;
   d.fitted_error = iorom_high;
   d.exact_projection_error = iorom_exact_projection;
+  d.output_projection_loss = 51.0;
   r.diagnostics.push_back(d);
   return r;
 }
@@ -135,6 +138,7 @@ TEST(Findings, LowOrderAndConvergenceFollowTheNumbers) {
   EXPECT_NE(conv->text.find("IOROM at n_z = 30: its basis leaves 20.0 % of the validation states"),
             std::string::npos)
       << conv->text;
+  EXPECT_NE(conv->text.find("the projection onto it loses 51.0 % of eta1"), std::string::npos) << conv->text;
   EXPECT_NE(conv->text.find("3 of 16 local models unstable"), std::string::npos) << conv->text;
   EXPECT_NE(conv->text.find("basis, not the regression"), std::string::npos) << conv->text;
   // The exact-operator projection nearly exact (0.2 %) while the fit is at 50 %: the regression.
