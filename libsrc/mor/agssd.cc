@@ -31,14 +31,24 @@ double gridModelDistance(const StateSpace& a, const StateSpace& b, ModalDistance
 }
 
 AgssdResult agssd(const ModalAlignmentResult& al, const Grid& grid, const AgssdOptions& opt) {
+  return agssd(al.aligned, grid, al.sigma, opt);
+}
+
+AgssdResult agssd(const std::vector<StateSpace>& G, const Grid& grid, double sigma, const AgssdOptions& opt) {
   opt.validate();
   AgssdResult r;
-  const Eigen::Index p = static_cast<Eigen::Index>(al.aligned.size());
-  if (p == 0) throw InputError("AGSSD: empty aligned grid");
+  const Eigen::Index p = static_cast<Eigen::Index>(G.size());
+  if (p == 0) throw InputError("AGSSD: empty grid");
   if (grid.size() != p || grid.dimension() != 1)
-    throw InputError("AGSSD: needs a 1-D grid with one point per aligned model (" +
-                     std::to_string(grid.size()) + " points, " + std::to_string(p) + " models)");
-  const auto& G = al.aligned;
+    throw InputError("AGSSD: needs a 1-D grid with one point per model (" + std::to_string(grid.size()) +
+                     " points, " + std::to_string(p) + " models)");
+  for (Eigen::Index i = 1; i < p; ++i)
+    if (G[i].nx() != G[0].nx() || G[i].nu() != G[0].nu() || G[i].ny() != G[0].ny() || G[i].dt != G[0].dt)
+      throw InputError("AGSSD: model " + std::to_string(i) + " has n_x/n_u/n_y/dt " +
+                       std::to_string(G[i].nx()) + "/" + std::to_string(G[i].nu()) + "/" +
+                       std::to_string(G[i].ny()) + "/" + std::to_string(G[i].dt) + ", model 0 has " +
+                       std::to_string(G[0].nx()) + "/" + std::to_string(G[0].nu()) + "/" +
+                       std::to_string(G[0].ny()) + "/" + std::to_string(G[0].dt));
   const bool cont = G[0].continuous();
   if (cont && opt.distance == ModalDistance::h2 && opt.ignore_feedthrough) {
     for (Eigen::Index i = 1; i < p; ++i)
@@ -50,7 +60,7 @@ AgssdResult agssd(const ModalAlignmentResult& al, const Grid& grid, const AgssdO
   }
   auto dist = [&](const StateSpace& a, const StateSpace& b) {
     ++r.distance_evaluations;
-    return gridModelDistance(a, b, opt.distance, al.sigma, opt.ignore_feedthrough);
+    return gridModelDistance(a, b, opt.distance, sigma, opt.ignore_feedthrough);
   };
   auto interp = [&](Eigen::Index a, Eigen::Index b, Eigen::Index j) {
     const double t = (grid.value(j) - grid.value(a)) / (grid.value(b) - grid.value(a));

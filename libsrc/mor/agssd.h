@@ -5,7 +5,8 @@
 // ‖G^i − G^{i+k}‖ (criterion `endpoint`); criterion `interpolation` instead requires every dropped point
 // to be reproduced within δ by linear interpolation of the aligned modal realization between the kept
 // neighbours — what the reduced grid is used for. Both report the interpolation error of every dropped
-// point. Input: an aligned grid (modal_alignment.h), so that interpolation is meaningful.
+// point. Input: an aligned grid (modal_alignment.h), or models in one state coordinate system, so that
+// interpolation is meaningful.
 #include <Eigen/Dense>
 #include <string>
 #include <vector>
@@ -38,6 +39,14 @@ struct AgssdResult {
 };
 
 AgssdResult agssd(const ModalAlignmentResult& aligned, const Grid& grid, const AgssdOptions& options = {});
+
+// The same on any models that share one state coordinate system, so that entry-wise interpolation of
+// (A, B, C, D) is meaningful: linearisations of one simulator (the plant's exact operators, whose states
+// are the same panels and modes at every speed), reduced models with one fixed basis V, or an aligned
+// modal grid (the overload above, with the alignment's σ). `sigma` shifts the norms (0: plain norms,
+// the models must then be stable).
+AgssdResult agssd(const std::vector<StateSpace>& models, const Grid& grid, double sigma,
+                  const AgssdOptions& options = {});
 
 // σ-shifted distance between two aligned grid models (the whole models, not per mode).
 double gridModelDistance(const StateSpace& a, const StateSpace& b, ModalDistance d, double sigma,
