@@ -39,16 +39,25 @@ inline void rowBlockAxpy(const double* A, Eigen::Index m, Eigen::Index n, const 
 void addMatVec(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::MatrixXd>& X,
                Eigen::Ref<Eigen::MatrixXd> Y, double alpha = 1.0) {
   const Eigen::Index m = A.rows(), n = A.cols(), nb = X.cols();
-  Eigen::Index i0 = 0;
-  auto blocks = [&](auto width) {
-    constexpr int R = decltype(width)::value;
-    for (; i0 + R <= m; i0 += R)
-      for (Eigen::Index c = 0; c < nb; ++c)
-        rowBlockAxpy<R>(A.data() + i0, m, n, X.col(c).data(), Y.col(c).data() + i0, alpha);
-  };
-  blocks(std::integral_constant<int, 32>());
-  blocks(std::integral_constant<int, 8>());
-  blocks(std::integral_constant<int, 1>());
+  if (m == 0) return;
+  // Column panels of ~128 KiB stream A once in memory order (large A_w is bandwidth-bound); within
+  // a panel the row blocks keep their partial sums in registers. Summation per entry stays in
+  // column order.
+  const Eigen::Index panel = std::max<Eigen::Index>(8, 16384 / m);
+  for (Eigen::Index j0 = 0; j0 < n; j0 += panel) {
+    const Eigen::Index nj = std::min(panel, n - j0);
+    const double* Ap = A.data() + j0 * m;
+    Eigen::Index i0 = 0;
+    auto blocks = [&](auto width) {
+      constexpr int R = decltype(width)::value;
+      for (; i0 + R <= m; i0 += R)
+        for (Eigen::Index c = 0; c < nb; ++c)
+          rowBlockAxpy<R>(Ap + i0, m, nj, X.col(c).data() + j0, Y.col(c).data() + i0, alpha);
+    };
+    blocks(std::integral_constant<int, 32>());
+    blocks(std::integral_constant<int, 8>());
+    blocks(std::integral_constant<int, 1>());
+  }
 }
 
 // a · x over m entries in a fixed order (8 interleaved partial sums, then a fixed reduction), so the
