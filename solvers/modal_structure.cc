@@ -10,34 +10,34 @@ namespace snaprom {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
+// Legendre P_n(t) and P_{n−1}(t) by the three-term recurrence.
+void legendre(int n, double t, double& pn, double& pn1) {
+  double p0 = 1.0, p1 = t;
+  for (int k = 2; k <= n; ++k) {
+    const double p2 = ((2.0 * k - 1.0) * t * p1 - (k - 1.0) * p0) / k;
+    p0 = p1;
+    p1 = p2;
+  }
+  pn = p1;
+  pn1 = p0;
+}
+
 // Gauss–Legendre nodes and weights on [0, s] (Newton on P_n, Golub–Welsch-free).
 void gaussLegendre(int n, double s, Eigen::VectorXd& x, Eigen::VectorXd& w) {
   x.resize(n);
   w.resize(n);
   for (int i = 0; i < n; ++i) {
     double t = std::cos(kPi * (i + 0.75) / (n + 0.5));
-    double dp = 0.0;
+    double p1 = 0.0, p0 = 0.0, dp = 0.0;
     for (int it = 0; it < 100; ++it) {
-      double p0 = 1.0, p1 = t;
-      for (int k = 2; k <= n; ++k) {
-        const double p2 = ((2.0 * k - 1.0) * t * p1 - (k - 1.0) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
+      legendre(n, t, p1, p0);
       dp = n * (t * p1 - p0) / (t * t - 1.0);
       const double dt = p1 / dp;
       t -= dt;
       if (std::abs(dt) < 1e-16) break;
     }
-    {
-      double p0 = 1.0, p1 = t;
-      for (int k = 2; k <= n; ++k) {
-        const double p2 = ((2.0 * k - 1.0) * t * p1 - (k - 1.0) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      dp = n * (t * p1 - p0) / (t * t - 1.0);
-    }
+    legendre(n, t, p1, p0);
+    dp = n * (t * p1 - p0) / (t * t - 1.0);
     x[i] = 0.5 * s * (1.0 - t);
     w[i] = s / ((1.0 - t * t) * dp * dp);
   }
