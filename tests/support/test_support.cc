@@ -120,6 +120,10 @@ std::string slurp(const fs::path& p) {
 }
 }  // namespace
 
+std::string readText(const fs::path& path) {
+  return slurp(path);
+}
+
 CliResult runCli(const std::string& args, const fs::path& cwd) {
   CliResult r;
   TempDir tmp;

@@ -57,6 +57,8 @@ CliResult runCli(const std::string& args, const std::filesystem::path& cwd = {})
 std::string cliPath();
 // Path of the source tree (for datasets/ configs etc.).
 std::filesystem::path sourceDir();
+// The whole content of a text file ("" when it cannot be read).
+std::string readText(const std::filesystem::path& path);
 
 }  // namespace snaprom::test
 
