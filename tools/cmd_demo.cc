@@ -13,6 +13,7 @@
 #include "io/dataset_file.h"
 #include "lpv/model_file.h"
 #include "solvers/dataset_generator.h"
+#include "stage_progress.h"
 #include "studies/compare.h"
 
 namespace snaprom::cli {
@@ -41,36 +42,25 @@ Runner setup(CLI::App& sub, Context& ctx) {
       throw FileError(a->dir, "", "parent folder does not exist");
     std::filesystem::create_directories(dir);
     const CompareOptions co = compareOptionsFrom(a->compare);
-    const Progress bar = ctx.progress();
-    // Stage progress: one bar over the whole job, with the sub-stage named.
-    const std::size_t stages = 4;
-    std::size_t stage = 0;
-    auto stageProgress = [&](const std::string& name) -> Progress {
-      const std::size_t s = stage;
-      return [bar, s, stages, name](const std::string& what, std::size_t done, std::size_t total) {
-        if (!bar) return;
-        const double f = total ? double(done) / double(total) : 1.0;
-        bar("demo: " + name + " (" + what + ")", static_cast<std::size_t>(1000 * (s + f)), 1000 * stages);
-      };
-    };
+    StageProgress stages(ctx.progress(), "demo", 4);
 
     DatasetGeneratorOptions go;  // the standard set (datasets/standard/)
-    const DatasetGeneratorResult gen = generateDataset(go, stageProgress("plant"));
+    const DatasetGeneratorResult gen = generateDataset(go, stages.stage("plant"));
     const double t_gen = elapsed();
-    ++stage;
+    stages.next();
     if (!a->no_dataset) {
       WriteOptions wo;
       wo.chunk_rows = 1 << 20;
-      wo.progress = stageProgress("writing std.h5");
+      wo.progress = stages.stage("writing std.h5");
       writeDataset(gen.dataset, (dir / "std.h5").string(), wo);
     }
-    ++stage;
+    stages.next();
     const CompareResult r =
-        runComparison(gen.dataset, co, stageProgress("fit + studies"), "built-in wing plant (REF)");
-    ++stage;
+        runComparison(gen.dataset, co, stages.stage("fit + studies"), "built-in wing plant (REF)");
+    stages.next();
     comparisonReport(r).write(dir / "report");
-    ++stage;
-    if (bar) bar("demo: done", 1000 * stages, 1000 * stages);
+    stages.next();
+    stages.done();
     const double total = elapsed();
     for (const auto& w : gen.warnings) ctx.warn(w.message);
     if (ctx.json) {
