@@ -1,21 +1,12 @@
 // `snaprom mpc --model M.h5 --case {lift,bending} -o OUT_DIR`: closed-loop MPC with the full-order
-// built-in wing (seed 003 Sec. 4.4, SPEC §9). Scenario (documented here, written to summary.json):
-//  * speed schedule: 27 m/s for 1 s, 1 − cos ramp to 50 m/s over [1, 4] s, 50 m/s to the end (6 s);
-//    the plant is the linear interpolation in V of the exact plants at 20, 22, …, 50 m/s;
-//  * disturbances on α: a 1 − cos gust of 0.5 s and 1° peak starting at 4.5 s (at the top speed) plus
-//    Dryden vertical turbulence (σ = 0.1 m/s, L = 10 m, at 50 m/s, seeded) divided by V; unmeasured;
-//  * only the symmetric morphing input F_s is controlled; normalised input F_s,n = F_s / s_F with
-//    s_F = 3 mm / (c (1 − ξ_h)) rad (1 unit = 3 mm trailing-edge displacement, the seed's ±3 ↔ ±9 mm),
-//    |F_s,n| ≤ 3; the weights M, MΔ act on the normalised input;
-//  * tracked output: δC_L (lift) or η1 (first bending amplitude), normalised by y_s = |static gain of
-//    the exact plant at 27 m/s from F_s| · 3 s_F (1 = the output change of F_s,n = 3), so that the
-//    seed's weights act on O(1) quantities; reference: smooth (1 − cos, 0.3 s) steps to +0.5, −0.5,
-//    +0.25 (normalised) at 0.5, 2.5 and 4 s (times scale with --duration);
-//  * N_c = 10, weights: lift N = 1300, M = 10, MΔ = 0.1; bending N = 13000, M = 10, MΔ = 0.1.
-// The ROM state is the projection of the plant state (lpv initialReducedState: W(ρ)ᵀ(x − x̄) or
-// V⁺(x − x̄)); the reference MPC uses the plant's exact operators (n_z = n_x, z = x).
-// Writes OUT_DIR/<case>.csv, <case>.h5, <case>.svg and <case>_summary.json; prints J_CL and the
-// factor J_CL(model) / J_CL(exact).
+// built-in wing (seed 003 Sec. 4.4, SPEC §9); the scenario is documented in tools/mpc_scenario.h and
+// written to <case>_summary.json. M.h5 is an LPV model (IOROM, BMD: seed 003 eq. (20)) or an aDMDc /
+// DMDc bank (parallel members, interpolated outputs: mpc/bank_prediction.h).
+// Writes OUT_DIR/<case>.csv, <case>.h5, <case>.svg (tracked output), <case>_input.svg and
+// <case>_summary.json; prints J_CL and the factor J_CL(model) / J_CL(exact).
+// `snaprom mpc --study [--dataset D.h5] -o OUT_DIR`: the Fig. 9 study (tools/mpc_study.h) on the
+// given dataset or on the standard plant set generated in-process; report folder as `compare`.
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -27,340 +18,359 @@
 #include "command.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/dataset_file.h"
 #include "io/h5.h"
-#include "lpv/lpv_simulator.h"
 #include "lpv/model_file.h"
-#include "mpc/closed_loop.h"
-#include "signals/dryden.h"
-#include "signals/gust.h"
-#include "solvers/frozen_plant.h"
-#include "solvers/wing_config.h"
+#include "model_bank.h"
+#include "mpc_scenario.h"
+#include "mpc_study.h"
+#include "report/svg_plot.h"
+#include "solvers/dataset_generator.h"
+#include "stage_progress.h"
+#include "studies/compare.h"
 
 namespace snaprom::cli {
 namespace {
 
 struct Args {
-  std::string model, case_name = "lift", output, backend = "own", plant_config;
-  double duration = 6.0, turbulence_sigma = 0.1;
-  int horizon = 10;
-  unsigned long seed = 1;
-  bool no_exact = false, known_schedule = false;
+  std::string model, output, plant_config;
+  MpcScenarioOptions scenario;
+  bool no_exact = false;
+  // --study
+  bool study = false;
+  std::string dataset, generator_config, methods = "admdc,iorom,bmd", orders = "6,8,10,14,20,30,40",
+                                         cases = "lift,bending";
 };
 
-// The V-interpolated full-order plant: Σ_j w_j(V) step_j (all plants are linear, same state layout).
-class InterpolatedWing final : public ClosedLoopPlant {
- public:
-  InterpolatedWing(const nlohmann::json& cfg, const std::vector<double>& speeds) : speeds_(speeds) {
-    for (double v : speeds) plants_.push_back(makeWingPlant(cfg, v));
-    xa_.setZero(nx());
+nlohmann::json readJsonFile(const std::string& path) {
+  nlohmann::json j = nlohmann::json::object();
+  if (path.empty()) return j;
+  std::ifstream in(path);
+  if (!in) throw FileError(path, "", "cannot read");
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    throw FileError(path, "", std::string("not valid JSON: ") + e.what());
   }
-  Eigen::Index nx() const override { return plants_[0]->nx(); }
-  Eigen::Index nu() const override { return plants_[0]->nu(); }
-  Eigen::Index ny() const override { return plants_[0]->ny(); }
-  void step(double rho, const Eigen::Ref<const Eigen::VectorXd>& x,
-            const Eigen::Ref<const Eigen::VectorXd>& uk, const Eigen::Ref<const Eigen::VectorXd>& uk1,
-            Eigen::Ref<Eigen::VectorXd> xn) override {
-    const auto [i, t] = bracket(rho);
-    plants_[i]->step(x, uk, uk1, xn);
-    if (t > 0.0) {
-      plants_[i + 1]->step(x, uk, uk1, xa_);
-      xn = (1.0 - t) * xn + t * xa_;
-    }
-  }
-  void output(double rho, const Eigen::Ref<const Eigen::VectorXd>& x,
-              const Eigen::Ref<const Eigen::VectorXd>& uk, const Eigen::Ref<const Eigen::VectorXd>& uk1,
-              Eigen::Ref<Eigen::VectorXd> y) override {
-    const auto [i, t] = bracket(rho);
-    y = plants_[i]->output(x, uk, uk1);
-    if (t > 0.0) y = (1.0 - t) * y + t * plants_[i + 1]->output(x, uk, uk1);
-  }
-  const std::vector<std::unique_ptr<FrozenPlant>>& plants() const { return plants_; }
-
- private:
-  std::pair<std::size_t, double> bracket(double v) const {
-    v = std::clamp(v, speeds_.front(), speeds_.back());
-    std::size_t i = 0;
-    while (i + 2 < speeds_.size() && v > speeds_[i + 1]) ++i;
-    return {i, (v - speeds_[i]) / (speeds_[i + 1] - speeds_[i])};
-  }
-  std::vector<double> speeds_;
-  std::vector<std::unique_ptr<FrozenPlant>> plants_;
-  Eigen::VectorXd xa_;
-};
-
-double smoothStep(double t, double t0, double width) {
-  if (t <= t0) return 0.0;
-  if (t >= t0 + width) return 1.0;
-  return 0.5 - 0.5 * std::cos(M_PI * (t - t0) / width);
+  return j;
 }
 
-// Exact operators at every plant speed as an LpvModel (n_z = n_x, zero trims).
-LpvModel exactModel(const InterpolatedWing& plant, const std::vector<double>& speeds) {
-  LpvModel m;
-  m.method = "exact";
-  m.dt = plant.plants()[0]->dt();
-  m.grid = Grid::fromValues(speeds, "V");
-  m.out_of_grid = OutOfGrid::clamp;
-  for (const auto& p : plant.plants()) {
-    const PlantMatrices op = p->explicitOperators();
-    LocalModel lm;
-    lm.F = op.A;
-    lm.G = op.B;
-    lm.L = op.R;
-    lm.H = op.C;
-    lm.D = op.D;
-    lm.P = op.P.size() ? op.P : Eigen::MatrixXd::Zero(op.C.rows(), op.B.cols());
-    lm.zbar = Eigen::VectorXd::Zero(op.A.rows());
-    lm.ubar = Eigen::VectorXd::Zero(op.B.cols());
-    lm.ybar = Eigen::VectorXd::Zero(op.C.rows());
-    m.points.push_back(lm);
-  }
-  return m;
+void writeSvgFile(const std::string& path, const std::string& svg) {
+  report::writeFileAtomic(path, svg);
 }
 
-// Minimal SVG: one panel per series group, polylines, axis labels and min/max ticks.
-void writeSvg(
-    const std::string& path, const Eigen::RowVectorXd& t,
-    const std::vector<std::pair<std::string, std::vector<std::pair<std::string, Eigen::RowVectorXd>>>>&
-        panels) {
-  const double W = 820, H = 260, L = 70, R = 160, T = 25, B = 35;
-  const char* colors[] = {"#000000", "#d62728", "#1f77b4", "#2ca02c", "#9467bd"};
-  std::ofstream o(path);
-  if (!o) throw FileError(path, "", "cannot write the plot");
-  o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H * panels.size()
-    << "' font-family='sans-serif' font-size='12'>\n";
-  for (std::size_t p = 0; p < panels.size(); ++p) {
-    const double y0 = p * H;
-    double lo = 1e300, hi = -1e300;
-    for (const auto& s : panels[p].second)
-      lo = std::min(lo, s.second.minCoeff()), hi = std::max(hi, s.second.maxCoeff());
-    if (hi - lo < 1e-300) hi = lo + 1.0;
-    const double tx = (W - L - R) / (t(t.size() - 1) - t(0)), ty = (H - T - B) / (hi - lo);
-    o << "<rect x='" << L << "' y='" << y0 + T << "' width='" << W - L - R << "' height='" << H - T - B
-      << "' fill='none' stroke='#888'/>\n";
-    o << "<text x='" << L << "' y='" << y0 + 16 << "'>" << panels[p].first << "</text>\n";
-    o << "<text x='" << 4 << "' y='" << y0 + T + 10 << "'>" << std::setprecision(4) << hi << "</text>\n";
-    o << "<text x='" << 4 << "' y='" << y0 + H - B << "'>" << lo << "</text>\n";
-    o << "<text x='" << (W - R) / 2 << "' y='" << y0 + H - 8 << "'>t (s)</text>\n";
-    for (std::size_t s = 0; s < panels[p].second.size(); ++s) {
-      const auto& [name, v] = panels[p].second[s];
-      o << "<polyline fill='none' stroke-width='1.2' stroke='" << colors[s % 5] << "' points='";
-      const Eigen::Index stride = std::max<Eigen::Index>(1, t.size() / 1500);
-      for (Eigen::Index k = 0; k < t.size(); k += stride)
-        o << L + (t(k) - t(0)) * tx << "," << y0 + H - B - (v(k) - lo) * ty << " ";
-      o << "'/>\n<text x='" << W - R + 8 << "' y='" << y0 + T + 14 + 16 * s << "' fill='" << colors[s % 5]
-        << "'>" << name << "</text>\n";
-    }
+report::Series series(const std::string& label, const Eigen::RowVectorXd& t, const Eigen::RowVectorXd& v,
+                      const std::string& color, bool dashed = false) {
+  report::Series s;
+  s.label = label;
+  s.color = color;
+  s.dashed = dashed;
+  const Eigen::Index stride = std::max<Eigen::Index>(1, t.size() / 1500);
+  for (Eigen::Index k = 0; k < t.size(); k += stride) {
+    s.x.push_back(t(k));
+    s.y.push_back(v(k));
   }
-  o << "</svg>\n";
+  return s;
+}
+
+// One model in the closed loop (the original `snaprom mpc`).
+int runSingle(const Args& a, Context& ctx) {
+  if (a.model.empty()) throw OptionError("model", "\"\"", "--model M.h5 is required (or --study)");
+  const ModelFileContent content = readModelFileContent(a.model);
+  const bool bank = isBankMethod(content.lpv.method) && !content.bank.empty();
+  const std::string method = content.lpv.method;
+  AdmdcBank b;
+  LpvModel model;
+  if (bank) {
+    b = bankFromContent(content, a.model);
+  } else {
+    model = readModelFile(a.model);
+    if (!model.hasBasis())
+      throw FileError(a.model, "basis/V", "the MPC needs the model basis to project the plant state");
+  }
+  const Eigen::Index nz = bank ? b.members.front().model.nz() : model.nz();
+  ctx.info("assembling the wing at 16 speeds");
+  InterpolatedWing plant(readJsonFile(a.plant_config));
+  const Eigen::Index rows = bank ? b.members.front().Uhat.rows() : model.V.rows();
+  const Eigen::Index nu = bank ? b.members.front().model.nu() : model.nu();
+  if (rows != plant.nx() || nu != plant.nu())
+    throw FileError(a.model, bank ? "bank/Uhat" : "basis/V",
+                    std::to_string(rows) + " states / " + std::to_string(nu) +
+                        " inputs, the wing has n_x = " + std::to_string(plant.nx()) +
+                        ", n_u = " + std::to_string(plant.nu()) +
+                        (bank && rows == 0 ? " (bank stored without bases: refit without --no-basis)" : ""));
+  const MpcCase c = makeMpcCase(a.scenario, plant);
+  ctx.info("closed loop with " + method + " (n_z = " + std::to_string(nz) +
+           (bank ? ", bank of " + std::to_string(b.members.size()) + " members" : "") + ")");
+  double est_ms = 0.0;
+  const ClosedLoopResult res =
+      bank ? runBankLoop(plant, b, c, &est_ms) : runLpvLoop(plant, model, c, &est_ms);
+  ClosedLoopResult ref;
+  if (!a.no_exact) {
+    ctx.info("closed loop with the exact operators (n_z = " + std::to_string(plant.nx()) + ")");
+    ref = runExactLoop(plant, plant.exactModel(), c);
+  }
+  const std::string& cn = a.scenario.case_name;
+  const int fs = c.fs, tracked = c.tracked;
+  const double s_F = c.s_F;
+  const ClosedLoopScenario& sc = c.scenario;
+  const Eigen::Index T = sc.rho.size() - 1;
+  std::filesystem::create_directories(a.output);
+  const std::string base = (std::filesystem::path(a.output) / cn).string();
+  const Eigen::RowVectorXd& t = c.t;
+  {
+    std::ostringstream csv;
+    csv << "t,V,alpha_disturbance,Fs_norm,y,reference,y_predicted,step_ms";
+    if (!a.no_exact) csv << ",Fs_norm_exact,y_exact,step_ms_exact";
+    csv << "\n" << std::setprecision(10);
+    for (Eigen::Index k = 0; k <= T; ++k) {
+      csv << t(k) << "," << sc.rho(k) << "," << sc.inputs(0, k) << "," << res.u(fs, k) / s_F << ","
+          << res.y(tracked, k) << "," << sc.reference(0, k) << "," << res.predicted(0, k) << ","
+          << res.step_ms(k);
+      if (!a.no_exact) csv << "," << ref.u(fs, k) / s_F << "," << ref.y(tracked, k) << "," << ref.step_ms(k);
+      csv << "\n";
+    }
+    report::writeFileAtomic(base + ".csv", csv.str());
+  }
+  {
+    AtomicFile out(base + ".h5", {a.model});
+    h5::File f = h5::File::create(out.tempPath());
+    auto root = f.root();
+    root.setAttribute("format", "snaprom-mpc");
+    root.setAttribute("case", cn);
+    root.setAttribute("model", a.model);
+    auto write = [&](const std::string& g, const ClosedLoopResult& r) {
+      auto grp = root.createGroup(g);
+      grp.writeMatrix("y", r.y, h5::Layout::time_major);
+      grp.writeMatrix("u", r.u, h5::Layout::time_major);
+      grp.writeMatrix("reference", r.reference, h5::Layout::time_major);
+      grp.writeMatrix("step_ms", r.step_ms, h5::Layout::time_major);
+      grp.setAttribute("J_CL", r.J_CL);
+    };
+    root.writeMatrix("t", t, h5::Layout::time_major);
+    root.writeMatrix("rho", sc.rho, h5::Layout::time_major);
+    write("model", res);
+    if (!a.no_exact) write("exact", ref);
+    f.close();
+    out.commit();
+  }
+  {
+    const double ys = c.amp;
+    std::vector<report::Series> yp = {series("reference", t, sc.reference.row(0) / ys, "#000000"),
+                                      series(method, t, res.y.row(tracked) / ys, report::paletteColor(0))};
+    std::vector<report::Series> up = {series(method, t, res.u.row(fs) / s_F, report::paletteColor(0))};
+    if (!a.no_exact) {
+      yp.push_back(series("exact", t, ref.y.row(tracked) / ys, report::paletteColor(1), true));
+      up.push_back(series("exact", t, ref.u.row(fs) / s_F, report::paletteColor(1), true));
+    }
+    report::PlotOptions po;
+    po.width = 900;
+    po.height = 320;
+    po.xlabel = "t (s)";
+    po.title = cn + " tracking, " + method + " n_z = " + std::to_string(nz);
+    po.ylabel = std::string(c.lift ? "delta C_L" : "eta_1") + " / y_s";
+    writeSvgFile(base + ".svg", report::linePlot(yp, po));
+    po.title = "F_s (normalised, |F_s| <= 3)";
+    po.ylabel = "F_s / s_F";
+    writeSvgFile(base + "_input.svg", report::linePlot(up, po));
+  }
+  nlohmann::json j = loopJson(res);
+  j.update({{"case", cn},
+            {"model", a.model},
+            {"method", method},
+            {"order", nz},
+            {"bank_members", bank ? static_cast<int>(b.members.size()) : 0},
+            {"median_estimator_ms", est_ms},
+            {"input_scale_rad_per_unit", s_F},
+            {"output_scale", c.amp},
+            {"J_CL_note", "normalised output (÷ output_scale) and input (÷ input_scale) units"},
+            {"backend", a.scenario.backend},
+            {"horizon", a.scenario.horizon},
+            {"known_schedule", a.scenario.known_schedule},
+            {"weights",
+             {{"N", c.N_weight}, {"M", a.scenario.input_weight}, {"M_delta", a.scenario.rate_weight}}}});
+  if (!a.no_exact) {
+    j["J_CL_exact"] = ref.J_CL;
+    j["factor_vs_exact"] = res.J_CL / ref.J_CL;
+    j["median_step_ms_exact"] = ref.median_step_ms;
+    j["tracking_rms_exact"] = ref.tracking_rms(0);
+  }
+  report::writeFileAtomic(base + "_summary.json", j.dump(2) + "\n");
+  if (ctx.json) {
+    printJson(j);
+  } else {
+    std::cout << res.summary() << "\n";
+    if (!a.no_exact)
+      std::cout << "exact operators: " << ref.summary() << "\nJ_CL(" << method
+                << ") / J_CL(exact) = " << res.J_CL / ref.J_CL << "\n";
+  }
+  return 0;
+}
+
+std::vector<std::string> splitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+// The Fig. 9 study.
+int runStudy(const Args& a, Context& ctx) {
+  const auto t0 = std::chrono::steady_clock::now();
+  MpcStudyOptions o;
+  o.methods = methodsFromList(a.methods);
+  o.orders = CompareOptions::parseOrders(a.orders);
+  o.cases = splitList(a.cases);
+  o.scenario = a.scenario;
+  o.exact = !a.no_exact;
+  o.validate();
+  const std::filesystem::path out(a.output);
+  if (!out.parent_path().empty() && !std::filesystem::is_directory(out.parent_path()))
+    throw FileError(a.output, "", "parent folder does not exist");
+  if (!a.dataset.empty() && !a.generator_config.empty())
+    throw OptionError("generator-config", a.generator_config,
+                      "give --dataset or --generator-config, not both");
+  StageProgress stages(ctx.progress(), "mpc study", 3);
+  Dataset d;
+  std::string name;
+  nlohmann::json wing = readJsonFile(a.plant_config);
+  if (!a.dataset.empty()) {
+    ReadOptions ro;
+    ro.sweeps = false;
+    ro.models = false;
+    reportProgress(stages.stage("reading"), a.dataset, 0, 1);
+    d = readDataset(a.dataset, ro);
+    name = std::filesystem::path(a.dataset).filename().string();
+    const auto it = d.attributes.find("generator_options");
+    if (it != d.attributes.end() && a.plant_config.empty()) {
+      const DatasetGeneratorOptions g = DatasetGeneratorOptions::fromJson(nlohmann::json::parse(it->second));
+      if (g.plant != "wing")
+        throw FileError(a.dataset, "generator_options",
+                        "plant '" + g.plant + "': the MPC study needs the wing");
+      wing = g.wing;
+    } else if (it == d.attributes.end() && a.plant_config.empty()) {
+      ctx.warn(a.dataset + ": no generator_options attribute; closing the loop with the REF wing");
+    }
+  } else {
+    DatasetGeneratorOptions g;
+    if (!a.generator_config.empty()) g = DatasetGeneratorOptions::fromJson(readJsonFile(a.generator_config));
+    g.validation = false;  // the study needs training and Gramian runs only
+    g.sweeps = false;
+    if (g.plant != "wing") throw OptionError("generator-config", a.generator_config, "plant must be wing");
+    if (!a.plant_config.empty() && !a.generator_config.empty())
+      throw OptionError("plant-config", a.plant_config,
+                        "the wing comes from --generator-config; give one of them");
+    if (!a.plant_config.empty()) g.wing = wing;
+    wing = g.wing;
+    DatasetGeneratorResult gen = generateDataset(g, stages.stage("plant set"));
+    for (const auto& w : gen.warnings) ctx.warn(w.message);
+    d = std::move(gen.dataset);
+    name = "built-in wing plant set (generated in-process)";
+  }
+  stages.next();
+  reportProgress(stages.stage("wing"), "assembling the closed-loop plant", 0, 1);
+  InterpolatedWing plant(wing);
+  const MpcStudyResult r = runMpcStudy(d, plant, o, stages.stage("fits and closed loops"), name);
+  stages.next();
+  reportProgress(stages.stage("report"), "writing", 0, 1);
+  report::Report rep = mpcStudyReport(r);
+  rep.write(out);
+  nlohmann::json j;
+  j["dataset"] = r.dataset;
+  j["reference"] = r.reference;
+  j["reference_J"] = r.reference_J;
+  j["skipped"] = r.skipped;
+  j["fit_seconds"] = r.fit_seconds;
+  nlohmann::json ex = nlohmann::json::object();
+  for (const auto& [cn, x] : r.exact) ex[cn] = loopJson(x);
+  j["exact"] = ex;
+  nlohmann::json es = nlohmann::json::array();
+  for (const auto& e : r.entries) {
+    nlohmann::json je = loopJson(e.loop);
+    je.update({{"case", e.case_name},
+               {"method", e.method},
+               {"order", e.order},
+               {"ratio", e.ratio},
+               {"factor_vs_exact", e.factor_exact},
+               {"median_estimator_ms", e.estimate_ms}});
+    es.push_back(je);
+  }
+  j["entries"] = es;
+  nlohmann::json tm = nlohmann::json::object();
+  for (const auto& [k, v] : r.timings) tm[k] = v;
+  tm["total"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  j["seconds"] = tm;
+  j["report"] = (out / "report.html").string();
+  report::writeFileAtomic(out / "study.json", j.dump(2) + "\n");
+  stages.done();
+  if (ctx.json) {
+    printJson(j);
+    return 0;
+  }
+  const report::Table& t = rep.tables().front();
+  for (std::size_t c = 0; c < t.header.size(); ++c) std::cout << (c ? " | " : "") << t.header[c];
+  std::cout << "\n";
+  for (const auto& row : t.rows) {
+    for (std::size_t c = 0; c < row.size(); ++c) std::cout << (c ? " | " : "") << row[c];
+    std::cout << "\n";
+  }
+  for (const auto& cn : o.cases) {
+    std::cout << cn << ": normalised by " << (r.reference.count(cn) ? r.reference.at(cn) : "-");
+    if (r.exact.count(cn) && r.best(cn))
+      std::cout << "; best " << r.best(cn)->method << " " << r.best(cn)->order
+                << " J_CL / J_CL(exact) = " << r.best(cn)->factor_exact;
+    if (const auto* b = r.find(cn, "bmd", 14); b && r.exact.count(cn))
+      std::cout << "; bmd 14 J_CL / J_CL(exact) = " << b->factor_exact;
+    std::cout << "\n";
+  }
+  for (const auto& s : r.skipped) std::cout << "skipped: " << s << "\n";
+  std::cout << "report: " << (out / "report.html").string() << "  (" << std::fixed << std::setprecision(1)
+            << tm["total"].get<double>() << " s)\n";
+  return 0;
 }
 
 Runner setup(CLI::App& sub, Context& ctx) {
   auto a = std::make_shared<Args>();
-  sub.add_option("--model", a->model, "LPV model file (.h5) from snaprom fit, trained on the built-in wing")
-      ->required();
-  sub.add_option("--case", a->case_name, "lift or bending")->check(CLI::IsMember({"lift", "bending"}));
-  sub.add_option("-o,--output", a->output, "output folder")->required();
-  sub.add_option("--backend", a->backend, "QP solver: own (default) or ceres")
+  sub.add_option("--model", a->model,
+                 "model file (.h5) from snaprom fit (LPV or aDMDc bank), trained on the built-in wing");
+  sub.add_option("--case", a->scenario.case_name, "lift or bending")
+      ->check(CLI::IsMember({"lift", "bending"}));
+  sub.add_option("-o,--output", a->output, "output folder (study: the report folder)")->required();
+  sub.add_option("--backend", a->scenario.backend, "QP solver: own (default) or ceres")
       ->check(CLI::IsMember({"own", "ceres"}));
-  sub.add_option("--horizon", a->horizon, "N_c (seed 003: 10)");
-  sub.add_option("--duration", a->duration, "scenario length in s (default 6)");
-  sub.add_option("--turbulence-sigma", a->turbulence_sigma, "Dryden RMS gust velocity in m/s (default 0.1)");
-  sub.add_option("--seed", a->seed, "turbulence seed");
+  sub.add_option("--horizon", a->scenario.horizon, "N_c (seed 003: 10)");
+  sub.add_option("--duration", a->scenario.duration, "scenario length in s (default 6)");
+  sub.add_option("--turbulence-sigma", a->scenario.turbulence_sigma,
+                 "Dryden RMS gust velocity in m/s (default 0.1)");
+  sub.add_option("--seed", a->scenario.seed, "turbulence seed");
   sub.add_option("--plant-config", a->plant_config, "wing configuration JSON (default: REF)");
   sub.add_flag("--no-exact", a->no_exact, "skip the reference MPC with the plant's exact operators");
-  sub.add_flag("--known-schedule", a->known_schedule,
+  sub.add_flag("--known-schedule", a->scenario.known_schedule,
                "predict along the known speed schedule (default: frozen ρ)");
+  sub.add_option("--output-weight", a->scenario.output_weight,
+                 "N on the normalised tracked output (default: seed 003, lift 1300, bending 13000)");
+  sub.add_option("--input-weight", a->scenario.input_weight, "M on the normalised input (default 10)");
+  sub.add_option("--rate-weight", a->scenario.rate_weight,
+                 "MΔ on the normalised input increments (default 0.1)");
+  sub.add_flag("--study", a->study,
+               "the Fig. 9 study: fit every method at every order, both cases, J_CL normalised by BMD 40");
+  sub.add_option("--dataset", a->dataset, "study: dataset of the wing (default: generate the standard set)");
+  sub.add_option("--generator-config", a->generator_config,
+                 "study: DatasetGeneratorOptions JSON for the in-process plant set (default: standard)");
+  sub.add_option("--methods", a->methods, "study: comma-separated methods (default admdc,iorom,bmd)");
+  sub.add_option("--orders", a->orders, "study: model orders (default 6,8,10,14,20,30,40)");
+  sub.add_option("--cases", a->cases, "study: comma-separated cases (default lift,bending)");
   return [a, &ctx]() {
-    const bool lift = a->case_name == "lift";
-    if (a->duration < 1.0) throw OptionError("duration", std::to_string(a->duration), "must be at least 1 s");
-    const LpvModel model = readModelFile(a->model);
-    if (!model.hasBasis())
-      throw FileError(a->model, "basis/V", "the MPC needs the model basis to project the plant state");
-    nlohmann::json wcfg = nlohmann::json::object();
-    if (!a->plant_config.empty()) {
-      std::ifstream in(a->plant_config);
-      if (!in) throw FileError(a->plant_config, "", "cannot read");
-      in >> wcfg;
-    }
-    const WingConfig wc = WingConfig::fromJson(wcfg);
-    std::vector<double> speeds;
-    for (int j = 0; j < 16; ++j) speeds.push_back(20.0 + 2.0 * j);
-    ctx.info("assembling the wing at 16 speeds");
-    InterpolatedWing plant(wcfg, speeds);
-    if (model.V.rows() != plant.nx() || model.nu() != plant.nu())
-      throw FileError(a->model, "basis/V",
-                      std::to_string(model.V.rows()) + " states / " + std::to_string(model.nu()) +
-                          " inputs, the wing has n_x = " + std::to_string(plant.nx()) +
-                          ", n_u = " + std::to_string(plant.nu()));
-    const double dt = plant.plants()[0]->dt();
-    const Eigen::Index T = static_cast<Eigen::Index>(std::round(a->duration / dt));
-    const int fs = 4, tracked = lift ? 1 : 0;
-    const double s_F = 0.003 / (wc.chord * (1.0 - wc.hinge));
-    // Scenario.
-    ClosedLoopScenario sc;
-    sc.rho.resize(T + 1);
-    sc.inputs.setZero(plant.nu(), T + 1);
-    sc.reference.resize(1, T + 1);
-    signals::OneMinusCosineGustOptions go;
-    go.samples = static_cast<int>(T + 1);
-    go.dt = dt;
-    go.amplitude = M_PI / 180.0;
-    go.start = 4.5 * a->duration / 6.0;
-    go.duration = 0.5;
-    const Eigen::RowVectorXd gust = signals::oneMinusCosineGust(go);
-    signals::DrydenOptions dry;
-    dry.samples = static_cast<int>(T + 1);
-    dry.dt = dt;
-    dry.speed = 50.0;
-    dry.sigma = a->turbulence_sigma;
-    dry.seed = a->seed;
-    const Eigen::RowVectorXd turb =
-        a->turbulence_sigma > 0 ? signals::dryden(dry) : Eigen::RowVectorXd::Zero(T + 1);
-    LpvModel exact;
-    double gain = 0.0;
-    {
-      // Static gain of the tracked output to F_s at 27 m/s from the exact operators (reference size).
-      const PlantMatrices op = makeWingPlant(wcfg, 27.0)->explicitOperators();
-      const Eigen::Index n = op.A.rows();
-      const Eigen::VectorXd xs =
-          (Eigen::MatrixXd::Identity(n, n) - op.A).partialPivLu().solve(op.B.col(fs) + op.R.col(fs));
-      gain = (op.C.row(tracked) * xs)(0) + op.D(tracked, fs);
-    }
-    const double amp = 3.0 * s_F * std::abs(gain);
-    const double sc6 = a->duration / 6.0;
-    for (Eigen::Index k = 0; k <= T; ++k) {
-      const double t = k * dt;
-      sc.rho(k) = 27.0 + 23.0 * smoothStep(t, 1.0 * sc6, 3.0 * sc6);
-      sc.inputs(0, k) = gust(k) + turb(k) / sc.rho(k);
-      sc.reference(0, k) = amp * (0.5 * smoothStep(t, 0.5 * sc6, 0.3) - 1.0 * smoothStep(t, 2.5 * sc6, 0.3) +
-                                  0.75 * smoothStep(t, 4.0 * sc6, 0.3));
-    }
-    // Controller options (model units: rad; weights on the normalised input).
-    MpcControllerOptions opt;
-    opt.prediction.horizon = a->horizon;
-    opt.prediction.controlled = {fs};
-    const double Nw = lift ? 1300.0 : 13000.0;
-    // Weights on normalised output (÷ y_s = amp) and input (÷ s_F), applied in model units.
-    opt.weights =
-        MpcWeights::scalar({tracked}, Nw / (amp * amp), 10.0 / (s_F * s_F), 0.1 / (s_F * s_F), 1, 1);
-    opt.u_min = Eigen::VectorXd::Constant(1, -3.0 * s_F);
-    opt.u_max = Eigen::VectorXd::Constant(1, 3.0 * s_F);
-    opt.backend = qpBackendFromString(a->backend);
-    ClosedLoopOptions clo;
-    clo.known_schedule = a->known_schedule;
-    LpvModel m = model;
-    m.out_of_grid = OutOfGrid::clamp;
-    MpcController mpc(m, opt);
-    const StateEstimator project = [&m](double rho, const Eigen::Ref<const Eigen::VectorXd>& x,
-                                        Eigen::Ref<Eigen::VectorXd> z) {
-      z = initialReducedState(m, Eigen::VectorXd::Constant(1, rho), x);
-    };
-    ctx.info("closed loop with " + model.method + " (n_z = " + std::to_string(model.nz()) + ")");
-    const ClosedLoopResult res = runClosedLoop(plant, mpc, project, sc, opt, clo);
-    ClosedLoopResult ref;
-    if (!a->no_exact) {
-      ctx.info("closed loop with the exact operators (n_z = " + std::to_string(plant.nx()) + ")");
-      exact = exactModel(plant, speeds);
-      MpcController mx(exact, opt);
-      const StateEstimator identity = [](double, const Eigen::Ref<const Eigen::VectorXd>& x,
-                                         Eigen::Ref<Eigen::VectorXd> z) { z = x; };
-      ref = runClosedLoop(plant, mx, identity, sc, opt, clo);
-    }
-    // Outputs.
-    std::filesystem::create_directories(a->output);
-    const std::string base = (std::filesystem::path(a->output) / a->case_name).string();
-    Eigen::RowVectorXd t = Eigen::RowVectorXd::LinSpaced(T + 1, 0.0, T * dt);
-    {
-      std::ofstream csv(base + ".csv");
-      csv << "t,V,alpha_disturbance,Fs_norm,y,reference,y_predicted,step_ms";
-      if (!a->no_exact) csv << ",Fs_norm_exact,y_exact,step_ms_exact";
-      csv << "\n" << std::setprecision(10);
-      for (Eigen::Index k = 0; k <= T; ++k) {
-        csv << t(k) << "," << sc.rho(k) << "," << sc.inputs(0, k) << "," << res.u(fs, k) / s_F << ","
-            << res.y(tracked, k) << "," << sc.reference(0, k) << "," << res.predicted(0, k) << ","
-            << res.step_ms(k);
-        if (!a->no_exact)
-          csv << "," << ref.u(fs, k) / s_F << "," << ref.y(tracked, k) << "," << ref.step_ms(k);
-        csv << "\n";
-      }
-    }
-    {
-      AtomicFile out(base + ".h5", {a->model});
-      h5::File f = h5::File::create(out.tempPath());
-      auto root = f.root();
-      root.setAttribute("format", "snaprom-mpc");
-      root.setAttribute("case", a->case_name);
-      root.setAttribute("model", a->model);
-      auto write = [&](const std::string& g, const ClosedLoopResult& r) {
-        auto grp = root.createGroup(g);
-        grp.writeMatrix("y", r.y, h5::Layout::time_major);
-        grp.writeMatrix("u", r.u, h5::Layout::time_major);
-        grp.writeMatrix("reference", r.reference, h5::Layout::time_major);
-        grp.writeMatrix("step_ms", r.step_ms, h5::Layout::time_major);
-        grp.setAttribute("J_CL", r.J_CL);
-      };
-      root.writeMatrix("t", t, h5::Layout::time_major);
-      root.writeMatrix("rho", sc.rho, h5::Layout::time_major);
-      write("model", res);
-      if (!a->no_exact) write("exact", ref);
-      f.close();
-      out.commit();
-    }
-    std::vector<std::pair<std::string, Eigen::RowVectorXd>> yp = {{"reference", sc.reference.row(0)},
-                                                                  {model.method, res.y.row(tracked)}};
-    std::vector<std::pair<std::string, Eigen::RowVectorXd>> up = {{model.method, res.u.row(fs) / s_F}};
-    if (!a->no_exact) {
-      yp.push_back({"exact", ref.y.row(tracked)});
-      up.push_back({"exact", ref.u.row(fs) / s_F});
-    }
-    writeSvg(base + ".svg", t,
-             {{lift ? "delta C_L" : "eta_1", yp},
-              {"F_s (normalised, |F_s| <= 3)", up},
-              {"V (m/s)", {{"V", sc.rho}}}});
-    nlohmann::json j = {
-        {"case", a->case_name},
-        {"model", a->model},
-        {"method", model.method},
-        {"order", model.nz()},
-        {"J_CL", res.J_CL},
-        {"J_tracking", res.J_tracking},
-        {"J_effort", res.J_effort},
-        {"J_rate", res.J_rate},
-        {"tracking_rms", res.tracking_rms(0)},
-        {"prediction_rms", res.prediction_rms(0)},
-        {"median_step_ms", res.median_step_ms},
-        {"max_step_ms", res.max_step_ms},
-        {"max_bound_violation", res.max_bound_violation},
-        {"qp_not_solved", res.qp_not_solved},
-        {"input_scale_rad_per_unit", s_F},
-        {"output_scale", amp},
-        {"J_CL_note", "normalised output (÷ output_scale) and input (÷ input_scale) units"},
-        {"backend", a->backend},
-        {"horizon", a->horizon},
-        {"weights", {{"N", Nw}, {"M", 10.0}, {"M_delta", 0.1}}},
-    };
-    if (!a->no_exact) {
-      j["J_CL_exact"] = ref.J_CL;
-      j["factor_vs_exact"] = res.J_CL / ref.J_CL;
-      j["median_step_ms_exact"] = ref.median_step_ms;
-      j["tracking_rms_exact"] = ref.tracking_rms(0);
-    }
-    std::ofstream(base + "_summary.json") << j.dump(2) << "\n";
-    if (ctx.json) {
-      printJson(j);
-    } else {
-      std::cout << res.summary() << "\n";
-      if (!a->no_exact)
-        std::cout << "exact operators: " << ref.summary() << "\nJ_CL(" << model.method
-                  << ") / J_CL(exact) = " << res.J_CL / ref.J_CL << "\n";
-    }
-    return 0;
+    a->scenario.validate();
+    return a->study ? runStudy(*a, ctx) : runSingle(*a, ctx);
   };
 }
 
-Registrar reg("mpc", "closed-loop MPC of the built-in wing with a reduced LPV model (seed 003 Sec. 4.4)",
-              setup);
+Registrar reg(
+    "mpc", "closed-loop MPC of the built-in wing with a reduced model (seed 003 Sec. 4.4); --study: Fig. 9",
+    setup);
 
 }  // namespace
 }  // namespace snaprom::cli

@@ -1,0 +1,262 @@
+#include "mpc_scenario.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+#include "lpv/lpv_simulator.h"
+#include "mpc/bank_prediction.h"
+#include "signals/dryden.h"
+#include "signals/gust.h"
+#include "solvers/wing_config.h"
+
+namespace snaprom::cli {
+
+std::vector<double> InterpolatedWing::defaultSpeeds() {
+  std::vector<double> s;
+  for (int j = 0; j < 16; ++j) s.push_back(20.0 + 2.0 * j);
+  return s;
+}
+
+InterpolatedWing::InterpolatedWing(const nlohmann::json& wing, std::vector<double> speeds)
+    : wing_(wing), speeds_(std::move(speeds)) {
+  if (speeds_.size() < 2) throw InputError("InterpolatedWing: needs at least two speeds");
+  for (double v : speeds_) plants_.push_back(makeWingPlant(wing_, v));
+  xa_.setZero(nx());
+}
+
+std::pair<std::size_t, double> InterpolatedWing::bracket(double v) const {
+  v = std::clamp(v, speeds_.front(), speeds_.back());
+  std::size_t i = 0;
+  while (i + 2 < speeds_.size() && v > speeds_[i + 1]) ++i;
+  return {i, (v - speeds_[i]) / (speeds_[i + 1] - speeds_[i])};
+}
+
+void InterpolatedWing::step(double rho, const Eigen::Ref<const Eigen::VectorXd>& x,
+                            const Eigen::Ref<const Eigen::VectorXd>& uk,
+                            const Eigen::Ref<const Eigen::VectorXd>& uk1, Eigen::Ref<Eigen::VectorXd> xn) {
+  const auto [i, t] = bracket(rho);
+  plants_[i]->step(x, uk, uk1, xn);
+  if (t > 0.0) {
+    plants_[i + 1]->step(x, uk, uk1, xa_);
+    xn = (1.0 - t) * xn + t * xa_;
+  }
+}
+
+void InterpolatedWing::output(double rho, const Eigen::Ref<const Eigen::VectorXd>& x,
+                              const Eigen::Ref<const Eigen::VectorXd>& uk,
+                              const Eigen::Ref<const Eigen::VectorXd>& uk1, Eigen::Ref<Eigen::VectorXd> y) {
+  const auto [i, t] = bracket(rho);
+  y = plants_[i]->output(x, uk, uk1);
+  if (t > 0.0) y = (1.0 - t) * y + t * plants_[i + 1]->output(x, uk, uk1);
+}
+
+LpvModel InterpolatedWing::exactModel() const {
+  LpvModel m;
+  m.method = "exact";
+  m.dt = dt();
+  m.grid = Grid::fromValues(speeds_, "V");
+  m.out_of_grid = OutOfGrid::clamp;
+  for (const auto& p : plants_) {
+    const PlantMatrices op = p->explicitOperators();
+    LocalModel lm;
+    lm.F = op.A;
+    lm.G = op.B;
+    lm.L = op.R;
+    lm.H = op.C;
+    lm.D = op.D;
+    lm.P = op.P.size() ? op.P : Eigen::MatrixXd::Zero(op.C.rows(), op.B.cols());
+    lm.zbar = Eigen::VectorXd::Zero(op.A.rows());
+    lm.ubar = Eigen::VectorXd::Zero(op.B.cols());
+    lm.ybar = Eigen::VectorXd::Zero(op.C.rows());
+    m.points.push_back(lm);
+  }
+  return m;
+}
+
+void MpcScenarioOptions::validate() const {
+  if (case_name != "lift" && case_name != "bending")
+    throw OptionError("case", case_name, "expected lift or bending");
+  if (!(duration >= 1.0)) throw OptionError("duration", std::to_string(duration), "must be at least 1 s");
+  if (!(turbulence_sigma >= 0.0))
+    throw OptionError("turbulence-sigma", std::to_string(turbulence_sigma), "must be >= 0");
+  if (horizon < 1) throw OptionError("horizon", std::to_string(horizon), "must be at least 1");
+  if (!(output_weight >= 0.0))
+    throw OptionError("output-weight", std::to_string(output_weight), "must be >= 0");
+  if (!(input_weight > 0.0)) throw OptionError("input-weight", std::to_string(input_weight), "must be > 0");
+  if (!(rate_weight >= 0.0)) throw OptionError("rate-weight", std::to_string(rate_weight), "must be >= 0");
+  qpBackendFromString(backend);
+}
+
+namespace {
+
+double smoothStep(double t, double t0, double width) {
+  if (t <= t0) return 0.0;
+  if (t >= t0 + width) return 1.0;
+  return 0.5 - 0.5 * std::cos(M_PI * (t - t0) / width);
+}
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Wraps an estimator to collect its wall times; returns the median through `median_ms`.
+struct TimedEstimator {
+  StateEstimator inner;
+  std::vector<double> ms;
+  StateEstimator fn() {
+    return [this](double rho, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> z) {
+      const auto t0 = std::chrono::steady_clock::now();
+      inner(rho, x, z);
+      ms.push_back(msSince(t0));
+    };
+  }
+  void report(double* median_ms) {
+    if (!median_ms || ms.empty()) return;
+    std::sort(ms.begin(), ms.end());
+    *median_ms = ms[ms.size() / 2];
+  }
+};
+
+}  // namespace
+
+MpcCase makeMpcCase(const MpcScenarioOptions& options, const InterpolatedWing& plant) {
+  options.validate();
+  MpcCase c;
+  c.options = options;
+  c.lift = options.case_name == "lift";
+  c.tracked = c.lift ? 1 : 0;
+  const WingConfig wc = WingConfig::fromJson(plant.wingConfig());
+  const double dt = plant.dt();
+  const Eigen::Index T = static_cast<Eigen::Index>(std::round(options.duration / dt));
+  c.s_F = 0.003 / (wc.chord * (1.0 - wc.hinge));
+  ClosedLoopScenario& sc = c.scenario;
+  sc.rho.resize(T + 1);
+  sc.inputs.setZero(plant.nu(), T + 1);
+  sc.reference.resize(1, T + 1);
+  signals::OneMinusCosineGustOptions go;
+  go.samples = static_cast<int>(T + 1);
+  go.dt = dt;
+  go.amplitude = M_PI / 180.0;
+  go.start = 4.5 * options.duration / 6.0;
+  go.duration = 0.5;
+  const Eigen::RowVectorXd gust = signals::oneMinusCosineGust(go);
+  signals::DrydenOptions dry;
+  dry.samples = static_cast<int>(T + 1);
+  dry.dt = dt;
+  dry.speed = 50.0;
+  dry.sigma = options.turbulence_sigma;
+  dry.seed = options.seed;
+  const Eigen::RowVectorXd turb =
+      options.turbulence_sigma > 0 ? signals::dryden(dry) : Eigen::RowVectorXd::Zero(T + 1);
+  {
+    // Static gain of the tracked output to F_s at 27 m/s from the exact operators (reference size).
+    const PlantMatrices op = makeWingPlant(plant.wingConfig(), 27.0)->explicitOperators();
+    const Eigen::Index n = op.A.rows();
+    const Eigen::VectorXd xs =
+        (Eigen::MatrixXd::Identity(n, n) - op.A).partialPivLu().solve(op.B.col(c.fs) + op.R.col(c.fs));
+    const double gain = (op.C.row(c.tracked) * xs)(0) + op.D(c.tracked, c.fs);
+    c.amp = 3.0 * c.s_F * std::abs(gain);
+  }
+  const double sc6 = options.duration / 6.0;
+  c.t = Eigen::RowVectorXd::LinSpaced(T + 1, 0.0, T * dt);
+  for (Eigen::Index k = 0; k <= T; ++k) {
+    const double t = k * dt;
+    sc.rho(k) = 27.0 + 23.0 * smoothStep(t, 1.0 * sc6, 3.0 * sc6);
+    sc.inputs(0, k) = gust(k) + turb(k) / sc.rho(k);
+    sc.reference(0, k) = c.amp * (0.5 * smoothStep(t, 0.5 * sc6, 0.3) - 1.0 * smoothStep(t, 2.5 * sc6, 0.3) +
+                                  0.75 * smoothStep(t, 4.0 * sc6, 0.3));
+  }
+  MpcControllerOptions& opt = c.controller;
+  opt.prediction.horizon = options.horizon;
+  opt.prediction.controlled = {c.fs};
+  c.N_weight = options.output_weight > 0 ? options.output_weight : (c.lift ? 1300.0 : 13000.0);
+  // Weights on normalised output (÷ y_s = amp) and input (÷ s_F), applied in model units.
+  opt.weights =
+      MpcWeights::scalar({c.tracked}, c.N_weight / (c.amp * c.amp), options.input_weight / (c.s_F * c.s_F),
+                         options.rate_weight / (c.s_F * c.s_F), 1, 1);
+  opt.u_min = Eigen::VectorXd::Constant(1, -3.0 * c.s_F);
+  opt.u_max = Eigen::VectorXd::Constant(1, 3.0 * c.s_F);
+  opt.backend = qpBackendFromString(options.backend);
+  c.loop.known_schedule = options.known_schedule;
+  return c;
+}
+
+ClosedLoopResult runLpvLoop(InterpolatedWing& plant, const LpvModel& model, const MpcCase& c,
+                            double* estimate_ms) {
+  if (!model.hasBasis())
+    throw InputError(model.method + " model: the MPC needs the model basis to project the plant state");
+  if (model.V.rows() != plant.nx() || model.nu() != plant.nu())
+    throw InputError(model.method + " model: " + std::to_string(model.V.rows()) + " states / " +
+                     std::to_string(model.nu()) + " inputs, the wing has n_x = " +
+                     std::to_string(plant.nx()) + ", n_u = " + std::to_string(plant.nu()));
+  if (std::abs(model.dt - plant.dt()) > 1e-9 * plant.dt())
+    throw InputError(model.method + " model: sample time " + std::to_string(model.dt) + " s, the wing has " +
+                     std::to_string(plant.dt()) + " s");
+  LpvModel m = model;
+  m.out_of_grid = OutOfGrid::clamp;
+  MpcController mpc(m, c.controller);
+  TimedEstimator est{
+      [&m](double rho, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> z) {
+        z = initialReducedState(m, Eigen::VectorXd::Constant(1, rho), x);
+      },
+      {}};
+  ClosedLoopResult r = runClosedLoop(plant, mpc, est.fn(), c.scenario, c.controller, c.loop);
+  est.report(estimate_ms);
+  return r;
+}
+
+ClosedLoopResult runBankLoop(InterpolatedWing& plant, const AdmdcBank& bank, const MpcCase& c,
+                             double* estimate_ms) {
+  if (bank.members.empty()) throw InputError("aDMDc bank: no members");
+  std::vector<LocalModel> members;
+  for (std::size_t j = 0; j < bank.members.size(); ++j) {
+    const DmdcLocal& mem = bank.members[j];
+    if (mem.Uhat.rows() != plant.nx() || mem.Uhat.cols() != mem.model.nz())
+      throw InputError("aDMDc bank member " + std::to_string(j) + ": basis Uhat is " +
+                       std::to_string(mem.Uhat.rows()) + " × " + std::to_string(mem.Uhat.cols()) +
+                       ", expected n_x × n_z = " + std::to_string(plant.nx()) + " × " +
+                       std::to_string(mem.model.nz()) + " (fit without --no-basis)");
+    members.push_back(mem.model);
+  }
+  const Eigen::Index nz = bank.members.front().model.nz();
+  auto pred = std::make_unique<BankPredictor>(bank.grid, members, c.controller.prediction, OutOfGrid::clamp);
+  MpcController mpc(std::move(pred), c.controller);
+  // Member states z_j = Û_jᵀ(x − x̄_j) (POD bases are orthonormal).
+  TimedEstimator est{
+      [&bank, nz](double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> z) {
+        for (std::size_t j = 0; j < bank.members.size(); ++j) {
+          const DmdcLocal& mem = bank.members[j];
+          auto zj = z.segment(static_cast<Eigen::Index>(j) * nz, nz);
+          zj.noalias() = mem.Uhat.transpose() * x;
+          if (mem.model.xbar.size() == x.size()) zj.noalias() -= mem.Uhat.transpose() * mem.model.xbar;
+        }
+      },
+      {}};
+  ClosedLoopResult r = runClosedLoop(plant, mpc, est.fn(), c.scenario, c.controller, c.loop);
+  est.report(estimate_ms);
+  return r;
+}
+
+ClosedLoopResult runExactLoop(InterpolatedWing& plant, const LpvModel& exact, const MpcCase& c) {
+  MpcController mx(exact, c.controller);
+  const StateEstimator identity = [](double, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     Eigen::Ref<Eigen::VectorXd> z) { z = x; };
+  return runClosedLoop(plant, mx, identity, c.scenario, c.controller, c.loop);
+}
+
+nlohmann::json loopJson(const ClosedLoopResult& r) {
+  return {{"J_CL", r.J_CL},
+          {"J_tracking", r.J_tracking},
+          {"J_effort", r.J_effort},
+          {"J_rate", r.J_rate},
+          {"tracking_rms", r.tracking_rms(0)},
+          {"prediction_rms", r.prediction_rms(0)},
+          {"median_step_ms", r.median_step_ms},
+          {"max_step_ms", r.max_step_ms},
+          {"max_bound_violation", r.max_bound_violation},
+          {"qp_not_solved", r.qp_not_solved}};
+}
+
+}  // namespace snaprom::cli

@@ -1,0 +1,99 @@
+#pragma once
+// The closed-loop MPC scenario of seed 003 Sec. 4.4 on the built-in wing, shared by `snaprom mpc`
+// (one model) and `snaprom mpc --study` (the Fig. 9 study). Scenario:
+//  * speed schedule: 27 m/s for 1 s, 1 − cos ramp to 50 m/s over [1, 4] s, 50 m/s to the end (6 s);
+//    the plant is the linear interpolation in V of the exact plants at 20, 22, …, 50 m/s;
+//  * disturbances on α: a 1 − cos gust of 0.5 s and 1° peak starting at 4.5 s (at the top speed) plus
+//    Dryden vertical turbulence (σ = 0.1 m/s, L = 10 m, at 50 m/s, seeded) divided by V; unmeasured;
+//  * only the symmetric morphing input F_s is controlled; normalised input F_s,n = F_s / s_F with
+//    s_F = 3 mm / (c (1 − ξ_h)) rad (1 unit = 3 mm trailing-edge displacement, the seed's ±3 ↔ ±9 mm),
+//    |F_s,n| ≤ 3; the weights M, MΔ act on the normalised input;
+//  * tracked output: δC_L (lift) or η1 (first bending amplitude), normalised by y_s = |static gain of
+//    the exact plant at 27 m/s from F_s| · 3 s_F (1 = the output change of F_s,n = 3), so that the
+//    seed's weights act on O(1) quantities; reference: smooth (1 − cos, 0.3 s) steps to +0.5, −0.5,
+//    +0.25 (normalised) at 0.5, 2.5 and 4 s (times scale with the duration);
+//  * N_c = 10, weights: lift N = 1300, M = 10, MΔ = 0.1; bending N = 13000, M = 10, MΔ = 0.1.
+// The ROM state is the projection of the plant state (lpv initialReducedState: W(ρ)ᵀ(x − x̄) or
+// V⁺(x − x̄)); aDMDc bank members use Û_jᵀ(x − x̄_j); the reference MPC uses the plant's exact
+// operators (n_z = n_x, z = x).
+#include <Eigen/Dense>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "lpv/lpv_model.h"
+#include "mpc/closed_loop.h"
+#include "rom/admdc.h"
+#include "solvers/frozen_plant.h"
+
+namespace snaprom::cli {
+
+// The V-interpolated full-order plant: Σ_j w_j(V) step_j (all plants are linear, same state layout).
+class InterpolatedWing final : public ClosedLoopPlant {
+ public:
+  // wing: WingConfig keys (empty: REF); speeds ascending (default 20, 22, …, 50 m/s).
+  explicit InterpolatedWing(const nlohmann::json& wing, std::vector<double> speeds = defaultSpeeds());
+  static std::vector<double> defaultSpeeds();
+  Eigen::Index nx() const override { return plants_[0]->nx(); }
+  Eigen::Index nu() const override { return plants_[0]->nu(); }
+  Eigen::Index ny() const override { return plants_[0]->ny(); }
+  double dt() const { return plants_[0]->dt(); }
+  void step(double rho, const Eigen::Ref<const Eigen::VectorXd>& x,
+            const Eigen::Ref<const Eigen::VectorXd>& uk, const Eigen::Ref<const Eigen::VectorXd>& uk1,
+            Eigen::Ref<Eigen::VectorXd> xn) override;
+  void output(double rho, const Eigen::Ref<const Eigen::VectorXd>& x,
+              const Eigen::Ref<const Eigen::VectorXd>& uk, const Eigen::Ref<const Eigen::VectorXd>& uk1,
+              Eigen::Ref<Eigen::VectorXd> y) override;
+  const nlohmann::json& wingConfig() const { return wing_; }
+  // Exact operators at every plant speed as an LpvModel (n_z = n_x, zero trims, clamp).
+  LpvModel exactModel() const;
+
+ private:
+  std::pair<std::size_t, double> bracket(double v) const;
+  nlohmann::json wing_;
+  std::vector<double> speeds_;
+  std::vector<std::unique_ptr<FrozenPlant>> plants_;
+  Eigen::VectorXd xa_;
+};
+
+struct MpcScenarioOptions {
+  std::string case_name = "lift";  // lift or bending
+  double duration = 6.0;           // s (≥ 1)
+  double turbulence_sigma = 0.1;   // Dryden RMS gust velocity (m/s); 0: none
+  unsigned long seed = 1;          // turbulence seed
+  int horizon = 10;                // N_c
+  std::string backend = "own";     // own or ceres
+  bool known_schedule = false;     // predict along the known speed schedule (default: frozen ρ)
+  double output_weight = 0.0;      // N on the normalised output; 0: the seed's (lift 1300, bending 13000)
+  double input_weight = 10.0;      // M on the normalised input (seed: 10)
+  double rate_weight = 0.1;        // MΔ on the normalised input increments (seed: 0.1)
+  void validate() const;
+};
+
+struct MpcCase {
+  MpcScenarioOptions options;
+  bool lift = true;
+  int fs = 4, tracked = 1;      // controlled input (F_s) and tracked output (CL or eta1)
+  double s_F = 0.0, amp = 0.0;  // input unit (rad) and output unit of the normalisation
+  double N_weight = 1300.0;
+  Eigen::RowVectorXd t;
+  ClosedLoopScenario scenario;
+  MpcControllerOptions controller;
+  ClosedLoopOptions loop;
+};
+
+MpcCase makeMpcCase(const MpcScenarioOptions& options, const InterpolatedWing& plant);
+
+// Closed loops of one case. `estimate_ms` (optional) receives the median wall time of the state
+// estimator (projection of the plant state onto the model's coordinates) per step.
+ClosedLoopResult runLpvLoop(InterpolatedWing& plant, const LpvModel& model, const MpcCase& c,
+                            double* estimate_ms = nullptr);
+ClosedLoopResult runBankLoop(InterpolatedWing& plant, const AdmdcBank& bank, const MpcCase& c,
+                             double* estimate_ms = nullptr);
+ClosedLoopResult runExactLoop(InterpolatedWing& plant, const LpvModel& exact, const MpcCase& c);
+
+// J_CL and its parts, RMS, step times of one run as JSON (normalised units, see above).
+nlohmann::json loopJson(const ClosedLoopResult& r);
+
+}  // namespace snaprom::cli
