@@ -26,6 +26,9 @@ nlohmann::json compareJson(const CompareResult& r) {
   j["gramian_source"] = r.gramian_source;
   j["fit_seconds"] = r.fit_seconds;
   j["sim_seconds_per_step"] = r.sim_seconds_per_step;
+  nlohmann::json t = nlohmann::json::object();
+  for (const auto& [name, secs] : r.timings) t[name] = secs;
+  j["timings"] = t;
   nlohmann::json curves = nlohmann::json::array();
   for (const auto& c : r.curves) {
     nlohmann::json e = nlohmann::json::array();

@@ -263,9 +263,10 @@ std::vector<int> summaryOrders(const std::vector<int>& available, int extra) {
   std::vector<int> out;
   for (int o : {1, 2, 4, 6, 8, 10, 14, 20, 30, 40})
     if (std::find(available.begin(), available.end(), o) != available.end()) out.push_back(o);
-  if (extra > 0 && std::find(available.begin(), available.end(), extra) != available.end() &&
-      std::find(out.begin(), out.end(), extra) == out.end())
-    out.push_back(extra);
+  for (int e : {extra, available.empty() ? 0 : *std::max_element(available.begin(), available.end())})
+    if (e > 0 && std::find(available.begin(), available.end(), e) != available.end() &&
+        std::find(out.begin(), out.end(), e) == out.end())
+      out.push_back(e);
   std::sort(out.begin(), out.end());
   return out;
 }

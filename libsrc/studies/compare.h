@@ -41,7 +41,7 @@ struct CompareOptions {
 };
 
 // The orders of the summary table and of the diagnostics: 1, 2, 4, 6, 8, 10, 14, 20, 30, 40 where
-// available, plus `extra` (e.g. the detail order).
+// available, plus `extra` (e.g. the detail order) and the largest available order.
 std::vector<int> summaryOrders(const std::vector<int>& available, int extra = 0);
 
 // Error of one method on one validation case, per order and output.
