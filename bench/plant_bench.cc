@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <random>
 #include <string>
@@ -16,6 +17,11 @@ namespace {
 
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Process CPU time (s): on a shared machine the per-step CPU time is steadier than the wall time.
+double cpuNow() {
+  return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
 }
 
 // Peak resident set size (MB) from /proc/self/status.
@@ -42,19 +48,20 @@ void runCase(const char* name, const WingConfig& cfg, bool dense_baseline) {
   const WingPlant w(cfg, 35.0);
   const double t_build = now() - t0;
   const Eigen::MatrixXd U = inputs(501);
-  const double t1 = now();
+  const double t1 = now(), c1 = cpuNow();
   // Large cases start from a random state so that every wake column is active (the step skips
   // zero entries, which would flatter a run from x_0 = 0 while the wake fills).
   const Eigen::VectorXd x0 = dense_baseline ? Eigen::VectorXd::Zero(w.nx())
                                             : Eigen::VectorXd(1e-3 * Eigen::VectorXd::Random(w.nx()));
   const Trajectory tr = w.simulate(U, x0, dense_baseline);
-  const double t_sim = now() - t1;
+  const double t_sim = now() - t1, c_sim = cpuNow() - c1;
   const double mb_aw = 8.0 * static_cast<double>(w.lattice().K) * w.lattice().Kw / 1e6;
   std::printf(
       "%-8s n_x = %7ld (K = %ld, K_w = %ld, n_q = %ld): assembly %.3f s, 500 steps %.3f s "
-      "(%.3f ms/step), A_w %.1f MB, peak RSS %.0f MB\n",
+      "(%.3f ms/step wall, %.3f ms/step CPU), A_w %.1f MB, peak RSS %.0f MB\n",
       name, static_cast<long>(w.nx()), static_cast<long>(w.lattice().K), static_cast<long>(w.lattice().Kw),
-      static_cast<long>(w.layout().nq), t_build, t_sim, 1e3 * t_sim / 500.0, mb_aw, peakRssMb());
+      static_cast<long>(w.layout().nq), t_build, t_sim, 1e3 * t_sim / 500.0, 1e3 * c_sim / 500.0, mb_aw,
+      peakRssMb());
   for (const auto& t : w.timings()) std::printf("           %-10s %.3f s\n", t.first.c_str(), t.second);
   if (!dense_baseline) return;
   const double t2 = now();
