@@ -104,6 +104,8 @@ void RankSelectionOptions::validate() const {
     throw OptionError("noise_sigma", num(noise_sigma), "must be finite and > 0 for the known-noise rule");
   if (!(hsv_fraction >= 0.0 && hsv_fraction < 1.0))
     throw OptionError("hsv_fraction", num(hsv_fraction), "must be in [0, 1)");
+  if (!(beta_value >= 0.0 && beta_value <= 1.0))
+    throw OptionError("beta_value", num(beta_value), "must be in [0, 1] (0: from `beta`)");
   if (min_rank < 0) throw OptionError("min_rank", std::to_string(min_rank), "must be >= 0");
   if (max_rank < 0) throw OptionError("max_rank", std::to_string(max_rank), "must be >= 0 (0 = no cap)");
   if (max_rank > 0 && max_rank < min_rank)
@@ -140,7 +142,9 @@ RankSelection selectRank(const Eigen::Ref<const Eigen::VectorXd>& sigma, Eigen::
                        num(sigma(i - 1)) + " < " + num(sigma(i)) + ")");
   }
   RankSelection res;
-  res.beta = options.beta == RankSelectionOptions::Beta::kOne ? 1.0 : double(kmin) / double(kmax);
+  res.beta = options.beta_value > 0.0                           ? options.beta_value
+             : options.beta == RankSelectionOptions::Beta::kOne ? 1.0
+                                                                : double(kmin) / double(kmax);
   auto countAbove = [&](double tau) {
     Eigen::Index r = 0;
     while (r < p && sigma(r) > tau) ++r;

@@ -31,6 +31,8 @@ struct RankSelectionOptions {
   // kGavishDonohoKnownNoise: standard deviation of the i.i.d. noise of each matrix entry (> 0).
   double noise_sigma = 0.0;
   Beta beta = Beta::kAspectRatio;
+  // > 0: this aspect ratio β ∈ (0, 1] instead of the one `beta` selects.
+  double beta_value = 0.0;
   // kHsvFraction: keep σ_i > hsv_fraction · σ_1, hsv_fraction in [0, 1).
   double hsv_fraction = 1e-3;
   // Bounds applied after the rule (a warning when they change the rank); max_rank = 0: no cap.
