@@ -1,38 +1,21 @@
 #pragma once
 // Small dense kernels shared by gramian/ and rom/ (snaprom::internal, not part of the public API).
-// They stand in for linalg/{randomized_svd,rank_selection,regression,lyapunov}.h until those land;
-// every caller goes through these functions so the switch is one file.
+// SVD, least squares and Gavish–Donoho come from linalg/ (exact_svd.h, regression.h,
+// rank_selection.h); these are the options the callers share and the kernels linalg/ lacks.
 #include <Eigen/Dense>
 #include <string>
 
+#include "linalg/exact_svd.h"
+#include "linalg/regression.h"
+
 namespace snaprom::internal {
 
-// Thin SVD M = U diag(s) Vᵀ with singular values in decreasing order (Eigen BDCSVD).
-struct ThinSvd {
-  Eigen::MatrixXd U, V;
-  Eigen::VectorXd s;
-};
-ThinSvd thinSvd(const Eigen::Ref<const Eigen::MatrixXd>& M, bool want_v = true);
-
-// Gavish–Donoho optimal hard threshold coefficient ω(β) for unknown noise (Gavish, Donoho 2014,
-// eq. for ω(β) = λ*(β) / sqrt(μ_β), μ_β the Marchenko–Pastur median), 0 < β ≤ 1. The threshold is
-// ω(β) · median(σ). ω(1) = 2.8582…
-double gavishDonohoOmega(double beta);
-// Number of singular values strictly above ω(β) · median(s) (s sorted decreasingly).
-int gavishDonohoRank(const Eigen::Ref<const Eigen::VectorXd>& s, double beta);
-
-// Least squares Θ = T Φ⁺ through the SVD of Φ (regressors in rows, samples in columns), with
-// singular values below rtol·σ_max treated as zero; rtol < 0 selects MATLAB pinv's default
-// max(rows, cols)·eps. Reports the rank used, the singular values and the relative residual
-// ‖T − ΘΦ‖_F / ‖T‖_F.
-struct LeastSquares {
-  Eigen::MatrixXd Theta;
-  Eigen::VectorXd sv;
-  int rank = 0;
-  double relative_residual = 0.0;
-};
-LeastSquares solveLeastSquares(const Eigen::Ref<const Eigen::MatrixXd>& Phi,
-                               const Eigen::Ref<const Eigen::MatrixXd>& T, double rtol = -1.0);
+// Options of linalg's exactSvd (linalg/exact_svd.h) as gramian/ and rom/ call it: Eigen BDCSVD
+// (the factorization these results were validated with), thin factors, V only when asked.
+ExactSvdOptions bdcSvdOptions(bool want_v);
+// Options of linalg's leastSquares (linalg/regression.h) with the pinv tolerance `rtol` of the
+// regressor options (< 0: MATLAB pinv's default max(rows, cols) · eps(σ_1)).
+RegressionOptions pinvOptions(double rtol);
 
 // Discrete Stein equation X = A X Aᵀ + Q and continuous Lyapunov equation A X + X Aᵀ + Q = 0
 // (linalg/lyapunov.h, Bartels–Stewart, O(n³)). Throw NumericalError when the equation is singular

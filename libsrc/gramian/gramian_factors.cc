@@ -20,7 +20,7 @@ Eigen::VectorXd hankelSingularValues(const Eigen::Ref<const Eigen::MatrixXd>& Lc
     throw InputError("Hankel singular values: L_c has " + std::to_string(Lc.rows()) + " rows, L_o " +
                      std::to_string(Lo.rows()));
   const Eigen::MatrixXd H = Lc.transpose() * Lo;
-  return internal::thinSvd(H, false).s;
+  return exactSvd(H, internal::bdcSvdOptions(false)).S;
 }
 
 GramianFactors makeGramianFactors(GramianFactorPart c, GramianFactorPart o, const std::string& source,

@@ -95,16 +95,16 @@ GramianFactors gramianFactorsFromIdentifiedModel(const SnapshotSet& s,
   options.validate();
   const int rg = options.order > 0 ? options.order : std::max(options.nz_hint + 10, 40);
   Timings timings;
-  internal::ThinSvd pod;
+  SvdResult pod;
   {
     ScopedTimer t(timings, "pod");
-    pod = internal::thinSvd(s.X0, false);
+    pod = exactSvd(s.X0, internal::bdcSvdOptions(false));
   }
-  const Eigen::Index maxrank = pod.s.size();
+  const Eigen::Index maxrank = pod.S.size();
   int numrank = 0;
   const double tol =
-      static_cast<double>(std::max(s.X0.rows(), s.X0.cols())) * 2.2e-16 * (maxrank ? pod.s(0) : 0.0);
-  while (numrank < maxrank && pod.s(numrank) > tol) ++numrank;
+      static_cast<double>(std::max(s.X0.rows(), s.X0.cols())) * 2.2e-16 * (maxrank ? pod.S(0) : 0.0);
+  while (numrank < maxrank && pod.S(numrank) > tol) ++numrank;
   if (rg > numrank)
     throw InputError(what + ": identified-model Gramian order r_g = " + std::to_string(rg) +
                      " exceeds the numerical rank " + std::to_string(numrank) + " of X0 (" +
@@ -137,16 +137,16 @@ GramianFactors gramianFactorsFromProjectedData(const Eigen::Ref<const Eigen::Mat
   Eigen::MatrixXd Tg(rg + s.ny(), s.pairs());
   Tg.topRows(rg) = Z1;
   Tg.bottomRows(s.ny()) = s.Y0;
-  internal::LeastSquares ls;
+  RegressionResult ls;
   {
     ScopedTimer t(timings, "regression");
-    ls = internal::solveLeastSquares(Phi, Tg, options.regression_rtol);
+    ls = leastSquares(Tg, Phi, internal::pinvOptions(options.regression_rtol));
   }
-  const Eigen::MatrixXd F = ls.Theta.topLeftCorner(rg, rg);
-  const Eigen::MatrixXd G = ls.Theta.block(0, rg, rg, nu);
-  const Eigen::MatrixXd H = ls.Theta.bottomLeftCorner(s.ny(), rg);
+  const Eigen::MatrixXd F = ls.X.topLeftCorner(rg, rg);
+  const Eigen::MatrixXd G = ls.X.block(0, rg, rg, nu);
+  const Eigen::MatrixXd H = ls.X.bottomLeftCorner(s.ny(), rg);
   Eigen::MatrixXd Lterm;
-  if (options.algebraic && options.include_L_in_gramian) Lterm = ls.Theta.block(0, rg + nu, rg, nu);
+  if (options.algebraic && options.include_L_in_gramian) Lterm = ls.X.block(0, rg + nu, rg, nu);
   GramianFactors g = gramianFactorsFromModel(F, G, H, Lterm, options.model,
                                              what + " (identified IOROM, r_g = " + std::to_string(rg) + ")");
   g.source = "identified_model";

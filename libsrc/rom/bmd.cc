@@ -43,9 +43,9 @@ std::vector<PointFactor> factorHankel(const std::vector<GramianFactors>& gramian
   for (const auto& g : gramians) {
     PointFactor pf;
     const Eigen::MatrixXd H = g.Lc.transpose() * g.Lo;
-    auto svd = internal::thinSvd(H, false);
+    auto svd = exactSvd(H, internal::bdcSvdOptions(false));
     pf.U = std::move(svd.U);
-    pf.s = std::move(svd.s);
+    pf.s = std::move(svd.S);
     const double tol = static_cast<double>(std::max(H.rows(), H.cols())) *
                        std::numeric_limits<double>::epsilon() * (pf.s.size() ? pf.s(0) : 0.0);
     while (pf.rank < pf.s.size() && pf.s(pf.rank) > tol) ++pf.rank;
@@ -87,14 +87,14 @@ BmdProjection projectionFrom(const std::vector<GramianFactors>& gramians, const 
   Eigen::MatrixXd Qbar(nx, nz * static_cast<Eigen::Index>(ng));
   for (std::size_t j = 0; j < ng; ++j) {
     const Eigen::MatrixXd LcU = gramians[j].Lc * pf[j].U.leftCols(nz);
-    Eigen::MatrixXd blk = internal::thinSvd(LcU, false).U.leftCols(nz);
+    Eigen::MatrixXd blk = exactSvd(LcU, internal::bdcSvdOptions(false)).U.leftCols(nz);
     if (o.hsv_weighting) blk = blk * pf[j].s.head(nz).asDiagonal();
     Qbar.middleCols(static_cast<Eigen::Index>(j) * nz, nz) = blk;
   }
   // Lines 10–11: fixed basis space.
-  auto svd = internal::thinSvd(Qbar, false);
+  auto svd = exactSvd(Qbar, internal::bdcSvdOptions(false));
   p.V = svd.U.leftCols(nz);
-  p.basis_singular_values = svd.s;
+  p.basis_singular_values = svd.S;
   // Lines 12–18: parameter-varying test spaces.
   for (std::size_t j = 0; j < ng; ++j) {
     const Eigen::MatrixXd Wt = internal::bmdTestSpaceTranspose(gramians[j].Lo, p.V, j, o, p.warnings);

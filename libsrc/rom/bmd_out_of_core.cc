@@ -155,9 +155,9 @@ RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
         sweep.warnings.push_back({w.code, info.points[j].id + ": " + w.message});
       // Algorithm 1 lines 4–5, once for all orders (H_j = L_cᵀL_o = L_c,rᵀ Q_jᵀQ_j L_o,r).
       const Eigen::MatrixXd H = p.g.Lc.transpose() * p.g.Lo;
-      auto hs = internal::thinSvd(H, false);
+      auto hs = exactSvd(H, internal::bdcSvdOptions(false));
       p.U = std::move(hs.U);
-      p.s = std::move(hs.s);
+      p.s = std::move(hs.S);
       const double htol = static_cast<double>(std::max(H.rows(), H.cols())) *
                           std::numeric_limits<double>::epsilon() * (p.s.size() ? p.s(0) : 0.0);
       while (p.rank < p.s.size() && p.s(p.rank) > htol) ++p.rank;
@@ -193,16 +193,17 @@ RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
           throw InputError("bmd: order n_z = " + std::to_string(nz) + " exceeds the rank " +
                            std::to_string(p.rank) + " of H = L_cᵀL_o at point " + std::to_string(j) + " (" +
                            std::to_string(p.s.size()) + " Hankel singular values)");
-        Eigen::MatrixXd blk = internal::thinSvd(p.g.Lc * p.U.leftCols(nz), false).U.leftCols(nz);
+        Eigen::MatrixXd blk =
+            exactSvd(p.g.Lc * p.U.leftCols(nz), internal::bdcSvdOptions(false)).U.leftCols(nz);
         if (options.hsv_weighting) blk = blk * p.s.head(nz).asDiagonal();
         store.get(j, Qj);
         Qbar.middleCols(static_cast<Eigen::Index>(j) * nz, nz).noalias() = Qj * blk;
       }
       // Lines 10–11: fixed basis space.
-      auto svd = internal::thinSvd(Qbar, false);
+      auto svd = exactSvd(Qbar, internal::bdcSvdOptions(false));
       Qbar.resize(0, 0);
       m.V = svd.U.leftCols(nz);
-      res.basis_singular_values = svd.s;
+      res.basis_singular_values = svd.S;
       // Lines 12–18: test spaces W_j = L_o Q R⁻ᵀ with L_o = Q_j L_o,r.
       for (std::size_t j = 0; j < ng; ++j) {
         const PointData& p = pd[j];

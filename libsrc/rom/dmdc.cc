@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "gramian/dense_numerics.h"
+#include "linalg/rank_selection.h"
 
 namespace snaprom {
 
@@ -73,9 +74,14 @@ int numericalRank(const Eigen::VectorXd& s, Eigen::Index rows, Eigen::Index cols
   while (r < s.size() && s(r) > tol) ++r;
   return r;
 }
-double betaOf(double gd_beta, Eigen::Index rows, Eigen::Index cols) {
-  if (gd_beta > 0) return gd_beta;
-  return static_cast<double>(std::min(rows, cols)) / static_cast<double>(std::max(rows, cols));
+// Gavish–Donoho unknown-noise rank (linalg/rank_selection.h); gd_beta = 0: aspect ratio of the matrix.
+int gavishDonohoRank(const Eigen::VectorXd& s, double gd_beta, Eigen::Index rows, Eigen::Index cols) {
+  if (s.size() == 0) return 0;
+  RankSelectionOptions o;
+  o.rule = RankSelectionOptions::Rule::kGavishDonohoUnknownNoise;
+  o.beta_value = gd_beta;
+  o.min_rank = 0;
+  return static_cast<int>(selectRank(s, rows, cols, o).rank);
 }
 }  // namespace
 
@@ -93,23 +99,23 @@ DmdcPoint::DmdcPoint(const SnapshotSet& s, const DmdcOptions& options, std::stri
   Omega.topRows(nx) = s.X0;
   Omega.middleRows(nx, nu) = s.U0;
   if (o_.algebraic) Omega.bottomRows(nu) = s.U1;
-  auto svdO = internal::thinSvd(Omega, true);  // eq. (4)
+  auto svdO = exactSvd(Omega, internal::bdcSvdOptions(true));  // eq. (4)
   omega_.U = std::move(svdO.U);
   omega_.V = std::move(svdO.V);
-  omega_.s = std::move(svdO.s);
+  omega_.s = std::move(svdO.S);
   omega_.rank = numericalRank(omega_.s, Omega.rows(), Omega.cols());
-  auto svdX = internal::thinSvd(s.X1, false);  // eq. (5)
+  auto svdX = exactSvd(s.X1, internal::bdcSvdOptions(false));  // eq. (5)
   x1_.U = std::move(svdX.U);
-  x1_.s = std::move(svdX.s);
+  x1_.s = std::move(svdX.S);
   x1_.rank = numericalRank(x1_.s, s.X1.rows(), s.X1.cols());
 }
 
 int DmdcPoint::gavishDonohoOmegaRank() const {
-  return internal::gavishDonohoRank(omega_.s, betaOf(o_.gd_beta, omega_.U.rows(), omega_.V.rows()));
+  return gavishDonohoRank(omega_.s, o_.gd_beta, omega_.U.rows(), omega_.V.rows());
 }
 
 int DmdcPoint::gavishDonohoX1Rank() const {
-  return internal::gavishDonohoRank(x1_.s, betaOf(o_.gd_beta, s_.X1.rows(), s_.X1.cols()));
+  return gavishDonohoRank(x1_.s, o_.gd_beta, s_.X1.rows(), s_.X1.cols());
 }
 
 DmdcLocal DmdcPoint::fit(int nz, RomResult& res) const {
@@ -179,11 +185,11 @@ DmdcLocal DmdcPoint::fit(int nz, RomResult& res) const {
       Phi.topRows(nz) = Z0;
       Phi.middleRows(nz, nu) = s_.U0;
       if (o_.algebraic) Phi.bottomRows(nu) = s_.U1;
-      const auto ls = internal::solveLeastSquares(Phi, s_.Y0, o_.regression_rtol);
-      m.H = ls.Theta.leftCols(nz);
-      m.D = ls.Theta.middleCols(nz, nu);
-      if (o_.algebraic) m.P = ls.Theta.rightCols(nu);
-      res.regression_rank.push_back(ls.rank);
+      const auto ls = leastSquares(s_.Y0, Phi, internal::pinvOptions(o_.regression_rtol));
+      m.H = ls.X.leftCols(nz);
+      m.D = ls.X.middleCols(nz, nu);
+      if (o_.algebraic) m.P = ls.X.rightCols(nu);
+      res.regression_rank.push_back(static_cast<int>(ls.rank));
       res.regression_columns.push_back(static_cast<int>(Phi.rows()));
       if (ls.rank < Phi.rows()) {
         std::ostringstream os;

@@ -44,8 +44,8 @@ Basis computeBasis(const RomData& data, IoromBasis kind, int r) {
       X.middleCols(c, s.pairs()) = s.X0;
       c += s.pairs();
     }
-    const auto svd = internal::thinSvd(X, false);
-    b.sv = svd.s;
+    const auto svd = exactSvd(X, internal::bdcSvdOptions(false));
+    b.sv = svd.S;
     b.Q = svd.U.leftCols(std::min<Eigen::Index>(r, svd.U.cols()));
     const double tol = static_cast<double>(std::max(X.rows(), X.cols())) *
                        std::numeric_limits<double>::epsilon() * (b.sv.size() ? b.sv(0) : 0.0);
@@ -55,11 +55,11 @@ Basis computeBasis(const RomData& data, IoromBasis kind, int r) {
     for (const auto& s : data.points) {
       Eigen::MatrixXd M(nx, US.cols() + s.pairs());
       M << US, s.X0;
-      const auto svd = internal::thinSvd(M, false);
-      const Eigen::Index keep = std::min<Eigen::Index>(r, svd.s.size());
-      US = svd.U.leftCols(keep) * svd.s.head(keep).asDiagonal();
+      const auto svd = exactSvd(M, internal::bdcSvdOptions(false));
+      const Eigen::Index keep = std::min<Eigen::Index>(r, svd.S.size());
+      US = svd.U.leftCols(keep) * svd.S.head(keep).asDiagonal();
       b.Q = svd.U.leftCols(keep);
-      b.sv = svd.s;
+      b.sv = svd.S;
     }
     const double tol = 1e3 * std::numeric_limits<double>::epsilon() * (b.sv.size() ? b.sv(0) : 0.0);
     while (b.numerical_rank < b.sv.size() && b.sv(b.numerical_rank) > tol) ++b.numerical_rank;

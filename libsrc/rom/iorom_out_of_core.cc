@@ -127,7 +127,8 @@ RomSweep fitIoromOutOfCore(const DatasetReader& reader, const IoromOptions& opti
   }
   const Grid grid = internal::gridOf(reader);
   for (int nz : orders)
-    sweep.fits.push_back(internal::ioromFromProjections(grid, sp.sets, offsets, svd.U, Z0, Z1, s, options, nz));
+    sweep.fits.push_back(
+        internal::ioromFromProjections(grid, sp.sets, offsets, svd.U, Z0, Z1, s, options, nz));
   rep.passes = X0.passes() + X1.passes();
   rep.samples_read = X0.samplesRead() + X1.samplesRead();
   rep.sketch_singular_values.push_back(s);

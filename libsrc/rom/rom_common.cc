@@ -118,24 +118,24 @@ LocalModel regressLocalModel(const Eigen::Ref<const Eigen::MatrixXd>& Z0,
   if (algebraic) Phi.bottomRows(nu) = s.U1;
   T.topRows(nz) = Z1;
   T.bottomRows(ny) = s.Y0;
-  const LeastSquares ls = solveLeastSquares(Phi, T, rtol);
+  const RegressionResult ls = leastSquares(T, Phi, internal::pinvOptions(rtol));
   LocalModel m;
-  m.F = ls.Theta.topLeftCorner(nz, nz);
-  m.G = ls.Theta.block(0, nz, nz, nu);
-  m.H = ls.Theta.bottomLeftCorner(ny, nz);
-  m.D = ls.Theta.block(nz, nz, ny, nu);
+  m.F = ls.X.topLeftCorner(nz, nz);
+  m.G = ls.X.block(0, nz, nz, nu);
+  m.H = ls.X.bottomLeftCorner(ny, nz);
+  m.D = ls.X.block(nz, nz, ny, nu);
   if (algebraic) {
-    m.L = ls.Theta.block(0, nz + nu, nz, nu);
-    m.P = ls.Theta.block(nz, nz + nu, ny, nu);
+    m.L = ls.X.block(0, nz + nu, nz, nu);
+    m.P = ls.X.block(nz, nz + nu, ny, nu);
   }
   m.ubar = s.trim.u;
   m.ybar = s.trim.y;
   m.xbar = s.trim.x;
   const double rho = spectralRadius(m.F);
   m.diagnostics["spectral_radius"] = rho;
-  m.diagnostics["regression_rank"] = ls.rank;
+  m.diagnostics["regression_rank"] = static_cast<double>(ls.rank);
   m.diagnostics["relative_residual"] = ls.relative_residual;
-  result.regression_rank.push_back(ls.rank);
+  result.regression_rank.push_back(static_cast<int>(ls.rank));
   result.regression_columns.push_back(static_cast<int>(nreg));
   result.regression_residual.push_back(ls.relative_residual);
   result.spectral_radius.push_back(rho);
@@ -150,7 +150,7 @@ LocalModel regressLocalModel(const Eigen::Ref<const Eigen::MatrixXd>& Z0,
     os << what << ": local model is not Schur stable (spectral radius " << rho << ")";
     result.warnings.push_back({"unstable_local_model", os.str()});
   }
-  if (!ls.Theta.allFinite()) throw NumericalError(what + ": regression produced NaN or Inf");
+  if (!ls.X.allFinite()) throw NumericalError(what + ": regression produced NaN or Inf");
   return m;
 }
 

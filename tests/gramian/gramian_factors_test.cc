@@ -83,14 +83,6 @@ TEST(DenseNumerics, SingularSteinIsAnError) {
   EXPECT_THROW(internal::solveStein(A, Eigen::MatrixXd::Identity(3, 3)), NumericalError);
 }
 
-TEST(DenseNumerics, GavishDonohoCoefficient) {
-  // ω(1) = λ*(1)/sqrt(μ_1) with λ*(1) = 4/√3 and the Marchenko–Pastur median μ_1 = 0.652776
-  // (Gavish & Donoho 2014, Table; aDMDc reference README: ω = 2.8584).
-  EXPECT_NEAR(internal::gavishDonohoOmega(1.0), 2.858362, 1e-5);
-  // Their polynomial approximation ω(β) ≈ 0.56β³ − 0.95β² + 1.82β + 1.43 is good to ~0.02.
-  EXPECT_NEAR(internal::gavishDonohoOmega(0.5), 0.56 * 0.125 - 0.95 * 0.25 + 1.82 * 0.5 + 1.43, 0.02);
-}
-
 TEST(ImpulseGramian, MatchesSteinSolutionIncludingR) {
   std::mt19937_64 g(test::testSeed(12));
   const System s = randomSystem(6, 2, 3, g);
