@@ -22,6 +22,7 @@ namespace {
 struct DemoArgs {
   std::string dir = "snaprom-demo";
   bool no_dataset = false;
+  bool operators = false;
   CompareArgs compare;
 };
 
@@ -31,6 +32,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("--dir", a->dir, "folder for the data set, the models and the report (created)");
   sub.add_flag("--no-dataset", a->no_dataset,
                "do not write the generated data set (std.h5, ~350 MB) to the folder");
+  sub.add_flag("--operators", a->operators,
+               "also build the plant's exact operators (as plant export-linear) so the report checks each "
+               "fixed basis with them (studies/model_diagnostics.h)");
   addCompareOptions(sub, a->compare);
   return [a, &ctx]() {
     const auto t0 = std::chrono::steady_clock::now();
@@ -45,7 +49,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
     StageProgress stages(ctx.progress(), "demo", 4);
 
     DatasetGeneratorOptions go;  // the standard set (datasets/standard/)
-    const DatasetGeneratorResult gen = generateDataset(go, stages.stage("plant"));
+    DatasetGeneratorResult gen = generateDataset(go, stages.stage("plant"));
+    if (a->operators) addLinearModels(gen.dataset, stages.stage("plant operators"));
     const double t_gen = elapsed();
     stages.next();
     if (!a->no_dataset) {
