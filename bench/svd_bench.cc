@@ -206,20 +206,36 @@ int main(int argc, char** argv) {
     o.rank = k;
     o.oversampling = p;
     o.power_iterations = q;
-    const Timed rnd = bestRandomized(A, o, repeat);
-    const snaprom::SvdResult& rs = rnd.svd;
-    const double t_rand = rnd.seconds;
+    // The randomized runs are measured before and after the Python baselines (min of both), so that
+    // a change of the machine's load in between does not bias the ratios.
+    Timed rnd = bestRandomized(A, o, repeat);
     o.orthonormalisation = snaprom::RandomizedSvdOptions::Orthonormalisation::kHouseholder;
     const Timed hh = bestRandomized(A, o, repeat);
     o.orthonormalisation = snaprom::RandomizedSvdOptions::Orthonormalisation::kCholeskyQr2;
     o.single_precision_iterations = true;
-    const Timed mixed = bestRandomized(A, o, repeat);
+    Timed mixed = bestRandomized(A, o, repeat);
+    std::map<std::string, double> py;
+    if (python) {
+      const std::filesystem::path npy =
+          tmp / ("snaprom_svd_bench_" + std::to_string(m) + "x" + std::to_string(n) + ".npy");
+      writeNpy(npy, A);
+      py = runPython(npy, k, p, q, 1.0, repeat);  // absolute errors; divided by σ_{k+1} below
+      std::filesystem::remove(npy);
+      std::filesystem::remove(npy.string() + ".txt");
+      Timed again = bestRandomized(A, o, repeat);
+      if (again.seconds < mixed.seconds) mixed = std::move(again);
+      o.single_precision_iterations = false;
+      again = bestRandomized(A, o, repeat);
+      if (again.seconds < rnd.seconds) rnd = std::move(again);
+    }
+    const snaprom::SvdResult& rs = rnd.svd;
+    const double t_rand = rnd.seconds;
 
     const Index l = rs.sketch_size;
     const double t_prod = phase(rs, "products");
     const double bytes = double(rs.passes) * double(m) * double(n) * 8.0;
     const double flops = double(rs.passes) * 2.0 * double(m) * double(n) * double(l);
-    std::printf("  randomized (CholeskyQR2): %.3f s (best of %d), %ld passes, l = %ld; phases:", t_rand,
+    std::printf("  randomized (CholeskyQR2): %.3f s (best of 2 x %d), %ld passes, l = %ld; phases:", t_rand,
                 repeat, rs.passes, long(l));
     for (const auto& [name, t] : rs.timings) std::printf(" %s %.3f s", name.c_str(), t);
     std::printf("\n  randomized (Householder): %.3f s (orthonormalise %.3f s) -> CholeskyQR2 %.2fx faster\n",
@@ -277,24 +293,18 @@ int main(int argc, char** argv) {
     if (exact && bdcsvd) ratio("bdcsvd", t_bdc);
 
     if (python) {
-      const std::filesystem::path npy =
-          tmp / ("snaprom_svd_bench_" + std::to_string(m) + "x" + std::to_string(n) + ".npy");
-      writeNpy(npy, A);
-      const auto py = runPython(npy, k, p, q, sk1, repeat);
-      std::filesystem::remove(npy);
-      std::filesystem::remove(npy.string() + ".txt");
       for (const char* norm : {"QR", "auto"}) {
         const std::string key = std::string("sklearn_") + norm;
         if (!py.count(key + "_time")) continue;
         std::printf("  sklearn randomized_svd (normalizer %s): %.3f s, error ratio %.6f\n", norm,
-                    py.at(key + "_time"), py.at(key + "_error_ratio"));
+                    py.at(key + "_time"), py.at(key + "_error_ratio") / sk1);
         ratio(("sklearn(" + std::string(norm) + ")").c_str(), py.at(key + "_time"));
         std::printf("  (bound for any 6-product code on this BLAS: sklearn(%s) / products-only = %.2fx)\n",
                     norm, py.at(key + "_time") / t_prod);
       }
       if (py.count("numpy_time")) {
         std::printf("  numpy svd: %.3f s, error ratio %.6f\n", py.at("numpy_time"),
-                    py.at("numpy_error_ratio"));
+                    py.at("numpy_error_ratio") / sk1);
         ratio("numpy svd", py.at("numpy_time"));
         if (exact) std::printf("  gesdd / numpy svd: %.2f\n", t_exact / py.at("numpy_time"));
       }

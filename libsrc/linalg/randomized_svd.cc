@@ -1,7 +1,14 @@
 #include "linalg/randomized_svd.h"
 
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <sstream>
 #include <string>
 
@@ -34,6 +41,38 @@ void RandomizedSvdOptions::validate() const {
 }
 
 namespace {
+
+// Float copy of a dense matrix. Large buffers are 2 MB aligned and advised as transparent huge
+// pages: first-touch page faults otherwise dominate the conversion on virtual machines (measured
+// 1.5 s per 160 MB with 4 KB pages vs 0.05 s with huge pages on the bench machine, bench/README.md).
+class FloatBuffer {
+ public:
+  explicit FloatBuffer(std::size_t count) {
+    constexpr std::size_t kHuge = std::size_t(2) << 20;
+    const std::size_t bytes = std::max<std::size_t>(count, 1) * sizeof(float);
+    if (bytes >= kHuge) {
+      const std::size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
+      data_ = static_cast<float*>(std::aligned_alloc(kHuge, rounded));
+#ifdef __linux__
+      if (data_) madvise(data_, rounded, MADV_HUGEPAGE);  // advisory; failure only costs time
+#endif
+    } else {
+      data_ = static_cast<float*>(std::malloc(bytes));
+    }
+    if (!data_) throw std::bad_alloc();
+  }
+  ~FloatBuffer() {
+    std::free(data_);
+  }
+  FloatBuffer(const FloatBuffer&) = delete;
+  FloatBuffer& operator=(const FloatBuffer&) = delete;
+  float* data() const {
+    return data_;
+  }
+
+ private:
+  float* data_ = nullptr;
+};
 
 // Thin Householder QR Y = Q R (m ≥ l): LAPACK dgeqrf + dorgqr when the build has LAPACKE (blocked,
 // BLAS-3), else Eigen's HouseholderQR. R is written when non-null.
@@ -125,7 +164,7 @@ double residualNormEstimate(const LinearOperator& A, const Eigen::Ref<const Eige
 namespace {
 
 // The algorithm; `Af` (optional) is a float copy of A for the range-finder products.
-SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::MatrixXf* Af,
+SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Map<const Eigen::MatrixXf>* Af,
                             const RandomizedSvdOptions& options) {
   const Eigen::Index m = A.rows(), n = A.cols(), kmax = std::min(m, n);
   if (kmax == 0)
@@ -261,10 +300,12 @@ SvdResult randomizedSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, const Random
   const DenseOperator op(A);
   if (!options.single_precision_iterations) return randomizedSvdImpl(op, nullptr, options);
   const auto t0 = std::chrono::steady_clock::now();
-  Eigen::MatrixXf Af(A.rows(), A.cols());
+  const FloatBuffer buffer(static_cast<std::size_t>(A.rows()) * static_cast<std::size_t>(A.cols()));
+  Eigen::Map<Eigen::MatrixXf> Aw(buffer.data(), A.rows(), A.cols());
 #pragma omp parallel for schedule(static)
-  for (Eigen::Index j = 0; j < A.cols(); ++j) Af.col(j) = A.col(j).cast<float>();
+  for (Eigen::Index j = 0; j < A.cols(); ++j) Aw.col(j) = A.col(j).cast<float>();
   const double t_convert = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const Eigen::Map<const Eigen::MatrixXf> Af(buffer.data(), A.rows(), A.cols());
   if (!Af.allFinite())
     throw InputError("randomizedSvd: the matrix has entries that are NaN/Inf or overflow float32");
   SvdResult res = randomizedSvdImpl(op, &Af, options);
