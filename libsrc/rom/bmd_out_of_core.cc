@@ -162,7 +162,6 @@ RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
                           std::numeric_limits<double>::epsilon() * (p.s.size() ? p.s(0) : 0.0);
       while (p.rank < p.s.size() && p.s(p.rank) > htol) ++p.rank;
       store.put(j, svd.U);
-      rep.passes += X0.passes() + X1.passes();
       rep.samples_read += X0.samplesRead() + X1.samplesRead();
       rep.sketch_singular_values.push_back(s);
     }
@@ -250,6 +249,7 @@ RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
     m.warnings = res.warnings;
     sweep.fits.push_back(std::move(fit));
   }
+  rep.passes = N > 0 ? rep.samples_read / N : 0;
   rep.peak_rss_bytes = peakRssBytes();
   if (report) *report = std::move(rep);
   return sweep;

@@ -129,8 +129,8 @@ RomSweep fitIoromOutOfCore(const DatasetReader& reader, const IoromOptions& opti
   for (int nz : orders)
     sweep.fits.push_back(
         internal::ioromFromProjections(grid, sp.sets, offsets, svd.U, Z0, Z1, s, options, nz));
-  rep.passes = X0.passes() + X1.passes();
   rep.samples_read = X0.samplesRead() + X1.samplesRead();
+  rep.passes = rep.samples_read / N;
   rep.sketch_singular_values.push_back(s);
   rep.peak_rss_bytes = peakRssBytes();
   if (report) *report = std::move(rep);

@@ -125,7 +125,13 @@ OutOfCoreReport planReport(const DatasetReader& reader, const OutOfCoreOptions& 
   rep.dataset_bytes = stateBytes(reader, ooc);
   rep.planned_bytes = planned + ooc.reserve_bytes;
   const Eigen::Index nx = reader.info().nx;
-  rep.chunk_columns = chooseChunkColumns(ooc, nx, rep.planned_bytes, rep.baseline_bytes, max_columns);
+  // A chunk never spans two runs (io/streamed_operator.h), so the longest run caps it.
+  Eigen::Index longest = 1;
+  for (const auto& p : reader.info().points)
+    for (const auto& r : p.runs)
+      if (r.role == ooc.role) longest = std::max<Eigen::Index>(longest, r.samples - ooc.snapshot.skip - 1);
+  rep.chunk_columns =
+      chooseChunkColumns(ooc, nx, rep.planned_bytes, rep.baseline_bytes, std::min(max_columns, longest));
   rep.chunk_bytes = 8 * static_cast<std::size_t>(nx * rep.chunk_columns);
   return rep;
 }

@@ -51,13 +51,13 @@ struct OutOfCoreOptions {
 // What the planner chose and what the fit used (for the CLI's output and --json).
 struct OutOfCoreReport {
   Eigen::Index chunk_columns = 0;
-  std::size_t memory_limit = 0;                         // as given (0: none)
-  std::size_t baseline_bytes = 0;                       // RSS when the fit started
-  std::size_t planned_bytes = 0;                        // working set estimate without the chunk buffer
-  std::size_t chunk_bytes = 0;                          // 8 · n_x · chunk_columns
-  std::size_t dataset_bytes = 0;                        // 8 · n_x · (all samples of the training runs)
-  long passes = 0;                                      // complete passes over the snapshot data
-  long samples_read = 0;                                // state samples read from the file
+  std::size_t memory_limit = 0;    // as given (0: none)
+  std::size_t baseline_bytes = 0;  // RSS when the fit started
+  std::size_t planned_bytes = 0;   // working set estimate without the chunk buffer
+  std::size_t chunk_bytes = 0;     // 8 · n_x · chunk_columns
+  std::size_t dataset_bytes = 0;   // 8 · n_x · (all samples of the training runs)
+  long passes = 0;        // passes over the whole snapshot data (state samples read / columns, X0 and X1)
+  long samples_read = 0;  // state samples read from the file
   std::size_t peak_rss_bytes = 0;                       // getrusage after the fit
   std::vector<Eigen::VectorXd> sketch_singular_values;  // of every randomized SVD (basis first)
   std::string summary() const;

@@ -172,7 +172,7 @@ TEST(OutOfCore, BmdEqualsInMemory) {
       for (const auto& lm : ooc.fits[i].model.points)
         EXPECT_LT(lm.diagnostics.at("biorthogonality_error"), 1e-12);
     }
-    EXPECT_EQ(rep.passes, 3 * 7);
+    EXPECT_EQ(rep.passes, 7);  // per point 2q + 2 + 1, each over 1/3 of the data
   }
 }
 
