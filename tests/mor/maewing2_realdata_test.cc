@@ -1,10 +1,12 @@
 // mAEWing2 flexible flying wing (4 speeds, 21 states, continuous time, a zero rigid-body pole):
 // modal matching pairs every mode across the speeds, oblique projection to n_z = 10 with a stability
 // report, and the reduced LPV models interpolate continuously (entry continuity, ν-gap at grid points
-// and midpoints).
+// and midpoints, with a negative control that breaks state consistency at one point).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <iostream>
+#include <random>
 
 #include "mor/modal_alignment.h"
 #include "mor/modal_matching.h"
@@ -59,9 +61,8 @@ TEST(Maewing2Realdata, ModalMatchingPairsEveryMode) {
   std::cout << "\n  entry jumps:";
   for (Eigen::Index k = 0; k < 3; ++k) std::cout << " " << chk.entry_jump(k);
   std::cout << "\n";
-  // Continuity: the interpolated reduced models are as close to the interpolated full model as the
-  // grid models are to theirs (a state inconsistency would make the midpoints far worse, seed 000 Fig. 12).
-  EXPECT_LE(chk.max_nu_gap_mid.maxCoeff(), 2.0 * chk.max_nu_gap_grid.maxCoeff() + 0.05);
+  // Continuity (ν-gap at midpoints, entry jumps) is checked on IO-scaled models in
+  // ReducedModelsInterpolateContinuously: unscaled, κ ≈ 1 everywhere and a bound on it cannot fail.
 }
 
 TEST(Maewing2Realdata, ObliqueProjectionToTenStatesWithStabilityReport) {
@@ -83,8 +84,7 @@ TEST(Maewing2Realdata, ObliqueProjectionToTenStatesWithStabilityReport) {
     EXPECT_GE(r.points[k].n_unstable_full, 1);
   }
   const ReductionCheck chk = checkReduction(w.points, w.grid, r.reduced, logspace(0.1, 60, 60));
-  std::cout << chk.summary() << "\n";
-  EXPECT_LE(chk.max_nu_gap_mid.maxCoeff(), 2.0 * chk.max_nu_gap_grid.maxCoeff() + 0.05);
+  std::cout << chk.summary() << "\n";  // continuity: see ReducedModelsInterpolateContinuously
   // One point alone = balanced truncation of the stable part + the kept zero pole: the H∞ error of the
   // stable part respects the BT bound.
   ObliqueProjectionOptions o1 = o;
@@ -113,6 +113,121 @@ TEST(Maewing2Realdata, ModalAlignmentAcrossSpeeds) {
               << "mode " << j << " step " << i;
         }
     }
+}
+
+// The ν-gap is not scale invariant and the 52 outputs span five decades of gain (accelerations ~1e4,
+// angles ~1): rows, then columns, are scaled to unit peak gain over the grid and 0.1–100 rad/s, as
+// one would before judging the chordal distance (otherwise κ ≈ 1 at every order: the small-gain
+// outputs carry relative errors of O(1) even when the absolute error is small).
+Wing scaledWing(const std::filesystem::path& dir) {
+  Wing w = loadWing(dir);
+  const Eigen::VectorXd ws = logspace(0.1, 100, 80);
+  Eigen::VectorXd ro = Eigen::VectorXd::Zero(w.points[0].ny()), ci = Eigen::VectorXd::Zero(w.points[0].nu());
+  for (const auto& g : w.points) {
+    const FrequencyResponse f(g);
+    for (Eigen::Index q = 0; q < ws.size(); ++q) ro = ro.cwiseMax(f.at(ws(q)).rowwise().norm());
+  }
+  for (auto& g : w.points) {
+    g.C = ro.cwiseInverse().asDiagonal() * g.C;
+    g.D = ro.cwiseInverse().asDiagonal() * g.D;
+  }
+  for (const auto& g : w.points) {
+    const FrequencyResponse f(g);
+    for (Eigen::Index q = 0; q < ws.size(); ++q) ci = ci.cwiseMax(f.at(ws(q)).colwise().norm().transpose());
+  }
+  for (auto& g : w.points) {
+    g.B = g.B * ci.cwiseInverse().asDiagonal();
+    g.D = g.D * ci.cwiseInverse().asDiagonal();
+  }
+  return w;
+}
+
+double entryJump(const StateSpace& a, const StateSpace& b) {
+  auto M = [](const StateSpace& s) {
+    Eigen::MatrixXd X(s.nx() + s.ny(), s.nx() + s.nu());
+    X << s.A, s.B, s.C, s.D;
+    return X;
+  };
+  return (M(a) - M(b)).cwiseAbs().maxCoeff() / M(a).cwiseAbs().maxCoeff();
+}
+
+// The same reduced model with the state of grid point k changed by a random similarity: identical
+// transfer functions at the grid points, inconsistent states between them (seed 000 Fig. 12's failure).
+LpvModel scrambled(LpvModel m, std::size_t k) {
+  std::mt19937_64 gen(test::testSeed() + 21);
+  std::normal_distribution<double> nd;
+  const Eigen::Index n = m.nz();
+  Eigen::MatrixXd T = Eigen::MatrixXd::Identity(n, n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) T(i, j) += 0.5 * nd(gen);
+  const Eigen::MatrixXd Ti = T.inverse();
+  LocalModel& p = m.points[k];
+  p.F = Ti * p.F * T;
+  p.G = Ti * p.G;
+  p.H = p.H * T;
+  if (p.W.size()) p.W = p.W * Ti.transpose();
+  return m;
+}
+
+// Continuity of the reduced LPV models (issue 7): at the midpoints between speeds the interpolated
+// reduced model is as close (ν-gap) to the interpolated full model as the grid models are to theirs,
+// and the reduced matrix entries change by no more than a few times the full model's own entry changes.
+// A reduced model with the same transfer functions at the grid points but an inconsistent state at one
+// point must fail both checks (negative control), so the checks are not vacuous.
+TEST(Maewing2Realdata, ReducedModelsInterpolateContinuously) {
+  SNAPROM_REQUIRE_DATA(dir, "maewing2");
+  const Wing w = scaledWing(dir);
+  const Eigen::VectorXd omega = logspace(0.1, 60, 60);
+  double fullJump = 0;
+  for (std::size_t k = 0; k + 1 < 4; ++k)
+    fullJump = std::max(fullJump, entryJump(w.points[k], w.points[k + 1]));
+  ModalMatchingOptions mo;
+  mo.band_high = 100.0;
+  mo.residualize = true;
+  const ModalMatchingResult mm = modalMatching(w.points, w.grid, mo);
+  ObliqueProjectionOptions oo;
+  oo.order = 12;
+  const ObliqueProjectionResult op = obliqueProjection(w.points, w.grid, oo);
+  struct Case {
+    const char* name;
+    const LpvModel* model;
+    double grid_bound;  // max ν-gap at the grid points (measured + margin, see below)
+  };
+  // Measured (scaled IO): modal matching 13 states κ_grid ≤ 0.041, κ_mid ≤ 0.035, entry jumps ≤ 0.050;
+  // oblique n_z = 12 κ_grid 0.48–0.86 (balanced truncation of a 13-input, 52-output system to 12
+  // states keeps little of every channel), κ_mid 0.52–0.76; full entry jumps ≤ 0.0125.
+  for (const Case& c :
+       {Case{"modal matching", &mm.reduced, 0.1}, Case{"oblique n_z = 12", &op.reduced, 0.95}}) {
+    const ReductionCheck chk = checkReduction(w.points, w.grid, *c.model, omega);
+    std::cout << c.name << ": " << chk.summary() << "\n";
+    EXPECT_LT(chk.max_nu_gap_grid.maxCoeff(), c.grid_bound) << c.name;
+    for (Eigen::Index k = 0; k < 3; ++k) {
+      // Midpoint ν-gap within the neighbours' worst + 0.05 (interpolation adds little error).
+      const double nb = std::max(chk.max_nu_gap_grid(k), chk.max_nu_gap_grid(k + 1));
+      EXPECT_LE(chk.max_nu_gap_mid(k), nb + 0.05) << c.name << " midpoint " << k;
+      EXPECT_LE(chk.entry_jump(k), 6.0 * fullJump) << c.name << " step " << k;
+    }
+    // Negative control: same grid transfer functions, inconsistent state at point 2.
+    const LpvModel bad = scrambled(*c.model, 2);
+    const ReductionCheck cb = checkReduction(w.points, w.grid, bad, omega);
+    std::cout << "  scrambled point 2: " << cb.summary() << "\n";
+    EXPECT_NEAR(cb.max_nu_gap_grid(2), chk.max_nu_gap_grid(2), 1e-6) << c.name;  // same G_r at the point
+    EXPECT_GT(std::max(cb.max_nu_gap_mid(1), cb.max_nu_gap_mid(2)),
+              std::max(chk.max_nu_gap_mid(1), chk.max_nu_gap_mid(2)) + 0.05)
+        << c.name;
+    EXPECT_GT(std::max(cb.entry_jump(1), cb.entry_jump(2)), 6.0 * fullJump) << c.name;
+  }
+  // Stability report of the oblique projection: every frozen reduced model has exactly the kept zero
+  // rigid-body pole on the stability boundary and the rest strictly stable.
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(op.points[k].n_unstable_full, 1) << k;
+    EXPECT_EQ(op.points[k].n_unstable_reduced, 1) << k;
+    Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(op.reduced.points[k].F).eigenvalues();
+    std::sort(ev.data(), ev.data() + ev.size(), [](auto a, auto b) { return a.real() > b.real(); });
+    EXPECT_LT(std::abs(ev(0)), 1e-6) << k;
+    // Strictly stable beyond rounding; the full model's slowest stable mode is at −4.8e-4 … −8.9e-4.
+    EXPECT_LT(ev(1).real(), -1e-5) << k;
+  }
 }
 
 }  // namespace
