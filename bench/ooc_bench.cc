@@ -15,12 +15,12 @@
 #include <cstring>
 #include <filesystem>
 #include <functional>
-#include <random>
 #include <string>
 
 #include "io/dataset_reader.h"
 #include "io/h5.h"
 #include "io/memory_usage.h"
+#include "linalg/gaussian_sketch.h"
 #include "rom/out_of_core.h"
 #include "solvers/wing.h"
 
@@ -67,13 +67,8 @@ WingConfig stressConfig() {
 
 // Training inputs: Gaussian at the amplitudes of PLANT.md §2.6 (α 1°, rates 0.2, morphing 2°).
 Eigen::MatrixXd inputs(Eigen::Index n, std::uint64_t seed) {
-  std::mt19937_64 gen(seed);
-  std::normal_distribution<double> N01;
-  Eigen::MatrixXd U(6, n);
-  const double amp[6] = {0.0175, 0.2, 0.2, 0.2, 0.035, 0.035};
-  for (Eigen::Index k = 0; k < n; ++k)
-    for (int i = 0; i < 6; ++i) U(i, k) = amp[i] * N01(gen);
-  return U;
+  const Eigen::VectorXd amp = (Eigen::VectorXd(6) << 0.0175, 0.2, 0.2, 0.2, 0.035, 0.035).finished();
+  return amp.asDiagonal() * gaussianMatrix(6, n, seed);
 }
 
 // One point at a time: only one trajectory (8 n_x (T+1) bytes) is in memory.
