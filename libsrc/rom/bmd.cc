@@ -1,6 +1,7 @@
 #include "rom/bmd.h"
 
 #include <algorithm>
+#include <exception>
 #include <limits>
 #include <sstream>
 
@@ -39,18 +40,29 @@ struct PointFactor {
 };
 
 std::vector<PointFactor> factorHankel(const std::vector<GramianFactors>& gramians) {
-  std::vector<PointFactor> out;
-  for (const auto& g : gramians) {
-    PointFactor pf;
+  std::vector<PointFactor> out(gramians.size());
+  std::vector<std::exception_ptr> errors(gramians.size());
+  const long n = static_cast<long>(gramians.size());
+#pragma omp parallel for schedule(dynamic)
+  for (long j = 0; j < n; ++j) {  // independent SVDs: the result does not depend on the thread count
+    const GramianFactors& g = gramians[j];
+    PointFactor& pf = out[j];
     const Eigen::MatrixXd H = g.Lc.transpose() * g.Lo;
-    auto svd = exactSvd(H, internal::bdcSvdOptions(false));
+    SvdResult svd;
+    try {
+      svd = exactSvd(H, internal::bdcSvdOptions(false));
+    } catch (...) {
+      errors[j] = std::current_exception();
+      continue;
+    }
     pf.U = std::move(svd.U);
     pf.s = std::move(svd.S);
     const double tol = static_cast<double>(std::max(H.rows(), H.cols())) *
                        std::numeric_limits<double>::epsilon() * (pf.s.size() ? pf.s(0) : 0.0);
     while (pf.rank < pf.s.size() && pf.s(pf.rank) > tol) ++pf.rank;
-    out.push_back(std::move(pf));
   }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
   return out;
 }
 
@@ -124,17 +136,21 @@ RomFit fitOrder(const RomData& data, const std::vector<GramianFactors>& gramians
   m.method = "bmd";
   m.grid = data.grid;
   m.V = p.V;
-  for (std::size_t j = 0; j < data.points.size(); ++j) {
-    const auto& s = data.points[j];
-    const Eigen::MatrixXd Wt = p.W[j].transpose();
-    LocalModel lm = internal::regressLocalModel(Wt * s.X0, Wt * s.X1, s, o.algebraic, o.regression_rtol,
-                                                internal::pointName(data, j), res);
-    lm.zbar = Wt * s.trim.x;  // z̄_j = W_jᵀ x̄_j (seed 003 eq. (19))
-    lm.W = p.W[j];
-    lm.hsv = pf[j].s;
-    lm.diagnostics["biorthogonality_error"] = p.biorthogonality_error[j];
-    m.points.push_back(std::move(lm));
-  }
+  m.points.resize(data.points.size());
+  internal::forEachPoint(
+      data.points.size(),
+      [&](std::size_t j, RomResult& part) {
+        const auto& s = data.points[j];
+        const Eigen::MatrixXd Wt = p.W[j].transpose();
+        LocalModel lm = internal::regressLocalModel(Wt * s.X0, Wt * s.X1, s, o.algebraic, o.regression_rtol,
+                                                    internal::pointName(data, j), part);
+        lm.zbar = Wt * s.trim.x;  // z̄_j = W_jᵀ x̄_j (seed 003 eq. (19))
+        lm.W = p.W[j];
+        lm.hsv = pf[j].s;
+        lm.diagnostics["biorthogonality_error"] = p.biorthogonality_error[j];
+        m.points[j] = std::move(lm);
+      },
+      res);
   m.warnings = res.warnings;
   return fit;
 }

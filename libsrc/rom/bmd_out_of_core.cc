@@ -222,29 +222,20 @@ RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
     {
       ScopedTimer t(res.timings, "regression");
       // W_jᵀX_j = Wt_j Q_jᵀX_j from the stage-1 projections; points in parallel, merged in order.
-      const int n = static_cast<int>(ng);
-      std::vector<RomResult> part(ng);
-      std::vector<std::exception_ptr> errors(ng);
-#pragma omp parallel for schedule(dynamic)
-      for (int j = 0; j < n; ++j) {
-        try {
-          const PointData& p = pd[j];
-          LocalModel lm =
-              internal::regressLocalModel(Wt[j] * p.Z0, Wt[j] * p.Z1, sets[j], options.algebraic,
-                                          options.regression_rtol, internal::pointName(names, j), part[j]);
-          lm.zbar = Wt[j] * p.Qxbar;  // z̄_j = W_jᵀ x̄_j (seed 003 eq. (19))
-          lm.W = std::move(m.points[j].W);
-          lm.hsv = p.s;
-          lm.diagnostics["biorthogonality_error"] = biorth[j];
-          m.points[j] = std::move(lm);
-        } catch (...) {
-          errors[j] = std::current_exception();
-        }
-      }
-      for (std::size_t j = 0; j < ng; ++j) {
-        if (errors[j]) std::rethrow_exception(errors[j]);
-        internal::mergePointResult(res, part[j]);
-      }
+      internal::forEachPoint(
+          ng,
+          [&](std::size_t j, RomResult& part) {
+            const PointData& p = pd[j];
+            LocalModel lm =
+                internal::regressLocalModel(Wt[j] * p.Z0, Wt[j] * p.Z1, sets[j], options.algebraic,
+                                            options.regression_rtol, internal::pointName(names, j), part);
+            lm.zbar = Wt[j] * p.Qxbar;  // z̄_j = W_jᵀ x̄_j (seed 003 eq. (19))
+            lm.W = std::move(m.points[j].W);
+            lm.hsv = p.s;
+            lm.diagnostics["biorthogonality_error"] = biorth[j];
+            m.points[j] = std::move(lm);
+          },
+          res);
     }
     m.warnings = res.warnings;
     sweep.fits.push_back(std::move(fit));

@@ -80,13 +80,17 @@ RomFit fitWithBasis(const RomData& data, const IoromOptions& o, const Basis& b, 
   m.method = "iorom";
   m.grid = data.grid;
   m.V = b.Q.leftCols(nz);
-  for (std::size_t j = 0; j < data.points.size(); ++j) {
-    const auto& s = data.points[j];
-    LocalModel lm = internal::regressLocalModel(QX0[j].topRows(nz), QX1[j].topRows(nz), s, o.algebraic,
-                                                o.regression_rtol, internal::pointName(data, j), res);
-    lm.zbar = m.V.transpose() * s.trim.x;  // z̄_j = Qᵀ x̄_j (seed 003 Sec. 2.3)
-    m.points.push_back(std::move(lm));
-  }
+  m.points.resize(data.points.size());
+  internal::forEachPoint(
+      data.points.size(),
+      [&](std::size_t j, RomResult& part) {
+        const auto& s = data.points[j];
+        LocalModel lm = internal::regressLocalModel(QX0[j].topRows(nz), QX1[j].topRows(nz), s, o.algebraic,
+                                                    o.regression_rtol, internal::pointName(data, j), part);
+        lm.zbar = m.V.transpose() * s.trim.x;  // z̄_j = Qᵀ x̄_j (seed 003 Sec. 2.3)
+        m.points[j] = std::move(lm);
+      },
+      res);
   m.warnings = res.warnings;
   return fit;
 }

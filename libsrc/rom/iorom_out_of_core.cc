@@ -1,7 +1,6 @@
 // Out-of-core IOROM (rom/out_of_core.h): randomized SVD of the streamed stacked X0, projections
 // QᵀX0 = ΣVᵀ and QᵀX1 (one pass), regressions of seed 003 eq. (21) per point.
 #include <algorithm>
-#include <exception>
 #include <limits>
 #include <numeric>
 
@@ -15,9 +14,8 @@ namespace snaprom {
 
 namespace internal {
 
-// Fits one order from the projected data of every point; regressions run in parallel over the
-// points (each writes only its own slot, then the diagnostics are merged in grid order, so the
-// result does not depend on the thread count).
+// Fits one order from the projected data of every point (regressions in parallel over the points,
+// internal::forEachPoint).
 RomFit ioromFromProjections(const Grid& grid, const std::vector<SnapshotSet>& sets,
                             const std::vector<Eigen::Index>& offsets, const Eigen::MatrixXd& Q,
                             const Eigen::MatrixXd& Z0, const Eigen::MatrixXd& Z1,
@@ -35,27 +33,18 @@ RomFit ioromFromProjections(const Grid& grid, const std::vector<SnapshotSet>& se
   m.V = Q.leftCols(nz);
   RomData names;
   names.grid = grid;
-  const int ng = static_cast<int>(sets.size());
-  std::vector<LocalModel> local(ng);
-  std::vector<RomResult> part(ng);
-  std::vector<std::exception_ptr> errors(ng);
-#pragma omp parallel for schedule(dynamic)
-  for (int j = 0; j < ng; ++j) {
-    try {
-      const Eigen::Index c0 = offsets[j], np = offsets[j + 1] - offsets[j];
-      local[j] =
-          internal::regressLocalModel(Z0.block(0, c0, nz, np), Z1.block(0, c0, nz, np), sets[j], o.algebraic,
-                                      o.regression_rtol, internal::pointName(names, j), part[j]);
-      local[j].zbar = m.V.transpose() * sets[j].trim.x;  // z̄_j = Qᵀ x̄_j (seed 003 Sec. 2.3)
-    } catch (...) {
-      errors[j] = std::current_exception();
-    }
-  }
-  for (int j = 0; j < ng; ++j) {
-    if (errors[j]) std::rethrow_exception(errors[j]);
-    mergePointResult(res, part[j]);
-    m.points.push_back(std::move(local[j]));
-  }
+  m.points.resize(sets.size());
+  internal::forEachPoint(
+      sets.size(),
+      [&](std::size_t j, RomResult& part) {
+        const Eigen::Index c0 = offsets[j], np = offsets[j + 1] - offsets[j];
+        LocalModel lm =
+            internal::regressLocalModel(Z0.block(0, c0, nz, np), Z1.block(0, c0, nz, np), sets[j],
+                                        o.algebraic, o.regression_rtol, internal::pointName(names, j), part);
+        lm.zbar = m.V.transpose() * sets[j].trim.x;  // z̄_j = Qᵀ x̄_j (seed 003 Sec. 2.3)
+        m.points[j] = std::move(lm);
+      },
+      res);
   m.warnings = res.warnings;
   return fit;
 }

@@ -67,15 +67,6 @@ std::size_t stateBytes(const DatasetReader& reader, const OutOfCoreOptions& ooc)
   return 8 * n * static_cast<std::size_t>(reader.info().nx);
 }
 
-void mergePointResult(RomResult& into, const RomResult& p) {
-  auto add = [](auto& dst, const auto& src) { dst.insert(dst.end(), src.begin(), src.end()); };
-  add(into.regression_rank, p.regression_rank);
-  add(into.regression_columns, p.regression_columns);
-  add(into.regression_residual, p.regression_residual);
-  add(into.spectral_radius, p.spectral_radius);
-  add(into.warnings, p.warnings);
-}
-
 Grid gridOf(const DatasetReader& reader) {
   const auto& info = reader.info();
   Eigen::MatrixXd g(info.points.size(), info.nrho);

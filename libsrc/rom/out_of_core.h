@@ -87,8 +87,6 @@ std::vector<SnapshotSet> stateFreeSnapshotSets(const DatasetReader& reader, cons
 // Pairs per point of the runs with ooc.role after ooc.snapshot.skip; bytes of all their states.
 std::vector<Eigen::Index> pairsPerPoint(const DatasetReader& reader, const OutOfCoreOptions& ooc);
 std::size_t stateBytes(const DatasetReader& reader, const OutOfCoreOptions& ooc);
-// Appends the per-point diagnostics of `part` (one point's regression) to `into`.
-void mergePointResult(RomResult& into, const RomResult& part);
 // Report with the limit, the baseline RSS (now), the dataset size and the chunk chosen for a
 // working set of `planned` bytes (chooseChunkColumns; at most `max_columns` per chunk).
 OutOfCoreReport planReport(const DatasetReader& reader, const OutOfCoreOptions& ooc, std::size_t planned,

@@ -4,6 +4,7 @@
 // eqs. (13), (17), (21) — [Ψᵀ X1; Y0] [Ψᵀ X0; U0; U1]⁺ for a test matrix Ψ (Q for IOROM, W_j for BMD)
 // — lives here so every method solves it the same way.
 #include <Eigen/Dense>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -76,6 +77,12 @@ namespace internal {
 LocalModel regressLocalModel(const Eigen::Ref<const Eigen::MatrixXd>& Z0,
                              const Eigen::Ref<const Eigen::MatrixXd>& Z1, const SnapshotSet& s,
                              bool algebraic, double rtol, const std::string& what, RomResult& result);
+
+// Runs f(j, part_j) for the points j = 0 … n−1 in parallel (OpenMP), each writing only its own
+// RomResult part (and its own outputs), then appends the parts' per-point diagnostics and warnings to
+// `result` in grid order: the result does not depend on the thread count. The first exception in
+// grid order is rethrown.
+void forEachPoint(std::size_t n, const std::function<void(std::size_t, RomResult&)>& f, RomResult& result);
 
 // Checks 1 <= order and every order the same way for all methods; `what` names the option.
 void checkOrders(const std::vector<int>& orders, const std::string& what = "order");

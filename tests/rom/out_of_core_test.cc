@@ -186,8 +186,8 @@ TEST(OutOfCore, ChunkSizeDoesNotMatter) {
   EXPECT_LT(invariantDifference(a.fits[0].model, b.fits[0].model, false), 1e-12);
 }
 
-// Per-point regressions run in parallel; each point's work is serial and independent, so the
-// result is bit-identical for 1 and 2 threads.
+// Per-point work (regressions, BMD's Hankel SVDs) runs in parallel, in memory and out of core; each
+// point's work is serial and independent, so the result is bit-identical for 1 and 2 threads.
 TEST(OutOfCore, ThreadCountDoesNotMatter) {
   Fixture f;
   const DatasetReader r(f.path);
@@ -195,12 +195,19 @@ TEST(OutOfCore, ThreadCountDoesNotMatter) {
   IdentifiedGramianOptions go;
   go.order = kN;
   const int saved = omp_get_max_threads();
+  const RomData data = f.inMemory();
+  std::vector<GramianFactors> gram;
+  for (const auto& s : data.points) gram.push_back(gramianFactorsFromIdentifiedModel(s, go));
   omp_set_num_threads(1);
   const RomSweep a = fitBmdOutOfCore(r, o, go, {6}, f.ooc());
   const RomSweep ia = fitIoromOutOfCore(r, IoromOptions{}, {6}, f.ooc());
+  const RomSweep ma = fitBmdSweep(data, gram, o, {6});
+  const RomSweep mia = fitIoromSweep(data, IoromOptions{}, {6});
   omp_set_num_threads(2);
   const RomSweep b = fitBmdOutOfCore(r, o, go, {6}, f.ooc());
   const RomSweep ib = fitIoromOutOfCore(r, IoromOptions{}, {6}, f.ooc());
+  const RomSweep mb = fitBmdSweep(data, gram, o, {6});
+  const RomSweep mib = fitIoromSweep(data, IoromOptions{}, {6});
   omp_set_num_threads(saved);
   for (std::size_t j = 0; j < 3; ++j) {
     EXPECT_TRUE(
@@ -209,6 +216,10 @@ TEST(OutOfCore, ThreadCountDoesNotMatter) {
         test::matricesNearAbs(a.fits[0].model.points[j].W, b.fits[0].model.points[j].W, 0.0, "bmd W"));
     EXPECT_TRUE(
         test::matricesNearAbs(ia.fits[0].model.points[j].H, ib.fits[0].model.points[j].H, 0.0, "iorom H"));
+    EXPECT_TRUE(test::matricesNearAbs(ma.fits[0].model.points[j].F, mb.fits[0].model.points[j].F, 0.0,
+                                      "in-memory bmd F"));
+    EXPECT_TRUE(test::matricesNearAbs(mia.fits[0].model.points[j].G, mib.fits[0].model.points[j].G, 0.0,
+                                      "in-memory iorom G"));
   }
 }
 
