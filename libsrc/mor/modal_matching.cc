@@ -125,6 +125,15 @@ Eigen::MatrixXd projectorRangeSvd(const Eigen::MatrixXd& V, const Eigen::MatrixX
   return Q * svd.matrixU();
 }
 
+// Adds the "+"-separated reasons of `more` to `r` that it does not hold yet.
+void addReasons(std::string& r, const std::string& more) {
+  std::stringstream ss(more);
+  for (std::string ev; std::getline(ss, ev, '+');) {
+    if (ev.empty() || ("+" + r + "+").find("+" + ev + "+") != std::string::npos) continue;
+    r += (r.empty() ? "" : "+") + ev;
+  }
+}
+
 std::string classify(const std::vector<ModalDecomposition>& md, std::size_t k,
                      const std::vector<Eigen::Index>& at_k, const std::vector<Eigen::Index>& at_k1) {
   bool realK = false, cplxK = false, realK1 = false, cplxK1 = false;
@@ -266,7 +275,7 @@ ModalMatchingResult modalMatching(const std::vector<StateSpace>& points0, const 
           rank_k += static_cast<Eigen::Index>(S[s].members[k].size());
           if (S[s].kind == SubsetKind::special) {
             m.kind = SubsetKind::special;
-            m.reason = S[s].reason;
+            addReasons(m.reason, S[s].reason);
           }
         }
         for (auto& q : m.members) std::sort(q.begin(), q.end());
@@ -274,8 +283,17 @@ ModalMatchingResult modalMatching(const std::vector<StateSpace>& points0, const 
         if (subs.size() > 1 || rank_k != static_cast<Eigen::Index>(modes.size()) ||
             (subs.size() == 1 && modes.size() > 1)) {
           if (subs.size() > 1) ++res.merges;
+          // Classify the event of this step. A special subset carried on unchanged (one subset, same
+          // rank, same real/complex pattern) keeps its reasons; new events are appended ("a+b").
+          auto realCount = [&](std::size_t q, const std::vector<Eigen::Index>& idx) {
+            return std::count_if(idx.begin(), idx.end(),
+                                 [&](Eigen::Index i) { return md[q].lambda(i).imag() == 0; });
+          };
+          const bool carried = m.kind == SubsetKind::special && subs.size() == 1 &&
+                               rank_k == static_cast<Eigen::Index>(modes.size()) &&
+                               realCount(k, m.members[k]) == realCount(k + 1, modes);
           m.kind = SubsetKind::special;
-          m.reason = classify(md, k, m.members[k], modes);
+          if (!carried) addReasons(m.reason, classify(md, k, m.members[k], modes));
         }
         if (rank_k != static_cast<Eigen::Index>(modes.size())) {
           res.consistent = false;
@@ -313,7 +331,7 @@ ModalMatchingResult modalMatching(const std::vector<StateSpace>& points0, const 
           m.members[q].insert(m.members[q].end(), S[s].members[q].begin(), S[s].members[q].end());
         if (S[s].kind == SubsetKind::special) {
           special = true;
-          if (m.reason.empty()) m.reason = S[s].reason;
+          addReasons(m.reason, S[s].reason);
         }
       }
       for (auto& q : m.members) std::sort(q.begin(), q.end());

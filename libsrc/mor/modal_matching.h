@@ -55,7 +55,9 @@ struct MatchedSubset {
   // members[k]: eigenvalue indices (into decompositions[k]) of this subset at grid point k.
   std::vector<std::vector<Eigen::Index>> members;
   SubsetKind kind = SubsetKind::single;
-  std::string reason;           // for special subsets: "repeated", "crossing", "complex_real"
+  // For special subsets: the events, "+"-separated in order of detection: "repeated", "crossing",
+  // "complex_real" (e.g. "crossing+complex_real": merged near the exceptional point, then turned real).
+  std::string reason;
   Eigen::Index rank = 0;        // number of eigenvalues (constant over the grid when consistent)
   double mean_frequency = 0.0;  // mean |λ| over members and grid points [rad/s]
   bool kept = false;

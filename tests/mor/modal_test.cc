@@ -295,6 +295,49 @@ TEST(ModalMatching, SpecialTrajectoriesAreMergedWithConsistentBases) {
   std::sort(ranks.begin(), ranks.end());
   EXPECT_EQ(ranks, (std::vector<Eigen::Index>{1, 2, 2, 2, 2})) << r.summary();
   EXPECT_GE(special, 3) << r.summary();
+  // Each special subset is the right one and says why (seed 000 Sec. 3.2): identified by its
+  // eigenvalues at the first point.
+  auto subsetWith = [&](std::complex<double> l) -> const MatchedSubset* {
+    for (const auto& m : r.subsets)
+      for (auto i : m.members[0])
+        if (std::abs(r.decompositions[0].lambda(i) - l) < 1e-8) return &m;
+    return nullptr;
+  };
+  const MatchedSubset* rep = subsetWith(-20.0);
+  const MatchedSubset* cross = subsetWith(-1.0);
+  const MatchedSubset* cr = subsetWith({-0.5, std::sqrt(4.0 - 0.25)});  // [0 1; −4 −1] at ρ = 0
+  ASSERT_TRUE(rep && cross && cr);
+  EXPECT_EQ(rep->kind, SubsetKind::special);
+  EXPECT_EQ(rep->reason, "repeated");  // carried unchanged over the grid: no other event
+  EXPECT_EQ(rep->rank, 2);
+  EXPECT_EQ(cross->kind, SubsetKind::special);
+  EXPECT_EQ(cross->reason, "repeated");  // the trajectories meet on the grid point ρ = 0.5: −2 twice
+  EXPECT_EQ(cross, subsetWith(-3.0));    // both crossing trajectories in one subset
+  EXPECT_EQ(cr->kind, SubsetKind::special);
+  EXPECT_NE(cr->reason.find("complex_real"), std::string::npos) << cr->reason;
+  EXPECT_EQ(cr->rank, 2);
+  for (auto i : cr->members[p - 1])
+    EXPECT_EQ(r.decompositions[p - 1].lambda(i).imag(), 0.0);  // real at ρ = 1
+  EXPECT_EQ(subsetWith({-0.5, 8.0})->kind, SubsetKind::conjugate_pair);
+  {
+    // 12 points: the real trajectories cross between ρ = 5/11 and 6/11, not on a grid point. Their
+    // eigenvectors differ, so the metric of eq. (23) pairs each with itself through the crossing: no
+    // merge is needed, and the subset starting at −1 must end at −1 − 2 = −3 (not at −1, where the
+    // other trajectory ends, as nearest-eigenvalue tracking would give).
+    std::mt19937_64 gen2(test::testSeed() + 4);
+    const SyntheticGrid s12 = specialGrid(12, gen2);
+    const ModalMatchingResult r12 = modalMatching(s12.points, s12.grid, o);
+    EXPECT_TRUE(r12.consistent) << r12.summary();
+    for (const auto& m : r12.subsets)
+      for (auto i : m.members[0])
+        if (std::abs(r12.decompositions[0].lambda(i) + 1.0) < 1e-8) {
+          ASSERT_EQ(m.rank, 1);
+          EXPECT_NEAR(r12.decompositions[11].lambda(m.members[11][0]).real(), -3.0, 1e-8);
+          for (int k = 0; k < 12; ++k)
+            EXPECT_NEAR(r12.decompositions[k].lambda(m.members[k][0]).real(), -1.0 - 2.0 * k / 11.0, 1e-8)
+                << k;
+        }
+  }
   EXPECT_LT(r.max_biorthogonality_error, 1e-9);
   // Kept: everything but the 50 rad/s mode → 8 states. The reduced model at each point is the exact
   // spectral truncation: G_r(s) = Σ_kept c b/(s − λ) (basis invariant).
