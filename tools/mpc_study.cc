@@ -140,6 +140,8 @@ MpcStudyResult runMpcStudy(const Dataset& d, InterpolatedWing& plant, const MpcS
     so.case_name = cn;
     const MpcCase c = makeMpcCase(so, plant);
     res.ys_scale[cn] = {c.s_F, c.amp};
+    res.tracked[cn] = c.tracked;
+    res.dt = plant.dt();
     if (options.exact) {
       tick(cn + ": exact operators");
       res.exact[cn] = runExactLoop(plant, exact, c);
@@ -335,6 +337,47 @@ report::Report mpcStudyReport(const MpcStudyResult& r) {
         "J_CL / J_CL(" + (r.reference.count(cn) ? r.reference.at(cn) : std::string("reference")) + ")";
     po.log_y = true;
     rep.figure({"jcl_ratio_" + cn, cn + ": J_CL ratio vs n_z per method", report::linePlot(ss, po)});
+  }
+
+  // Time histories of the tracked output: reference, exact operators, BMD 14 and the lowest J_CL.
+  rep.heading("Time histories", 3);
+  for (const auto& cn : o.cases) {
+    if (!r.tracked.count(cn)) continue;
+    const int out = r.tracked.at(cn);
+    const double ys = r.ys_scale.at(cn).second;
+    auto series = [&](const std::string& lbl, const Eigen::RowVectorXd& v, const std::string& col,
+                      bool dashed) {
+      report::Series s;
+      s.label = lbl;
+      s.color = col;
+      s.dashed = dashed;
+      for (Eigen::Index k = 0; k < v.size(); ++k) {
+        s.x.push_back(k * r.dt);
+        s.y.push_back(v(k) / ys);
+      }
+      return s;
+    };
+    std::vector<report::Series> ss;
+    std::vector<const MpcStudyEntry*> shown;
+    if (const auto* b = r.find(cn, "bmd", 14)) shown.push_back(b);
+    if (const auto* b = r.best(cn); b && (shown.empty() || b != shown.front())) shown.push_back(b);
+    if (shown.empty()) continue;
+    ss.push_back(series("reference", shown.front()->loop.reference.row(0), "#000000", false));
+    const auto ex = r.exact.find(cn);
+    if (ex != r.exact.end()) ss.push_back(series("exact operators", ex->second.y.row(out), "#777777", true));
+    for (const auto* e : shown)
+      ss.push_back(series(label(e->method) + " n_z = " + std::to_string(e->order), e->loop.y.row(out),
+                          color(e->method), false));
+    report::PlotOptions po;
+    po.title = cn + " tracking";
+    po.xlabel = "time (s)";
+    po.ylabel = "tracked output / y_s";
+    po.width = 900;
+    po.height = 320;
+    rep.figure(
+        {"history_" + cn,
+         cn + ": tracked output (÷ y_s) with BMD n_z = 14, the lowest-J_CL model and the exact-operator MPC",
+         report::linePlot(ss, po)});
   }
 
   // Details.

@@ -48,6 +48,8 @@ struct MpcStudyResult {
   std::map<std::string, std::vector<int>> fitted;             // method → orders fitted
   std::map<std::string, double> fit_seconds;                  // method → sweep time
   std::map<std::string, std::pair<double, double>> ys_scale;  // case → (s_F, y_s)
+  std::map<std::string, int> tracked;                         // case → tracked plant output
+  double dt = 0.0;                                            // plant sample time (s)
   std::vector<std::string> skipped;                           // methods / orders / runs not done, why
   std::string gramian_source;
   MpcStudyOptions options;

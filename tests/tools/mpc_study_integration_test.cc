@@ -67,7 +67,8 @@ TEST(MpcStudyCli, WritesTheFig9ReportNormalisedByBmd) {
                               "' --orders 4,6,200 --duration 1.2 -o '" + rep.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"report.md", "report.html", "jcl_ratio.csv", "jcl_details.csv", "step_times.csv",
-                        "jcl_ratio_lift.svg", "jcl_ratio_bending.svg", "study.json"})
+                        "jcl_ratio_lift.svg", "jcl_ratio_bending.svg", "history_lift.svg",
+                        "history_bending.svg", "study.json"})
     EXPECT_TRUE(std::filesystem::exists(rep / f)) << f;
 
   const nlohmann::json j = nlohmann::json::parse(r.out);
