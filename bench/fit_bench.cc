@@ -17,6 +17,8 @@
 
 #include "gramian/dataset_gramians.h"
 #include "io/snapshot_conventions.h"
+#include "linalg/exact_svd.h"
+#include "linalg/randomized_svd.h"
 #include "rom/admdc.h"
 #include "rom/bmd.h"
 #include "rom/iorom.h"
@@ -118,5 +120,38 @@ int main(int argc, char** argv) {
   const double t_admdc = best(
       repeat, [&] { return fitAdmdc(data, dopt).result.timings; }, ph);
   print("aDMDc (16 local DMDc)", t_admdc, ng, ph);
+
+  // Where the time goes: the dense SVDs of the fits at their shapes, by the linalg kernels a fit can
+  // call — Eigen BDCSVD (thin U), LAPACK gesdd (thin U, V) and the randomized SVD at rank n_z.
+  std::printf("SVD kernels at the fits' shapes (best of %d):\n", repeat);
+  Eigen::MatrixXd X0(data.nx(), ns);
+  Eigen::Index col = 0;
+  for (const auto& pt : data.points) {
+    X0.middleCols(col, pt.X0.cols()) = pt.X0;
+    col += pt.X0.cols();
+  }
+  const SnapshotSet& s0 = data.points.front();
+  Eigen::MatrixXd Omega(s0.nx() + 2 * s0.nu(), s0.X0.cols());
+  Omega << s0.X0, s0.U0, s0.U1;
+  const Eigen::MatrixXd H = g.points.front().Lc.transpose() * g.points.front().Lo;
+  const std::vector<std::pair<const char*, const Eigen::MatrixXd*>> shapes = {
+      {"stacked X0 (IOROM basis)", &X0},
+      {"H = Lc^T Lo, one point (BMD)", &H},
+      {"Omega, one point (aDMDc)", &Omega}};
+  for (const auto& [what, M] : shapes) {
+    ExactSvdOptions bdc;
+    bdc.method = ExactSvdOptions::Method::kBdcSvd;
+    bdc.compute_v = false;
+    RandomizedSvdOptions ro;
+    ro.rank = std::min<Eigen::Index>(order, std::min(M->rows(), M->cols()));
+    const double tb = best(
+        repeat, [&] { return exactSvd(*M, bdc).timings; }, ph);
+    const double tg = best(
+        repeat, [&] { return exactSvd(*M).timings; }, ph);
+    const double tr = best(
+        repeat, [&] { return randomizedSvd(*M, ro).timings; }, ph);
+    std::printf("  %-30s %5ld x %-5ld BDCSVD %8.2f ms, gesdd %8.2f ms, randomized (k = %ld) %7.2f ms\n", what,
+                long(M->rows()), long(M->cols()), 1e3 * tb, 1e3 * tg, long(ro.rank), 1e3 * tr);
+  }
   return 0;
 }
