@@ -70,10 +70,7 @@ ModalAlignmentResult alignModes(const std::vector<StateSpace>& points0, const Gr
   }
   {
     ScopedTimer t(res.timings, "eigendecomposition");
-    res.decompositions.resize(p);
-#pragma omp parallel for schedule(dynamic)
-    for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(p); ++i)
-      res.decompositions[i] = modalDecomposition(pts[i].A, opt.modal);
+    res.decompositions = modalDecompositions(pts, opt.modal);
   }
   auto& md = res.decompositions;
   const std::size_t m = md[0].modes.size();

@@ -150,6 +150,16 @@ ModalDecomposition modalDecomposition(const Eigen::Ref<const Eigen::MatrixXd>& A
   return md;
 }
 
+std::vector<ModalDecomposition> modalDecompositions(const std::vector<StateSpace>& pts,
+                                                    const ModalDecompositionOptions& opt) {
+  std::vector<ModalDecomposition> md(pts.size());
+  const bool serial = lapackEigenAvailable() && opt.backend != EigenBackend::eigen;
+#pragma omp parallel for schedule(dynamic) if (!serial)
+  for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(pts.size()); ++k)
+    md[k] = modalDecomposition(pts[k].A, opt);
+  return md;
+}
+
 void modeBases(const ModalDecomposition& md, const Mode& m, Eigen::MatrixXd& Vm, Eigen::MatrixXd& Wm) {
   const Eigen::Index n = md.V.rows();
   if (!m.isPair()) {

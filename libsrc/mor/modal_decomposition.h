@@ -56,6 +56,12 @@ struct ModalDecomposition {
 ModalDecomposition modalDecomposition(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                       const ModalDecompositionOptions& options = {});
 
+// One decomposition per grid point. The LAPACK backend runs the points one after the other (OpenBLAS
+// threads each dgeev; an OpenMP loop over the points on top oversubscribed the cores: 18.6 s instead of
+// 10.3 s for 16 points of n = 600 on 2 cores); the Eigen backend runs the points in parallel.
+std::vector<ModalDecomposition> modalDecompositions(const std::vector<StateSpace>& points,
+                                                    const ModalDecompositionOptions& options = {});
+
 // Real modal canonical form: T = [v | Re v, Im v | …] (mode order of `modes`), T⁻¹ rows
 // [wᵀ | 2 Re wᵀ; −2 Im wᵀ | …]; A_m = T⁻¹AT block diagonal, B_m = T⁻¹B, C_m = CT.
 struct RealModalForm {

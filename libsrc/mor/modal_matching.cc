@@ -178,10 +178,7 @@ ModalMatchingResult modalMatching(const std::vector<StateSpace>& points0, const 
   const Eigen::Index n = pts[0].nx();
   {
     ScopedTimer t(res.timings, "eigendecomposition");
-    res.decompositions.resize(ng);
-#pragma omp parallel for schedule(dynamic)
-    for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(ng); ++k)
-      res.decompositions[k] = modalDecomposition(pts[k].A, opt.modal);
+    res.decompositions = modalDecompositions(pts, opt.modal);
     for (std::size_t k = 0; k < ng; ++k)
       for (const auto& w : res.decompositions[k].warnings)
         res.warnings.push_back({w.code, "point " + std::to_string(k) + ": " + w.message});
