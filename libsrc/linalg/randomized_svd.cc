@@ -195,17 +195,48 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Map<const Eige
   };
   bool single = Af != nullptr;  // range-finder products in float32 (SGEMM)
   long float_passes = 0;
+  // In-memory products run with the block padded by zero columns to a multiple of 8: OpenBLAS's
+  // GEMM kernels unroll 8 columns, and l = 30 ran at 16 GFLOP/s against 22 GFLOP/s for 32 on the
+  // bench machine (bench/README.md), more than the 7 % of extra flops. The zero columns never mix
+  // into the others (each output column is A times its own input column).
+  constexpr Eigen::Index kUnroll = 8;
+  const Eigen::Index lp =
+      (dynamic_cast<const DenseOperator*>(&A) || Af) ? (l + kUnroll - 1) / kUnroll * kUnroll : l;
+  Eigen::MatrixXd inM, inN, outM, outN;  // persistent padded blocks (no page faults per product)
+  Eigen::MatrixXf inMf, inNf, outMf, outNf;
+  if (lp != l) {
+    inM = Eigen::MatrixXd::Zero(m, lp);
+    inN = Eigen::MatrixXd::Zero(n, lp);
+    outM.resize(m, lp);
+    outN.resize(n, lp);
+  }
+  if (single) {
+    inMf = Eigen::MatrixXf::Zero(m, lp);
+    inNf = Eigen::MatrixXf::Zero(n, lp);
+    outMf.resize(m, lp);
+    outNf.resize(n, lp);
+  }
   auto product = [&](bool transpose, const Eigen::MatrixXd& X, Eigen::MatrixXd& Y, bool range_finder) {
     const auto t0 = std::chrono::steady_clock::now();
     if (single && range_finder) {
-      const Eigen::MatrixXf Xf = X.cast<float>();
-      Eigen::MatrixXf Yf(transpose ? n : m, X.cols());
+      Eigen::MatrixXf& in = transpose ? inMf : inNf;
+      Eigen::MatrixXf& out = transpose ? outNf : outMf;
+      in.leftCols(l) = X.cast<float>();
       if (transpose)
-        Yf.noalias() = Af->transpose() * Xf;
+        out.noalias() = Af->transpose() * in;
       else
-        Yf.noalias() = *Af * Xf;
-      Y = Yf.cast<double>();
+        out.noalias() = *Af * in;
+      Y = out.leftCols(l).cast<double>();
       ++float_passes;
+    } else if (lp != l) {
+      Eigen::MatrixXd& in = transpose ? inM : inN;
+      Eigen::MatrixXd& out = transpose ? outN : outM;
+      in.leftCols(l) = X;
+      if (transpose)
+        A.applyTranspose(in, out);
+      else
+        A.apply(in, out);
+      Y = out.leftCols(l);
     } else if (transpose) {
       A.applyTranspose(X, Y);
     } else {
