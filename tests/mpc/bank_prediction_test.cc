@@ -63,7 +63,8 @@ TEST(BankPrediction, EqualsParallelMembersWithInterpolatedOutputs) {
     for (int k = 0; k < N; ++k) {
       bank.advance(z, u.col(k), u.col(k + 1));
       bank.output(rho(0, mode == 0 ? 0 : k + 1), z, u.col(k + 1), u.col(k + 2), yk);
-      yref.segment(k * 2, 2) = yk;
+      for (int i = 0; i < 2; ++i)
+        yref(k * 2 + i) = yk(i);  // (a 2-element segment copy trips GCC 12 -Wstringop-overread)
     }
     if (mode == 0) bank.freeze(rho.col(0));
     EXPECT_TRUE(test::matricesNear(y, yref, 1e-12, mode == 0 ? "bank frozen" : "bank schedule"));
