@@ -206,11 +206,7 @@ namespace {
 using report::formatNumber;
 
 std::string label(const std::string& m) {
-  if (m == "bmd") return "BMD";
-  if (m == "iorom") return "IOROM";
-  if (m == "admdc") return "aDMDc";
-  if (m == "dmdc") return "DMDc";
-  return m;
+  return methodLabel(m);
 }
 
 std::string color(const std::string& m) {
