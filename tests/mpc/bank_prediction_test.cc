@@ -6,6 +6,7 @@
 #include <random>
 
 #include "mpc/bank_prediction.h"
+#include "random_local_model.h"
 #include "support/test_support.h"
 
 namespace snaprom {
@@ -13,23 +14,11 @@ namespace {
 
 TEST(BankPrediction, EqualsParallelMembersWithInterpolatedOutputs) {
   std::mt19937_64 rng(test::testSeed());
-  std::normal_distribution<double> g;
-  auto rnd = [&](Eigen::Index r, Eigen::Index c) {
-    Eigen::MatrixXd m(r, c);
-    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = g(rng);
-    return m;
-  };
+  test::GaussianMatrices rnd(rng);
   const std::vector<double> vals = {20.0, 30.0, 40.0, 50.0};
   std::vector<LocalModel> members;
   for (int j = 0; j < 4; ++j) {
-    LocalModel p;
-    const Eigen::MatrixXd F = rnd(4, 4);
-    p.F = F * (0.9 / F.eigenvalues().cwiseAbs().maxCoeff());
-    p.G = rnd(4, 2);
-    p.L = rnd(4, 2);
-    p.H = rnd(2, 4);
-    p.D = rnd(2, 2);
-    p.P = rnd(2, 2);
+    LocalModel p = test::randomDynamics(rnd, 4, 2, 2, 0.9);
     p.ubar = 0.2 * rnd(2, 1);
     p.ybar = rnd(2, 1);
     p.zbar = Eigen::VectorXd::Zero(4);

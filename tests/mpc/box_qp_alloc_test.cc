@@ -10,6 +10,7 @@
 
 #include "mpc/box_qp.h"
 #include "mpc/mpc_controller.h"
+#include "random_local_model.h"
 #include "support/test_support.h"
 
 namespace {
@@ -72,24 +73,12 @@ TEST(BoxQpAlloc, PerStepPathDoesNotAllocate) {
 TEST(MpcControllerAlloc, OwnBackendStepDoesNotAllocate) {
   // n_z = 14, one controlled input of two, N_c = 10, ρ moving every step (re-interpolation, new Θ).
   std::mt19937_64 rng(test::testSeed() + 1);
-  std::normal_distribution<double> g;
-  auto rnd = [&](Eigen::Index r, Eigen::Index c) {
-    Eigen::MatrixXd m(r, c);
-    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = g(rng);
-    return m;
-  };
+  test::GaussianMatrices rnd(rng);
   LpvModel model;
   model.dt = 0.006;
   model.grid = Grid::fromValues({20.0, 30.0, 40.0, 50.0}, "V");
   for (int j = 0; j < 4; ++j) {
-    LocalModel p;
-    const Eigen::MatrixXd F = rnd(14, 14);
-    p.F = F * (0.9 / F.eigenvalues().cwiseAbs().maxCoeff());
-    p.G = rnd(14, 2);
-    p.L = rnd(14, 2);
-    p.H = rnd(2, 14);
-    p.D = rnd(2, 2);
-    p.P = rnd(2, 2);
+    LocalModel p = test::randomDynamics(rnd, 14, 2, 2, 0.9);
     p.zbar = rnd(14, 1);
     p.ubar = Eigen::VectorXd::Zero(2);
     p.ybar = rnd(2, 1);

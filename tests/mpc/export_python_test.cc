@@ -12,6 +12,7 @@
 
 #include "lpv/model_file.h"
 #include "mpc/prediction.h"
+#include "random_local_model.h"
 #include "support/test_support.h"
 
 namespace snaprom {
@@ -31,25 +32,13 @@ TEST(ExportPython, ExampleReproducesOurPrediction) {
   if (std::system("/usr/bin/python3 -c 'import h5py, numpy' > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "/usr/bin/python3 with h5py and numpy not available";
   std::mt19937_64 rng(test::testSeed());
-  std::normal_distribution<double> g;
-  auto rnd = [&](Eigen::Index r, Eigen::Index c) {
-    Eigen::MatrixXd m(r, c);
-    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = g(rng);
-    return m;
-  };
+  test::GaussianMatrices rnd(rng);
   LpvModel model;
   model.method = "test";
   model.dt = 0.006;
   model.grid = Grid::fromValues({20.0, 30.0, 40.0}, "V");
   for (int j = 0; j < 3; ++j) {
-    LocalModel p;
-    const Eigen::MatrixXd F = rnd(5, 5);
-    p.F = F * (0.9 / F.eigenvalues().cwiseAbs().maxCoeff());
-    p.G = rnd(5, 2);
-    p.L = rnd(5, 2);
-    p.H = rnd(3, 5);
-    p.D = rnd(3, 2);
-    p.P = rnd(3, 2);
+    LocalModel p = test::randomDynamics(rnd, 5, 2, 3, 0.9);
     p.zbar = rnd(5, 1);
     p.ubar = 0.1 * rnd(2, 1);
     p.ybar = rnd(3, 1);

@@ -6,30 +6,19 @@
 #include <random>
 
 #include "mpc/mpc_controller.h"
+#include "random_local_model.h"
 #include "support/test_support.h"
 
 namespace snaprom {
 namespace {
 
 LpvModel randomModel(std::mt19937_64& rng) {
-  std::normal_distribution<double> g;
-  auto rnd = [&](Eigen::Index r, Eigen::Index c) {
-    Eigen::MatrixXd m(r, c);
-    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = g(rng);
-    return m;
-  };
+  test::GaussianMatrices rnd(rng);
   LpvModel m;
   m.dt = 0.006;
   m.grid = Grid::fromValues({20.0, 35.0, 50.0}, "V");
   for (int j = 0; j < 3; ++j) {
-    LocalModel p;
-    Eigen::MatrixXd F = rnd(6, 6);
-    p.F = F * (0.95 / F.eigenvalues().cwiseAbs().maxCoeff());
-    p.G = rnd(6, 2);
-    p.L = rnd(6, 2);
-    p.H = rnd(3, 6);
-    p.D = rnd(3, 2);
-    p.P = rnd(3, 2);
+    LocalModel p = test::randomDynamics(rnd, 6, 2, 3, 0.95);
     p.zbar = rnd(6, 1);
     p.ubar = 0.1 * rnd(2, 1);
     p.ybar = rnd(3, 1);
