@@ -5,8 +5,6 @@
 #include <sys/wait.h>
 
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 
 #include "support/test_support.h"
 
@@ -17,10 +15,7 @@ int sh(const std::string& cmd, std::string* out) {
   test::TempDir t;
   const std::string log = (t / "log").string();
   const int rc = std::system((cmd + " >'" + log + "' 2>&1").c_str());
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  *out = ss.str();
+  *out = test::readText(log);
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 

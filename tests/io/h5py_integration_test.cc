@@ -72,8 +72,7 @@ print("ok")
 )PY";
   const std::string cmd = "/usr/bin/python3 " + py + " " + f + " > " + (tmp / "out.txt").string() + " 2>&1";
   const int rc = std::system(cmd.c_str());
-  std::ifstream in((tmp / "out.txt").string());
-  const std::string out((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string out = test::readText(tmp / "out.txt");
   EXPECT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("ok"), std::string::npos) << out;
 }

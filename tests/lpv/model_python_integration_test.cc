@@ -25,18 +25,11 @@ bool havePythonH5py() {
   return rc == 0;
 }
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 int run(const std::string& cmd, std::string* out = nullptr) {
   test::TempDir t;
   const std::string full = cmd + " >'" + (t / "o").string() + "' 2>&1";
   const int rc = std::system(full.c_str());
-  if (out) *out = slurp(t / "o");
+  if (out) *out = test::readText(t / "o");
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
@@ -84,7 +77,7 @@ print(repr(float(f["points/P002/G"][5, 1])), repr(float(f["points/P002/H"][2, 7]
 
 TEST(ModelFilePython, ReadmeSnippetMatchesCppSimulation) {
   if (!havePythonH5py()) GTEST_SKIP() << "/usr/bin/python3 with h5py not available";
-  const std::string readme = slurp(test::sourceDir() / "libsrc/lpv/README.md");
+  const std::string readme = test::readText(test::sourceDir() / "libsrc/lpv/README.md");
   const auto b = readme.find("```python\n");
   ASSERT_NE(b, std::string::npos) << "no python block in libsrc/lpv/README.md";
   const auto e = readme.find("```", b + 10);

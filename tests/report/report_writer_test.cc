@@ -4,8 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
 #include "core/error.h"
 #include "report/svg_plot.h"
@@ -13,13 +11,6 @@
 
 namespace snaprom::report {
 namespace {
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 TEST(SvgPlot, NiceTicksCoverRange) {
   const auto t = niceTicks(0.13, 9.7);
@@ -54,11 +45,11 @@ TEST(Report, TablesAgreeAcrossMarkdownHtmlAndCsv) {
   r.table({"errors", "Errors in %", {"n_z", "bmd", "iorom"}, {{"1", formatNumber(12.3456), "a,b"}}});
   r.figure({"fig", "A figure", linePlot({Series{"s", {0, 1}, {0, 1}, "", false}}, PlotOptions{})});
   r.write(tmp / "rep");
-  const std::string csv = slurp(tmp / "rep/errors.csv");
+  const std::string csv = test::readText(tmp / "rep/errors.csv");
   EXPECT_EQ(csv, "n_z,bmd,iorom\n1,12.35,\"a,b\"\n");
-  const std::string md = slurp(tmp / "rep/report.md");
+  const std::string md = test::readText(tmp / "rep/report.md");
   EXPECT_NE(md.find("| 1 | 12.35 | a,b |"), std::string::npos) << md;
-  const std::string html = slurp(tmp / "rep/report.html");
+  const std::string html = test::readText(tmp / "rep/report.html");
   EXPECT_NE(html.find("<td>12.35</td>"), std::string::npos);
   EXPECT_NE(html.find("<svg"), std::string::npos);
   EXPECT_NE(html.find("<b>bold</b>"), std::string::npos);

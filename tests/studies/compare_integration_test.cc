@@ -8,7 +8,6 @@
 
 #include <Eigen/QR>
 #include <cmath>
-#include <fstream>
 #include <random>
 #include <sstream>
 
@@ -142,13 +141,6 @@ double errorAt(const CompareResult& r, const ErrorCurve& c, int order) {
   return -1;
 }
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 TEST(Compare, ExactLpvSystemIsPredictedToRoundOffByIoromAndBmd) {
   std::mt19937_64 g(test::testSeed());
   const System s = makeSystem(g);
@@ -235,7 +227,7 @@ TEST(Compare, DiagnosticsOnTheExactSystem) {
   const std::string md = [&] {
     test::TempDir tmp;
     comparisonReport(r).write(tmp / "rep");
-    return slurp(tmp / "rep/report.md");
+    return test::readText(tmp / "rep/report.md");
   }();
   EXPECT_NE(md.find("error exact operators, same basis"), std::string::npos);
 }
@@ -273,8 +265,8 @@ TEST(Compare, ReportTablesEqualTheCsvAndPlotsAreNonTrivial) {
        {"report.md", "report.html", "S2_errors.csv", "S1_errors.csv", "S3_errors.csv", "S4_errors.csv"})
     ASSERT_TRUE(std::filesystem::exists(tmp / "rep" / f)) << f;
   // Every CSV row appears verbatim (same cells) as a row of the Markdown table.
-  const std::string md = slurp(tmp / "rep/report.md");
-  std::istringstream csv(slurp(tmp / "rep/S2_errors.csv"));
+  const std::string md = test::readText(tmp / "rep/report.md");
+  std::istringstream csv(test::readText(tmp / "rep/S2_errors.csv"));
   std::string line;
   std::getline(csv, line);  // header
   int rows = 0;
@@ -288,7 +280,7 @@ TEST(Compare, ReportTablesEqualTheCsvAndPlotsAreNonTrivial) {
   }
   EXPECT_EQ(rows, 6);
   // The numbers in the CSV are the computed ones.
-  std::istringstream csv2(slurp(tmp / "rep/S2_errors.csv"));
+  std::istringstream csv2(test::readText(tmp / "rep/S2_errors.csv"));
   std::getline(csv2, line);
   std::getline(csv2, line);  // n_z = 1
   const std::string first =
@@ -300,7 +292,7 @@ TEST(Compare, ReportTablesEqualTheCsvAndPlotsAreNonTrivial) {
     if (e.path().extension() == ".svg") {
       ++svgs;
       EXPECT_GT(std::filesystem::file_size(e.path()), 2000u) << e.path();
-      EXPECT_EQ(slurp(e.path()).rfind("<svg", 0), 0u);
+      EXPECT_EQ(test::readText(e.path()).rfind("<svg", 0), 0u);
     }
   EXPECT_GE(svgs, 8u);
   const auto b = test::renderInBrowser(tmp / "rep/report.html", tmp.path());

@@ -3,19 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <sstream>
 
 #include "support/test_support.h"
 
 namespace snaprom {
 namespace {
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // A small plant data set: 3 speeds, short runs, one S1 speed, all sweeps.
 std::filesystem::path smallDataset(const test::TempDir& tmp) {
@@ -41,7 +33,7 @@ TEST(CompareCli, RunsStudiesAndWritesTheReport) {
   for (const char* f :
        {"report.html", "report.md", "S1_errors.csv", "S2_errors.csv", "S3_errors.csv", "S4_errors.csv"})
     EXPECT_TRUE(std::filesystem::exists(rep / f)) << f;
-  EXPECT_NE(slurp(rep / "report.md").find("BMD at low order"), std::string::npos);
+  EXPECT_NE(test::readText(rep / "report.md").find("BMD at low order"), std::string::npos);
   // --json gives the same curves for scripts.
   r = test::runCli("-q --json compare '" + d.string() + "' --methods bmd --orders 2,4 --study S2 -o '" +
                    (tmp / "rep2").string() + "'");

@@ -2,9 +2,7 @@
 // over n_z = 1..30, S2 + S4; the table, the report and the time are printed (issue 5).
 #include <gtest/gtest.h>
 
-#include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "support/test_support.h"
 
@@ -22,12 +20,10 @@ TEST(Demo, MainJobCompletesAndWritesTheReport) {
   for (const char* f :
        {"report/report.html", "report/report.md", "report/S2_errors.csv", "report/S4_errors.csv"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
-  std::ifstream in(dir / "report/report.md");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  const std::string md = test::readText(dir / "report/report.md");
   // The seed 003 findings are stated with numbers.
-  EXPECT_NE(ss.str().find("BMD at low order"), std::string::npos);
-  EXPECT_NE(ss.str().find("Cost of the aDMDc bank"), std::string::npos);
+  EXPECT_NE(md.find("BMD at low order"), std::string::npos);
+  EXPECT_NE(md.find("Cost of the aDMDc bank"), std::string::npos);
   std::cout << r.out;
 }
 

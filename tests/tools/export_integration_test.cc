@@ -4,7 +4,6 @@
 #include <nlohmann/json.hpp>
 
 #include <fstream>
-#include <sstream>
 
 #include "lpv/model_file.h"
 #include "lpv_cli_fixture.h"
@@ -13,31 +12,15 @@
 namespace snaprom {
 namespace {
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class ExportCli : public ::testing::Test {
+class ExportCli : public test::FittedCliModel {
  protected:
-  void SetUp() override {
-    if (test::cliPath().empty()) GTEST_SKIP() << "snaprom CLI not built";
-    data = (tmp / "d.h5").string();
-    model = (tmp / "m.h5").string();
-    test::writeCliDataset(data);
-    const auto r = test::runCli("fit --method iorom --order 3 '" + data + "' -o '" + model + "'");
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-  }
-  test::TempDir tmp;
-  std::string data, model;
+  void SetUp() override { fit("--method iorom --order 3"); }
 };
 
 TEST_F(ExportCli, JsonMatchesTheModelFile) {
   const auto r = test::runCli("export '" + model + "' --format json -o '" + (tmp / "m.json").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto j = nlohmann::json::parse(slurp(tmp / "m.json"));
+  const auto j = nlohmann::json::parse(test::readText(tmp / "m.json"));
   const LpvModel m = readModelFile(model);
   EXPECT_EQ(j["method"], "iorom");
   EXPECT_EQ(j["order"], 3);

@@ -3,12 +3,16 @@
 // trims are exactly affine in ρ (tests/lpv/lpv_test_models.h), recorded in absolute coordinates at
 // 3 grid points (training + validation runs, stored trims) and along one speed sweep. A model of
 // order n_z = n_x fitted by IOROM is then exact, and linear interpolation reproduces the sweep.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "core/dataset.h"
 #include "io/dataset_file.h"
 #include "lpv/lpv_test_models.h"
+#include "support/test_support.h"
 
 namespace snaprom::test {
 
@@ -81,5 +85,21 @@ inline void writeCliDataset(const std::string& path) {
   d.sweeps.push_back(sw);
   writeDataset(d, path);
 }
+
+// Fixture of the CLI tests that start from a fitted model: the dataset above in a temporary
+// directory and one `snaprom fit <fit_args>` of it. Skips when the CLI is not built.
+class FittedCliModel : public ::testing::Test {
+ protected:
+  void fit(const std::string& fit_args) {
+    if (cliPath().empty()) GTEST_SKIP() << "snaprom CLI not built";
+    data = (tmp / "d.h5").string();
+    model = (tmp / "m.h5").string();
+    writeCliDataset(data);
+    const auto r = runCli("fit " + fit_args + " '" + data + "' -o '" + model + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  TempDir tmp;
+  std::string data, model;
+};
 
 }  // namespace snaprom::test

@@ -6,7 +6,6 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdlib>
-#include <fstream>
 #include <random>
 #include <sstream>
 
@@ -93,16 +92,9 @@ TEST(ReduceCli, ObliqueModalAlignWriteModels) {
   }
 }
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 std::vector<std::vector<std::string>> readCsv(const std::filesystem::path& p) {
   std::vector<std::vector<std::string>> rows;
-  std::istringstream in(slurp(p));
+  std::istringstream in(test::readText(p));
   for (std::string line; std::getline(in, line);) {
     std::vector<std::string> r;
     std::stringstream cells(line);
@@ -138,7 +130,7 @@ TEST(ReduceCli, ReportTablesFiguresAndBrowserRender) {
       EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
     EXPECT_FALSE(std::filesystem::exists(dir / "bode_P000.svg"));  // --bode-points chose P001 only
     // Table CSV = Markdown table rows.
-    const std::string md = slurp(dir / "report.md");
+    const std::string md = test::readText(dir / "report.md");
     for (const char* t : {"points.csv", "midpoints.csv"}) {
       const auto rows = readCsv(dir / t);
       ASSERT_GE(rows.size(), 3u) << t;
@@ -175,18 +167,18 @@ TEST(ReduceCli, ReportTablesFiguresAndBrowserRender) {
     for (const auto& e : std::filesystem::directory_iterator(dir))
       if (e.path().extension() == ".svg") {
         ++svgs;
-        const std::string s = slurp(e.path());
+        const std::string s = test::readText(e.path());
         EXPECT_EQ(s.rfind("<svg", 0), 0u) << e.path();
         EXPECT_GT(s.size(), 2000u) << e.path();
         EXPECT_EQ(s.find("nan"), std::string::npos) << e.path();
       }
     EXPECT_EQ(svgs, 7u);
     std::size_t circles = 0;
-    const std::string poles = slurp(dir / "poles.svg");
+    const std::string poles = test::readText(dir / "poles.svg");
     for (auto p = poles.find("<circle"); p != std::string::npos; p = poles.find("<circle", p + 1)) ++circles;
     EXPECT_EQ(circles, 3u * (6 + order) + 2u);
     // Pole migration: the three full-order pairs (1, 3, 5 rad/s, upper half plane) at three points.
-    const std::string mig = slurp(dir / "pole_migration_frequency.svg");
+    const std::string mig = test::readText(dir / "pole_migration_frequency.svg");
     circles = 0;
     for (auto p = mig.find("<circle"); p != std::string::npos; p = mig.find("<circle", p + 1)) ++circles;
     EXPECT_GE(circles, 9u + 2u);

@@ -12,19 +12,9 @@
 namespace snaprom {
 namespace {
 
-class SimulateCli : public ::testing::Test {
+class SimulateCli : public test::FittedCliModel {
  protected:
-  void SetUp() override {
-    if (test::cliPath().empty()) GTEST_SKIP() << "snaprom CLI not built";
-    data = (tmp / "d.h5").string();
-    model = (tmp / "m.h5").string();
-    test::writeCliDataset(data);
-    const auto r =
-        test::runCli("fit --method iorom --order 5 --no-algebraic '" + data + "' -o '" + model + "'");
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-  }
-  test::TempDir tmp;
-  std::string data, model;
+  void SetUp() override { fit("--method iorom --order 5 --no-algebraic"); }
 };
 
 // Exact model and exact interpolation: errors are round-off of the regression (~1e-10 relative).
