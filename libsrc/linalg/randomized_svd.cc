@@ -8,12 +8,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <sstream>
 #include <string>
 
 #include "core/error.h"
 #include "linalg/gaussian_sketch.h"
+#include "linalg/skinny_products.h"
 
 namespace snaprom {
 
@@ -36,6 +38,8 @@ void RandomizedSvdOptions::validate() const {
                       "must be in [0, 1000]");
   if (!(single_precision_min_ratio > 0.0 && single_precision_min_ratio < 1.0))
     throw OptionError("single_precision_min_ratio", num(single_precision_min_ratio), "must be in (0, 1)");
+  if (!(fused_condition_limit >= 1.0))
+    throw OptionError("fused_condition_limit", num(fused_condition_limit), "must be >= 1 (not NaN)");
   if (!(decay_warning_ratio > 0.0 && decay_warning_ratio <= 1.0))
     throw OptionError("decay_warning_ratio", num(decay_warning_ratio), "must be in (0, 1]");
 }
@@ -163,8 +167,10 @@ double residualNormEstimate(const LinearOperator& A, const Eigen::Ref<const Eige
 
 namespace {
 
-// The algorithm; `Af` (optional) is a float copy of A for the range-finder products.
-SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Map<const Eigen::MatrixXf>* Af,
+// The algorithm; `dense` (optional) is A in memory for the kernel, `Af` (optional) a float copy of
+// A for the range-finder products.
+SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Ref<const Eigen::MatrixXd>* dense,
+                            const Eigen::Map<const Eigen::MatrixXf>* Af,
                             const RandomizedSvdOptions& options) {
   const Eigen::Index m = A.rows(), n = A.cols(), kmax = std::min(m, n);
   if (kmax == 0)
@@ -246,16 +252,41 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Map<const Eige
   };
 
   Eigen::MatrixXd Q(m, l), Z(n, l), R;
+  Eigen::MatrixXd Omega;
   {
-    Eigen::MatrixXd Omega;
-    {
-      ScopedTimer t(res.timings, "sketch");
-      Omega = gaussianMatrix(n, l, options.seed);
-    }
-    product(false, Omega, Q, true);  // Y = AΩ, HMT Alg. 4.1 step 2
+    ScopedTimer t(res.timings, "sketch");
+    Omega = gaussianMatrix(n, l, options.seed);
   }
-  if (!Q.allFinite()) throw InputError("randomizedSvd: the operator produced NaN/Inf (A Ω)");
-  orthonormalise(Q, single ? &R : nullptr);
+  const bool kernel = dense && options.native_kernel && skinnyProductsAvailable();
+  long kernel_products = 0;
+  // Y = A W and Z = Aᵀ Y: one pass of the kernel, or two products.
+  auto fusedStep = [&](const Eigen::MatrixXd& W, Eigen::MatrixXd& Y, Eigen::MatrixXd& Zo) {
+    if (kernel) {
+      const auto t0 = std::chrono::steady_clock::now();
+      skinnyProducts(*dense, W, Y, &Zo);
+      kernel_products += 2;
+      t_products += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    } else {
+      product(false, W, Y, false);
+      if (!Y.allFinite()) return;
+      product(true, Y, Zo, false);
+    }
+  };
+  auto condition = [](const Eigen::MatrixXd& Rt) {
+    const Eigen::VectorXd sr = Eigen::JacobiSVD<Eigen::MatrixXd>(Rt).singularValues();
+    return sr(sr.size() - 1) > 0.0 ? sr(0) / sr(sr.size() - 1) : std::numeric_limits<double>::infinity();
+  };
+  bool fused = options.fused_power_steps && !single;
+  double unfused_cond = 0.0;  // cond(Z) that switched the fused steps off (0: never)
+  const auto nonFinite = [] { return InputError("randomizedSvd: the operator produced NaN/Inf (A Ω)"); };
+  Eigen::MatrixXd W;  // current n × l block: Ω, then orth(AᵀA W)
+  if (fused) {
+    W.swap(Omega);
+  } else {
+    product(false, Omega, Q, true);  // Y = AΩ, HMT Alg. 4.1 step 2
+    if (!Q.allFinite()) throw nonFinite();
+    orthonormalise(Q, single ? &R : nullptr);
+  }
   if (single) {
     // Float round-off (≈ 6e-8 ‖A‖) must stay far below the trailing singular values of the sketch.
     const Eigen::VectorXd sr = Eigen::JacobiSVD<Eigen::MatrixXd>(R).singularValues();
@@ -268,13 +299,42 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Map<const Eige
                "; the power iterations ran in double precision"});
     }
   }
-  for (int it = 0; it < options.power_iterations; ++it) {  // HMT Alg. 4.4
-    product(true, Q, Z, true);
+  bool have_bt = false;  // Z holds Bᵀ = AᵀQ for the final Q
+  for (int it = 0; it <= options.power_iterations; ++it) {
+    const bool last = it == options.power_iterations;
+    if (fused) {
+      fusedStep(W, Q, Z);  // Q ← Y = A W, Z = AᵀY = AᵀA W
+      if (!Q.allFinite()) throw nonFinite();
+      if (!Z.allFinite()) throw InputError("randomizedSvd: the operator produced NaN/Inf (Aᵀ A W)");
+      if (last) {
+        Eigen::MatrixXd Ry;
+        orthonormalise(Q, &Ry);  // Y = Q R_y
+        if (condition(Ry) * condition(Ry) <= options.fused_condition_limit) {
+          Ry.triangularView<Eigen::Upper>().solveInPlace<Eigen::OnTheRight>(Z);  // Bᵀ = AᵀY R_y⁻¹
+          have_bt = true;
+        }
+        break;
+      }
+      Eigen::MatrixXd Rz;
+      orthonormalise(Z, &Rz);
+      W.swap(Z);
+      const double cz = condition(Rz);
+      if (!(cz <= options.fused_condition_limit)) {
+        fused = false;
+        unfused_cond = cz;
+      }
+      continue;
+    }
+    if (W.size() > 0) {  // HMT Alg. 4.4: Q = orth(A W)
+      product(false, W, Q, true);
+      orthonormalise(Q, nullptr);
+    }
+    if (last) break;
+    product(true, Q, Z, true);  // W = orth(AᵀQ)
     orthonormalise(Z, nullptr);
-    product(false, Z, Q, true);
-    orthonormalise(Q, nullptr);
+    W.swap(Z);
   }
-  product(true, Q, Z, false);  // Z = AᵀQ = Bᵀ, always in double
+  if (!have_bt) product(true, Q, Z, false);  // Z = AᵀQ = Bᵀ, always in double
   // Bᵀ = Q_b R, R = U_r Σ V_rᵀ  ⇒  B = V_r Σ (Q_b U_r)ᵀ, so U = Q V_r, V = Q_b U_r (HMT Alg. 5.1).
   orthonormalise(Z, &R);
   res.timings.emplace_back("products", t_products);
@@ -289,7 +349,7 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Map<const Eige
     res.U.noalias() = Q * svd.matrixV().leftCols(k);
     res.V.noalias() = Z * svd.matrixU().leftCols(k);
   }
-  res.passes = A.passes() - passes0 + float_passes + (Af ? 1 : 0);
+  res.passes = A.passes() - passes0 + kernel_products + float_passes + (Af ? 1 : 0);
   if (options.error_estimate_iterations > 0) {
     ScopedTimer t(res.timings, "error_estimate");
     res.residual_norm_estimate =
@@ -311,6 +371,12 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Map<const Eige
                             std::to_string(k) +
                             "; trailing triplets may be inaccurate (raise power_iterations)"});
   }
+  if (unfused_cond > 0.0 && (res.warnings.empty() || (res.warnings.back().code != "rank_deficient" &&
+                                                      res.warnings.back().code != "zero_operator")))
+    res.warnings.push_back(
+        {"power_steps_unfused", "randomizedSvd: cond(Aᵀ A W) = " + num(unfused_cond) +
+                                    " > fused_condition_limit = " + num(options.fused_condition_limit) +
+                                    "; the remaining power iterations orthonormalised after every product"});
   return res;
 }
 
@@ -318,7 +384,7 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Map<const Eige
 
 SvdResult randomizedSvd(const LinearOperator& A, const RandomizedSvdOptions& options) {
   options.validate();
-  SvdResult res = randomizedSvdImpl(A, nullptr, options);
+  SvdResult res = randomizedSvdImpl(A, nullptr, nullptr, options);
   if (options.single_precision_iterations)
     res.warnings.push_back({"single_precision_off",
                             "randomizedSvd: single_precision_iterations needs an in-memory matrix; "
@@ -329,7 +395,7 @@ SvdResult randomizedSvd(const LinearOperator& A, const RandomizedSvdOptions& opt
 SvdResult randomizedSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, const RandomizedSvdOptions& options) {
   options.validate();
   const DenseOperator op(A);
-  if (!options.single_precision_iterations) return randomizedSvdImpl(op, nullptr, options);
+  if (!options.single_precision_iterations) return randomizedSvdImpl(op, &A, nullptr, options);
   const auto t0 = std::chrono::steady_clock::now();
   const FloatBuffer buffer(static_cast<std::size_t>(A.rows()) * static_cast<std::size_t>(A.cols()));
   Eigen::Map<Eigen::MatrixXf> Aw(buffer.data(), A.rows(), A.cols());
@@ -339,7 +405,7 @@ SvdResult randomizedSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, const Random
   const Eigen::Map<const Eigen::MatrixXf> Af(buffer.data(), A.rows(), A.cols());
   if (!Af.allFinite())
     throw InputError("randomizedSvd: the matrix has entries that are NaN/Inf or overflow float32");
-  SvdResult res = randomizedSvdImpl(op, &Af, options);
+  SvdResult res = randomizedSvdImpl(op, &A, &Af, options);
   res.timings.insert(res.timings.begin(), {"convert_float", t_convert});
   return res;
 }

@@ -25,8 +25,9 @@ struct RandomizedSvdOptions {
   // Oversampling p: the sketch has l = min(k + p, min(m, n)) columns. HMT §4.2 recommend p = 5…10;
   // larger p tightens the error bound at the cost of wider products.
   Eigen::Index oversampling = 10;
-  // Subspace (power) iterations q, re-orthonormalised after every product (HMT Alg. 4.4): the error
-  // factor over σ_{k+1} shrinks like ^{1/(2q+1)}; each iteration costs two passes over the data.
+  // Subspace (power) iterations q (HMT Alg. 4.4; see fused_power_steps for where it
+  // re-orthonormalises): the error factor over σ_{k+1} shrinks like ^{1/(2q+1)}; each iteration
+  // costs two products (one pass over an in-memory matrix with the fused kernel, two otherwise).
   int power_iterations = 2;
   // Seed of the Gaussian sketch (linalg/gaussian_sketch.h). Same seed → bit-identical result.
   std::uint64_t seed = 20111212;
@@ -51,6 +52,22 @@ struct RandomizedSvdOptions {
   // power iterations switch back to double (warning "single_precision_off"). Default off.
   bool single_precision_iterations = false;
   double single_precision_min_ratio = 1e-3;
+  // Fused power steps (double precision): each application of AᵀA is two products with no
+  // orthonormalisation in between, Y = A W, Z = AᵀY, then W = orth(Z) (between HMT Alg. 4.3, no
+  // normalisation, and Alg. 4.4, normalisation after every product; span(AᵀQ) = span(AᵀY) for
+  // Q = Y R⁻¹). Both products of a step then run in one pass over an in-memory A
+  // (linalg/skinny_products.h), and the final Bᵀ = AᵀQ = (AᵀY) R⁻¹ comes from the last step's
+  // pass, so the orthonormalisations are of n × l blocks except one m × l. Unnormalised, round-off
+  // perturbs the subspace by ≈ u·cond(Z) instead of u·cond(Z)^{1/2}: the steps stay fused while
+  // cond(Z) ≤ fused_condition_limit (u·1e6 ≈ 2e-10 relative), the remaining iterations then
+  // orthonormalise after every product (warning "power_steps_unfused"), and when cond(R)² of the
+  // final Y = Q R exceeds the limit Bᵀ = AᵀQ is recomputed by one more pass.
+  bool fused_power_steps = true;
+  double fused_condition_limit = 1e6;
+  // In-memory matrices: products by the built-in AVX-512 kernel when the CPU has it
+  // (linalg/skinny_products.h; 2-3x the narrow-DGEMM rate of OpenBLAS's AVX2 kernels on the bench
+  // machine, bench/README.md); false, or no AVX-512F, = BLAS GEMMs. Operators always use apply().
+  bool native_kernel = true;
   void validate() const;  // OptionError naming field, value and rule
 };
 

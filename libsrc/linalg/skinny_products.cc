@@ -1,0 +1,187 @@
+#include "linalg/skinny_products.h"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(SNAPROM_NO_AVX512_KERNEL)
+#define SNAPROM_SKINNY_AVX512 1
+#include <immintrin.h>
+#endif
+
+namespace snaprom {
+
+namespace {
+
+// Columns per panel: 4 zmm registers of 8 doubles. Wider blocks are done panel by panel.
+constexpr Eigen::Index kPanel = 32;
+// Register tile: kRows rows of Y in Y = A W, kRows columns of A in Z += Aᵀ Y, each × up to 4 zmm:
+// 24 accumulators + 4 operands + 1 broadcast of the 32 zmm registers.
+constexpr int kRows = 6;
+
+// Row block: A_i (mb × n) is read by Y_i = A_i W and re-read from cache by Z += A_iᵀ Y_i.
+Eigen::Index rowBlock(Eigen::Index n) {
+  // ≈ 3 MB of A per block, a multiple of kRows in [48, 384] rows (measured best on the bench
+  // machine between 64 and 384 rows at n = 500 and 2000, bench/README.md).
+  const Eigen::Index target = (3 << 20) / (8 * std::max<Eigen::Index>(n, 1));
+  return std::clamp<Eigen::Index>(target / kRows * kRows, 48, 384);
+}
+
+// Fixed number of row chunks with their own Z accumulators (independent of the thread count),
+// at most 16 and at most 64 MB of accumulators.
+Eigen::Index chunkCount(Eigen::Index blocks, Eigen::Index n, Eigen::Index lp) {
+  const Eigen::Index cap = std::max<Eigen::Index>(1, (Eigen::Index(64) << 20) / (8 * n * lp));
+  return std::clamp<Eigen::Index>(std::min<Eigen::Index>(blocks, 16), 1, cap);
+}
+
+#ifdef SNAPROM_SKINNY_AVX512
+#define SNAPROM_AVX512 __attribute__((target("avx512f")))
+
+// The one micro-kernel of both products: I accumulator rows of NV zmm each,
+//   O[i, 0:8NV] (+)= Σ_t B[t·bt + i·bi] · V[t·ldv + 0:8NV],   t < len,
+// a broadcast of B times a row of V per FMA. Y_i = A_i W: B = A (bt = lda, bi = 1), V = W, t = j;
+// Z += A_iᵀ Y_i: B = A (bt = 1, bi = lda), V = Y_i, t = r (Add).
+template <int I, int NV, bool Add>
+SNAPROM_AVX512 inline void broadcastFma(const double* B, Eigen::Index bt, Eigen::Index bi, Eigen::Index len,
+                                        const double* V, Eigen::Index ldv, double* O, Eigen::Index ldo) {
+  __m512d acc[I][NV];
+  for (int i = 0; i < I; ++i)
+    for (int v = 0; v < NV; ++v) acc[i][v] = _mm512_setzero_pd();
+  for (Eigen::Index t = 0; t < len; ++t) {
+    const double* b = B + t * bt;
+    const double* w = V + t * ldv;
+    __m512d wv[NV];
+    for (int v = 0; v < NV; ++v) wv[v] = _mm512_loadu_pd(w + 8 * v);
+    for (int i = 0; i < I; ++i) {
+      const __m512d bb = _mm512_set1_pd(b[i * bi]);
+      for (int v = 0; v < NV; ++v) acc[i][v] = _mm512_fmadd_pd(bb, wv[v], acc[i][v]);
+    }
+  }
+  for (int i = 0; i < I; ++i)
+    for (int v = 0; v < NV; ++v) {
+      double* o = O + i * ldo + 8 * v;
+      _mm512_storeu_pd(o, Add ? _mm512_add_pd(_mm512_loadu_pd(o), acc[i][v]) : acc[i][v]);
+    }
+}
+
+using Kernel = void (*)(const double*, Eigen::Index, Eigen::Index, Eigen::Index, const double*, Eigen::Index,
+                        double*, Eigen::Index);
+// Tails of fewer than kRows rows / kCols columns, indexed by their count.
+template <int NV, bool Add>
+constexpr Kernel kTail[kRows] = {nullptr,
+                                 broadcastFma<1, NV, Add>,
+                                 broadcastFma<2, NV, Add>,
+                                 broadcastFma<3, NV, Add>,
+                                 broadcastFma<4, NV, Add>,
+                                 broadcastFma<5, NV, Add>};
+
+// One panel of one row block: Y_i = A_i W_p, then (when Z) Z_p += A_iᵀ Y_i.
+template <int NV>
+SNAPROM_AVX512 void panel(const double* A, Eigen::Index lda, Eigen::Index mb, Eigen::Index n, const double* W,
+                          Eigen::Index ldw, double* Y, Eigen::Index ldy, double* Z, Eigen::Index ldz) {
+  Eigen::Index r = 0;
+  for (; r + kRows <= mb; r += kRows)
+    broadcastFma<kRows, NV, false>(A + r, lda, 1, n, W, ldw, Y + r * ldy, ldy);
+  if (r < mb) kTail<NV, false>[mb - r](A + r, lda, 1, n, W, ldw, Y + r * ldy, ldy);
+  if (!Z) return;
+  Eigen::Index j = 0;
+  for (; j + kRows <= n; j += kRows)
+    broadcastFma<kRows, NV, true>(A + j * lda, 1, lda, mb, Y, ldy, Z + j * ldz, ldz);
+  if (j < n) kTail<NV, true>[n - j](A + j * lda, 1, lda, mb, Y, ldy, Z + j * ldz, ldz);
+}
+
+SNAPROM_AVX512 void panelDispatch(int nv, const double* A, Eigen::Index lda, Eigen::Index mb, Eigen::Index n,
+                                  const double* W, Eigen::Index ldw, double* Y, Eigen::Index ldy, double* Z,
+                                  Eigen::Index ldz) {
+  switch (nv) {
+    case 1:
+      panel<1>(A, lda, mb, n, W, ldw, Y, ldy, Z, ldz);
+      break;
+    case 2:
+      panel<2>(A, lda, mb, n, W, ldw, Y, ldy, Z, ldz);
+      break;
+    case 3:
+      panel<3>(A, lda, mb, n, W, ldw, Y, ldy, Z, ldz);
+      break;
+    default:
+      panel<4>(A, lda, mb, n, W, ldw, Y, ldy, Z, ldz);
+      break;
+  }
+}
+#endif  // SNAPROM_SKINNY_AVX512
+
+}  // namespace
+
+bool skinnyProductsAvailable() {
+#ifdef SNAPROM_SKINNY_AVX512
+  static const bool ok = __builtin_cpu_supports("avx512f");
+  return ok;
+#else
+  return false;
+#endif
+}
+
+void skinnyProducts(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& W,
+                    Eigen::MatrixXd& Y, Eigen::MatrixXd* Z) {
+  const Eigen::Index m = A.rows(), n = A.cols(), l = W.cols();
+  if (W.rows() != n)
+    throw InputError("skinnyProducts: W has " + std::to_string(W.rows()) + " rows, A has " +
+                     std::to_string(n) + " columns");
+  Y.resize(m, l);
+  if (Z) Z->resize(n, l);
+  if (m == 0 || n == 0 || l == 0) {
+    Y.setZero();
+    if (Z) Z->setZero();
+    return;
+  }
+  if (!skinnyProductsAvailable()) throw std::logic_error("skinnyProducts: no AVX-512F on this CPU");
+#ifdef SNAPROM_SKINNY_AVX512
+  const Eigen::Index lp = (l + 7) / 8 * 8;  // padded width: zero columns never mix into the others
+  const Eigen::Index panels = (lp + kPanel - 1) / kPanel;
+  std::vector<double> Wr(static_cast<std::size_t>(n * lp), 0.0);  // W row-major
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index c = 0; c < l; ++c) Wr[std::size_t(j * lp + c)] = W(j, c);
+  const Eigen::Index mb = rowBlock(n);
+  const Eigen::Index blocks = (m + mb - 1) / mb;
+  const Eigen::Index chunks = Z ? chunkCount(blocks, n, lp) : blocks;
+  std::vector<double> Zc(Z ? static_cast<std::size_t>(chunks * n * lp) : 0);
+  const double* a = A.data();
+  const Eigen::Index lda = A.outerStride();
+#pragma omp parallel
+  {
+    std::vector<double> Yi(static_cast<std::size_t>(mb * lp));  // row-major Y of one row block
+#pragma omp for schedule(dynamic, 1)
+    for (Eigen::Index ch = 0; ch < chunks; ++ch) {
+      double* zc = Z ? Zc.data() + ch * n * lp : nullptr;
+      if (zc) std::memset(zc, 0, sizeof(double) * std::size_t(n * lp));
+      const Eigen::Index b0 = ch * blocks / chunks, b1 = (ch + 1) * blocks / chunks;
+      for (Eigen::Index b = b0; b < b1; ++b) {
+        const Eigen::Index r0 = b * mb, rows = std::min(mb, m - r0);
+        for (Eigen::Index p = 0; p < panels; ++p) {
+          const Eigen::Index c0 = p * kPanel;
+          const int nv = int(std::min(kPanel, lp - c0) / 8);
+          panelDispatch(nv, a + r0, lda, rows, n, Wr.data() + c0, lp, Yi.data() + c0, lp,
+                        zc ? zc + c0 : nullptr, lp);
+        }
+        for (Eigen::Index c = 0; c < l; ++c)
+          for (Eigen::Index r = 0; r < rows; ++r) Y(r0 + r, c) = Yi[std::size_t(r * lp + c)];
+      }
+    }
+    if (Z) {
+#pragma omp for schedule(static)
+      for (Eigen::Index j = 0; j < n; ++j)
+        for (Eigen::Index c = 0; c < l; ++c) {
+          double s = 0.0;
+          for (Eigen::Index ch = 0; ch < chunks; ++ch) s += Zc[std::size_t((ch * n + j) * lp + c)];
+          (*Z)(j, c) = s;
+        }
+    }
+  }
+#endif
+}
+
+}  // namespace snaprom
