@@ -99,6 +99,7 @@ DmdcPoint::DmdcPoint(const SnapshotSet& s, const DmdcOptions& options, std::stri
   Omega.topRows(nx) = s.X0;
   Omega.middleRows(nx, nu) = s.U0;
   if (o_.algebraic) Omega.bottomRows(nu) = s.U1;
+  input_row_norm2_ = Omega.bottomRows(Omega.rows() - nx).rowwise().squaredNorm();
   auto svdO = exactSvd(Omega, internal::bdcSvdOptions(true));  // eq. (4)
   omega_.U = std::move(svdO.U);
   omega_.V = std::move(svdO.V);
@@ -156,6 +157,23 @@ DmdcLocal DmdcPoint::fit(int nz, RomResult& res) const {
   }
   const Eigen::Index nx = s_.nx(), nu = s_.nu(), ny = s_.ny();
   DmdcLocal out;
+  // Kept share of every input row: ‖Ω_i Ṽ_r‖² = ‖Ũ_r(i,:) Σ̃_r‖².
+  out.input_share_kept.resize(input_row_norm2_.size());
+  for (Eigen::Index i = 0; i < input_row_norm2_.size(); ++i) {
+    const double kept =
+        (omega_.U.row(nx + i).head(r).transpose().cwiseProduct(omega_.s.head(r))).squaredNorm();
+    out.input_share_kept(i) = input_row_norm2_(i) > 0 ? std::min(1.0, kept / input_row_norm2_(i)) : 1.0;
+  }
+  if (out.input_share_kept.size() && out.input_share_kept.minCoeff() < kInputShareWarning) {
+    Eigen::Index worst = 0;
+    out.input_share_kept.minCoeff(&worst);
+    std::ostringstream os;
+    os << what_ << ": Ω truncation r̃ = " << r << " keeps only " << out.input_share_kept(worst)
+       << " of input row " << (worst < nu ? "U0(" : "U1(") << worst % nu << ") of [X0; U0"
+       << (o_.algebraic ? "; U1" : "") << "]: G" << (o_.algebraic ? "/L are" : " is")
+       << " not identified for that channel; raise r̃ (truncation_rule fixed or gavish_donoho)";
+    res.warnings.push_back({"inputs_truncated", os.str()});
+  }
   out.order = nz;
   out.truncation_rank = r;
   out.omega_sv = omega_.s;
@@ -220,6 +238,7 @@ DmdcLocal DmdcPoint::fit(int nz, RomResult& res) const {
   const double rho = internal::spectralRadius(m.F);
   m.diagnostics["spectral_radius"] = rho;
   m.diagnostics["truncation_rank"] = r;
+  if (out.input_share_kept.size()) m.diagnostics["input_share_kept"] = out.input_share_kept.minCoeff();
   res.truncation_rank.push_back(r);
   res.spectral_radius.push_back(rho);
   res.point_singular_values.push_back(omega_.s);

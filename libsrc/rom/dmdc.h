@@ -54,7 +54,15 @@ struct DmdcLocal {
   int truncation_rank = 0;          // r̃
   int order = 0;                    // n_z
   Eigen::VectorXd omega_sv, x1_sv;  // singular values of Ω and X1
+  // Per input row of Ω (U0 rows, then U1 rows): share ‖Ω_i Ṽ Ṽᵀ‖² / ‖Ω_i‖² of the row kept by the
+  // rank-r̃ truncation of eq. (4). Near 0, the channel is (almost) dropped from Ω and G (L) cannot
+  // be identified for it; warning "inputs_truncated" below kInputShareWarning (1 = zero row).
+  Eigen::VectorXd input_share_kept;
 };
+
+// Below this kept share of an input row of Ω the fit warns "inputs_truncated": the truncated Ω then
+// represents less of the channel than it drops.
+inline constexpr double kInputShareWarning = 0.5;
 
 // Factorizations of one point reused by every order of a sweep.
 class DmdcPoint {
@@ -77,6 +85,7 @@ class DmdcPoint {
     Eigen::VectorXd s;
     int rank = 0;
   } omega_, x1_;
+  Eigen::VectorXd input_row_norm2_;  // ‖Ω_i‖² of the input rows of Ω
 };
 
 // Single-point convenience.

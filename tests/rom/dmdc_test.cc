@@ -1,0 +1,149 @@
+// DMDc / aDMDc at one point (seed 003 eqs. (4)–(8)) on data of a known algebraic LTI system whose
+// state rows are 10³ larger than its input rows (as in the built-in plant, where the modal
+// accelerations dwarf the inputs in radians): the transfer function
+//   G(z) = C (zI − A)⁻¹ (B + zR) + D + zP   (basis invariant)
+// must be recovered exactly when r̃ is the rank of Ω = [X0; U0; U1]; a truncation below the rank
+// drops the input directions first (they come last in the SVD), which the fit must report
+// ("inputs_truncated", DmdcLocal::input_share_kept) instead of returning G ≈ L ≈ 0 silently.
+#include <gtest/gtest.h>
+
+#include <complex>
+#include <random>
+
+#include "gramian/dense_numerics.h"
+#include "rom/dmdc.h"
+#include "support/test_support.h"
+
+namespace snaprom {
+namespace {
+
+constexpr int kNx = 60, kN = 8, kNu = 2, kNy = 2, kSamples = 400;
+constexpr double kStateGain = 1e3;  // x = kStateGain · T ξ
+
+Eigen::MatrixXd randn(Eigen::Index r, Eigen::Index c, std::mt19937_64& g) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  return Eigen::MatrixXd::NullaryExpr(r, c, [&]() { return n(g); });
+}
+
+struct Lti {
+  Eigen::MatrixXd A, B, R, C, D, P;  // ξ coordinates
+  Eigen::MatrixXd T;                 // kNx × kN, orthonormal columns
+  SnapshotSet data;
+};
+
+Lti makeSystem(std::uint64_t seed) {
+  std::mt19937_64 g(seed);
+  Lti s;
+  s.A = randn(kN, kN, g);
+  s.A *= 0.9 / internal::spectralRadius(s.A);
+  s.B = randn(kN, kNu, g);
+  s.R = randn(kN, kNu, g);
+  s.C = randn(kNy, kN, g);
+  s.D = randn(kNy, kNu, g);
+  s.P = randn(kNy, kNu, g);
+  s.T = Eigen::HouseholderQR<Eigen::MatrixXd>(randn(kNx, kN, g)).householderQ() *
+        Eigen::MatrixXd::Identity(kNx, kN);
+  const Eigen::MatrixXd u = randn(kNu, kSamples + 1, g);
+  Trajectory t;
+  t.name = "train";
+  t.u = u.leftCols(kSamples);
+  t.x.resize(kNx, kSamples);
+  t.y.resize(kNy, kSamples);
+  Eigen::VectorXd xi = Eigen::VectorXd::Zero(kN);
+  for (Eigen::Index k = 0; k < kSamples; ++k) {
+    t.x.col(k) = kStateGain * (s.T * xi);
+    t.y.col(k) = s.C * xi + s.D * u.col(k) + s.P * u.col(k + 1);
+    xi = s.A * xi + s.B * u.col(k) + s.R * u.col(k + 1);
+  }
+  Trim zero{Eigen::VectorXd::Zero(kNx), Eigen::VectorXd::Zero(kNu), Eigen::VectorXd::Zero(kNy)};
+  s.data = SnapshotSet::build(std::vector<Trajectory>{t}, &zero, SnapshotOptions{}, "lti");
+  return s;
+}
+
+Eigen::MatrixXcd transfer(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& R,
+                          const Eigen::MatrixXd& C, const Eigen::MatrixXd& D, const Eigen::MatrixXd& P,
+                          std::complex<double> z) {
+  const Eigen::MatrixXcd I = Eigen::MatrixXcd::Identity(A.rows(), A.cols());
+  const Eigen::MatrixXcd rhs = B.cast<std::complex<double>>() + z * R.cast<std::complex<double>>();
+  return C.cast<std::complex<double>>() * (z * I - A.cast<std::complex<double>>()).partialPivLu().solve(rhs) +
+         D.cast<std::complex<double>>() + z * P.cast<std::complex<double>>();
+}
+
+// Largest relative deviation of the model's G(z) from the system's over 16 points of the unit circle.
+double transferError(const Lti& s, const LocalModel& m) {
+  double worst = 0;
+  for (int k = 0; k < 16; ++k) {
+    const std::complex<double> z = std::polar(1.0, 3.14159265358979 * (k + 0.5) / 16);
+    const Eigen::MatrixXcd ref = transfer(s.A, s.B, s.R, s.C, s.D, s.P, z);
+    const Eigen::MatrixXcd got = transfer(m.F, m.G, m.L, m.H, m.D, m.P, z);
+    worst = std::max(worst, (got - ref).norm() / ref.norm());
+  }
+  return worst;
+}
+
+bool hasWarning(const RomResult& r, const std::string& code) {
+  for (const auto& w : r.warnings)
+    if (w.code == code) return true;
+  return false;
+}
+
+// Exact in exact arithmetic; the Ω SVD has condition ≈ 10³ · cond(ξ data) ≲ 1e5 here, leaving
+// ≲ 1e-10 after round-off, while a dropped input direction gives O(1) errors.
+constexpr double kExact = 1e-8;
+
+TEST(Dmdc, FullTruncationRecoversTheTransferFunctionDespiteSmallInputRows) {
+  const Lti s = makeSystem(test::testSeed(8));
+  DmdcOptions o;
+  o.order = kN;
+  o.truncation_rule = DmdcTruncation::fixed;
+  o.truncation = kN + 2 * kNu;  // rank(Ω) = 12
+  RomResult res;
+  const DmdcLocal d = fitDmdc(s.data, o, &res);
+  EXPECT_EQ(d.truncation_rank, kN + 2 * kNu);
+  const double e = transferError(s, d.model);
+  std::printf("r = rank(Omega) = %d: transfer-function error %.2e, min input share kept %.6f\n",
+              d.truncation_rank, e, d.input_share_kept.minCoeff());
+  EXPECT_LT(e, kExact);
+  ASSERT_EQ(d.input_share_kept.size(), 2 * kNu);
+  EXPECT_GT(d.input_share_kept.minCoeff(), 1 - 1e-10);
+  EXPECT_FALSE(hasWarning(res, "inputs_truncated"));
+  // Gavish–Donoho on noise-free data keeps every nonzero σ: exact as well.
+  o.truncation_rule = DmdcTruncation::gavish_donoho;
+  RomResult rg;
+  const DmdcLocal g = fitDmdc(s.data, o, &rg);
+  EXPECT_LT(transferError(s, g.model), kExact);
+  EXPECT_FALSE(hasWarning(rg, "inputs_truncated"));
+}
+
+TEST(Dmdc, TruncationBelowTheInputDirectionsIsReported) {
+  const Lti s = makeSystem(test::testSeed(8));
+  // The state rows (×10³) fill the first 8 singular directions, so r̃ = 9 keeps at most one of the
+  // four input directions: G and L lose most of their information.
+  DmdcOptions o;
+  o.order = kN;
+  o.truncation_rule = DmdcTruncation::fixed;
+  o.truncation = kN + 1;
+  RomResult res;
+  const DmdcLocal d = fitDmdc(s.data, o, &res);
+  const double e = transferError(s, d.model);
+  std::printf("r = %d: transfer-function error %.2e, smallest / largest input share kept %.2e / %.2e\n",
+              d.truncation_rank, e, d.input_share_kept.minCoeff(), d.input_share_kept.maxCoeff());
+  EXPECT_GT(e, 0.1);
+  // The state directions carry some input content (x_k depends on u_k through R), so a dropped
+  // channel keeps a little (here ≈ 0.09); well below the warning threshold.
+  EXPECT_LT(d.input_share_kept.minCoeff(), 0.5 * kInputShareWarning);
+  EXPECT_TRUE(hasWarning(res, "inputs_truncated"));
+  EXPECT_DOUBLE_EQ(d.model.diagnostics.at("input_share_kept"), d.input_share_kept.minCoeff());
+  // The kept share is ‖Ω_i Ṽ_r‖² / ‖Ω_i‖², computed here from an independent (Jacobi) SVD.
+  Eigen::MatrixXd Omega(kNx + 2 * kNu, s.data.pairs());
+  Omega << s.data.X0, s.data.U0, s.data.U1;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> j(Omega, Eigen::ComputeThinV);
+  const Eigen::MatrixXd Vr = j.matrixV().leftCols(d.truncation_rank);
+  for (int i = 0; i < 2 * kNu; ++i) {
+    const Eigen::RowVectorXd row = Omega.row(kNx + i);
+    EXPECT_NEAR(d.input_share_kept(i), (row * Vr).squaredNorm() / row.squaredNorm(), 1e-10) << "row " << i;
+  }
+}
+
+}  // namespace
+}  // namespace snaprom
