@@ -1,8 +1,10 @@
 #include "gramian/dataset_gramians.h"
 
 #include <Eigen/QR>
+#include <exception>
 
 #include "core/error.h"
+#include "gramian/dense_numerics.h"
 
 namespace snaprom {
 
@@ -78,6 +80,57 @@ void compressFactor(Eigen::MatrixXd& L) {
   L = qr.matrixQR().topRows(L.rows()).triangularView<Eigen::Upper>().transpose();
 }
 
+// Gramian factors of point j from the source `src` (resolved, not automatic).
+GramianFactors pointGramians(const Dataset& dataset, const std::vector<SnapshotSet>& snapshots, std::size_t j,
+                             GramianSource src, const DatasetGramianOptions& options) {
+  const GridPoint& p = dataset.points[j];
+  const SnapshotSet& s = snapshots[j];
+  const std::string what = "points/" + p.id;
+  GramianFactors g;
+  switch (src) {
+    case GramianSource::runs: {
+      if (!pointHasRuns(p))
+        throw InputError(what +
+                         ": no impulse runs with states and adjoint/initial_state runs for --gramian runs");
+      const Eigen::VectorXd xbar = (p.trim && p.trim->x.size() == s.nx()) ? p.trim->x : s.trim.x;
+      const Eigen::VectorXd ybar = (p.trim && p.trim->y.size() == s.ny()) ? p.trim->y : s.trim.y;
+      GramianFactorPart c = factorFromImpulseRuns(p.runsWithRole(RunRole::impulse), xbar, options.impulse,
+                                                  what + " impulse runs");
+      GramianFactorPart o;
+      const auto adj = p.runsWithRole(RunRole::adjoint);
+      if (hasStates(adj)) {
+        o = factorFromImpulseRuns(adj, Eigen::VectorXd::Zero(xbar.size()), options.impulse,
+                                  what + " adjoint runs");
+      } else {
+        const auto ini = p.runsWithRole(RunRole::initial_state);
+        const Eigen::MatrixXd T = directionsOf(ini, xbar, what);
+        o = observabilityFromInitialStateRuns(ini, T, ybar, options.initial_state,
+                                              what + " initial-state runs");
+      }
+      // Compress first: the HSVs of makeGramianFactors then need an n_x × n_x SVD, not m_c × m_o.
+      compressFactor(c.L);
+      compressFactor(o.L);
+      g = makeGramianFactors(std::move(c), std::move(o), "runs", options.impulse.check, what);
+      break;
+    }
+    case GramianSource::identified:
+      g = gramianFactorsFromIdentifiedModel(s, options.identified, what);
+      break;
+    case GramianSource::model: {
+      if (!p.model) throw InputError(what + "/model: no stored operators for --gramian model");
+      ModelGramianOptions mo = options.model;
+      mo.discrete = dataset.dt > 0;
+      g = gramianFactorsFromModel(p.model->A, p.model->B, p.model->C, p.model->R, mo, what);
+      break;
+    }
+    case GramianSource::automatic:
+      break;
+  }
+  compressFactor(g.Lc);
+  compressFactor(g.Lo);
+  return g;
+}
+
 }  // namespace
 
 bool datasetHasGramianRuns(const Dataset& dataset) {
@@ -109,55 +162,27 @@ DatasetGramians gramiansForDataset(const Dataset& dataset, const std::vector<Sna
     out.reason = std::string("requested: ") + toString(src);
   }
   out.used = src;
-  out.points.reserve(dataset.points.size());
-  for (std::size_t j = 0; j < dataset.points.size(); ++j) {
-    const GridPoint& p = dataset.points[j];
-    const SnapshotSet& s = snapshots[j];
-    const std::string what = "points/" + p.id;
-    GramianFactors g;
-    switch (src) {
-      case GramianSource::runs: {
-        if (!pointHasRuns(p))
-          throw InputError(what +
-                           ": no impulse runs with states and adjoint/initial_state runs for --gramian runs");
-        const Eigen::VectorXd xbar = (p.trim && p.trim->x.size() == s.nx()) ? p.trim->x : s.trim.x;
-        const Eigen::VectorXd ybar = (p.trim && p.trim->y.size() == s.ny()) ? p.trim->y : s.trim.y;
-        GramianFactorPart c = factorFromImpulseRuns(p.runsWithRole(RunRole::impulse), xbar, options.impulse,
-                                                    what + " impulse runs");
-        GramianFactorPart o;
-        const auto adj = p.runsWithRole(RunRole::adjoint);
-        if (hasStates(adj)) {
-          o = factorFromImpulseRuns(adj, Eigen::VectorXd::Zero(xbar.size()), options.impulse,
-                                    what + " adjoint runs");
-        } else {
-          const auto ini = p.runsWithRole(RunRole::initial_state);
-          const Eigen::MatrixXd T = directionsOf(ini, xbar, what);
-          o = observabilityFromInitialStateRuns(ini, T, ybar, options.initial_state,
-                                                what + " initial-state runs");
-        }
-        // Compress first: the HSVs of makeGramianFactors then need an n_x × n_x SVD, not m_c × m_o.
-        compressFactor(c.L);
-        compressFactor(o.L);
-        g = makeGramianFactors(std::move(c), std::move(o), "runs", options.impulse.check, what);
-        break;
+  // Points in parallel, each serial (one OpenBLAS thread) and independent: the factors do not
+  // depend on the thread count. Warnings are merged and the first error rethrown in point order.
+  const std::size_t ng = dataset.points.size();
+  out.points.resize(ng);
+  std::vector<std::exception_ptr> errors(ng);
+  {
+    internal::SerialBlas serial;
+    const long count = static_cast<long>(ng);
+#pragma omp parallel for schedule(dynamic)
+    for (long j = 0; j < count; ++j) {
+      try {
+        out.points[j] = pointGramians(dataset, snapshots, static_cast<std::size_t>(j), src, options);
+      } catch (...) {
+        errors[j] = std::current_exception();
       }
-      case GramianSource::identified:
-        g = gramianFactorsFromIdentifiedModel(s, options.identified, what);
-        break;
-      case GramianSource::model: {
-        if (!p.model) throw InputError(what + "/model: no stored operators for --gramian model");
-        ModelGramianOptions mo = options.model;
-        mo.discrete = dataset.dt > 0;
-        g = gramianFactorsFromModel(p.model->A, p.model->B, p.model->C, p.model->R, mo, what);
-        break;
-      }
-      case GramianSource::automatic:
-        break;
     }
-    compressFactor(g.Lc);
-    compressFactor(g.Lo);
-    for (const auto& w : g.warnings) out.warnings.push_back({w.code, p.id + ": " + w.message});
-    out.points.push_back(std::move(g));
+  }
+  for (std::size_t j = 0; j < ng; ++j) {
+    if (errors[j]) std::rethrow_exception(errors[j]);
+    for (const auto& w : out.points[j].warnings)
+      out.warnings.push_back({w.code, dataset.points[j].id + ": " + w.message});
   }
   return out;
 }

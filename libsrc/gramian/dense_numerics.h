@@ -13,6 +13,24 @@ namespace snaprom::internal {
 // Options of linalg's exactSvd (linalg/exact_svd.h) as gramian/ and rom/ call it: Eigen BDCSVD
 // (the factorization these results were validated with), thin factors, V only when asked.
 ExactSvdOptions bdcSvdOptions(bool want_v);
+// Options of exactSvd for the fits that need every singular value (energies, ranks, HSVs) but only
+// the leading `vectors` left (want_u) / right (want_v) singular vectors: method kLeading (LAPACK QR
+// + bidiagonalization, dqds values; BDCSVD without LAPACKE), the same factorization to round-off.
+ExactSvdOptions leadingSvdOptions(Eigen::Index vectors, bool want_u = true, bool want_v = false);
+
+// One OpenBLAS thread while it lives (restored on destruction), for loops whose iterations run in
+// parallel (OpenMP) and call LAPACK: no oversubscription of the cores, and each iteration's
+// round-off is that of the serial BLAS whatever the thread counts. No-op without OpenBLAS.
+class SerialBlas {
+ public:
+  SerialBlas();
+  ~SerialBlas();
+  SerialBlas(const SerialBlas&) = delete;
+  SerialBlas& operator=(const SerialBlas&) = delete;
+
+ private:
+  int saved_ = 0;
+};
 // Options of linalg's leastSquares (linalg/regression.h) with the pinv tolerance `rtol` of the
 // regressor options (< 0: MATLAB pinv's default max(rows, cols) · eps(σ_1)).
 RegressionOptions pinvOptions(double rtol);

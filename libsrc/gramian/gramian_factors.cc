@@ -20,7 +20,7 @@ Eigen::VectorXd hankelSingularValues(const Eigen::Ref<const Eigen::MatrixXd>& Lc
     throw InputError("Hankel singular values: L_c has " + std::to_string(Lc.rows()) + " rows, L_o " +
                      std::to_string(Lo.rows()));
   const Eigen::MatrixXd H = Lc.transpose() * Lo;
-  return exactSvd(H, internal::bdcSvdOptions(false)).S;
+  return exactSvd(H, internal::leadingSvdOptions(0, false, false)).S;  // values only
 }
 
 GramianFactors makeGramianFactors(GramianFactorPart c, GramianFactorPart o, const std::string& source,

@@ -90,7 +90,7 @@ Eigen::MatrixXd podDirections(const Eigen::Ref<const Eigen::MatrixXd>& X0, Eigen
   if (p <= 0 || p > std::min(X0.rows(), X0.cols()))
     throw InputError("POD directions: p = " + std::to_string(p) + ", must be in 1.." +
                      std::to_string(std::min(X0.rows(), X0.cols())));
-  return exactSvd(X0, internal::bdcSvdOptions(false)).U.leftCols(p);
+  return exactSvd(X0, internal::leadingSvdOptions(p)).U;
 }
 
 }  // namespace snaprom

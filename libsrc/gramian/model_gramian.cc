@@ -98,7 +98,9 @@ GramianFactors gramianFactorsFromIdentifiedModel(const SnapshotSet& s,
   SvdResult pod;
   {
     ScopedTimer t(timings, "pod");
-    pod = exactSvd(s.X0, internal::bdcSvdOptions(false));
+    // Every σ for the numerical rank, the leading r_g vectors for the basis.
+    const Eigen::Index kmax = std::min(s.X0.rows(), s.X0.cols());
+    pod = exactSvd(s.X0, internal::leadingSvdOptions(std::min<Eigen::Index>(rg, kmax)));
   }
   const Eigen::Index maxrank = pod.S.size();
   int numrank = 0;

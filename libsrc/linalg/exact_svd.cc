@@ -1,6 +1,7 @@
 #include "linalg/exact_svd.h"
 
 #include <Eigen/SVD>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -9,12 +10,20 @@
 #ifdef EIGEN_USE_LAPACKE
 // Eigen bundles the LAPACKE declarations (Eigen/src/misc/lapacke.h) when EIGEN_USE_LAPACKE is set.
 #define SNAPROM_HAVE_LAPACKE 1
+// dbdsvdx (LAPACK >= 3.6) is newer than Eigen's bundled LAPACKE header: the Fortran routine
+// directly (gfortran ABI: trailing lengths of the character arguments).
+extern "C" void dbdsvdx_(const char* uplo, const char* jobz, const char* range, const int* n, const double* d,
+                         const double* e, const double* vl, const double* vu, const int* il, const int* iu,
+                         int* ns, double* s, double* z, const int* ldz, double* work, int* iwork, int* info,
+                         std::size_t, std::size_t, std::size_t);
 #endif
 
 namespace snaprom {
 
 void ExactSvdOptions::validate() const {
   if (rank < 0) throw OptionError("rank", std::to_string(rank), "must be >= 0 (0 = all)");
+  if (vectors < -1)
+    throw OptionError("vectors", std::to_string(vectors), "must be >= 0, or -1 (as many as singular values)");
 #ifndef SNAPROM_HAVE_LAPACKE
   if (method == Method::kGesdd) throw OptionError("method", "gesdd", "this build has no LAPACKE; use bdcsvd");
 #endif
@@ -62,6 +71,118 @@ int gesdd(const Eigen::Ref<const Eigen::MatrixXd>& A, bool vectors, Eigen::Matri
   if (vectors && info == 0) V = vt.transpose();
   return static_cast<int>(info);
 }
+
+// Singular values of an upper bidiagonal matrix (diagonal d, superdiagonal e; both overwritten) by
+// dbdsqr without vectors (dqds). Returns LAPACK's info.
+int bidiagonalValues(Eigen::VectorXd& d, Eigen::VectorXd& e) {
+  const lapack_int n = static_cast<lapack_int>(d.size());
+  double dummy = 0;
+  return static_cast<int>(
+      LAPACKE_dbdsqr(LAPACK_COL_MAJOR, 'U', n, 0, 0, 0, d.data(), e.data(), &dummy, 1, &dummy, 1, &dummy, 1));
+}
+
+// Leading k singular vectors (u: n × k, v: n × k) of the upper bidiagonal (d, e) with singular
+// values s (decreasing, from bidiagonalValues). dbdsvdx (bisection and inverse iteration on the
+// Golub–Kahan tridiagonal) for the k largest: it turns the index range into a value interval widened
+// by O(n ε σ₁) and may write a vector for every σ in it, so it is used only when σ_k stands clear of
+// zero and at most a few values crowd it; otherwise, or when it fails, dbdsdc (all vectors).
+void bidiagonalVectors(const Eigen::VectorXd& d, const Eigen::VectorXd& e, const Eigen::VectorXd& s, int k,
+                       Eigen::MatrixXd& u, Eigen::MatrixXd& v, Warnings& warnings) {
+  const int n = static_cast<int>(d.size());
+  const double crowd = 1e3 * n * std::numeric_limits<double>::epsilon() * s(0);
+  int near = 0;  // values the widened interval [σ_k − crowd, ∞) may catch
+  while (near < n && s(near) >= s(k - 1) - crowd) ++near;
+  if (s(k - 1) - crowd > 0 && near <= k + 8) {
+    const int cols = std::min(n, near + 8) + 1;  // dbdsvdx: "at least NS + 1 columns"
+    Eigen::MatrixXd z(2 * n, cols);
+    Eigen::VectorXd sx(n), work(14 * n);
+    Eigen::VectorXi iwork(12 * n);
+    Eigen::VectorXd ee = Eigen::VectorXd::Zero(n);  // dbdsvdx reads n − 1 entries
+    ee.head(e.size()) = e;
+    const double vl = 0, vu = 0;
+    const int il = 1, ldz = 2 * n;
+    int ns = 0, info = 0;
+    dbdsvdx_("U", "V", "I", &n, d.data(), ee.data(), &vl, &vu, &il, &k, &ns, sx.data(), z.data(), &ldz,
+             work.data(), iwork.data(), &info, 1, 1, 1);
+    if (info == 0 && ns == k && z.leftCols(k).allFinite()) {
+      u = z.topLeftCorner(n, k);
+      v = z.bottomLeftCorner(n, k);
+      return;
+    }
+    warnings.push_back({"bdsvdx_failed", "exactSvd: dbdsvdx returned info = " + std::to_string(info) +
+                                             " with " + std::to_string(ns) + " of " + std::to_string(k) +
+                                             " vectors; all vectors of the bidiagonal by dbdsdc instead"});
+  }
+  Eigen::VectorXd dd = d;
+  Eigen::VectorXd e2 = Eigen::VectorXd::Zero(n);
+  e2.head(e.size()) = e;
+  Eigen::MatrixXd U(n, n), VT(n, n);
+  double q = 0;
+  lapack_int iq = 0;
+  const lapack_int i2 =
+      LAPACKE_dbdsdc(LAPACK_COL_MAJOR, 'U', 'I', n, dd.data(), e2.data(), U.data(), n, VT.data(), n, &q, &iq);
+  if (i2 != 0) throw NumericalError("exactSvd: dbdsdc did not converge (info = " + std::to_string(i2) + ")");
+  u = U.leftCols(k);
+  v = VT.topRows(k).transpose();
+}
+
+// kLeading (see exact_svd.h) for B = A (m >= n) or B = Aᵀ (m < n): every singular value, the leading k
+// left / right vectors of A on request. Throws NumericalError when LAPACK fails.
+void leadingSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, bool want_u, bool want_v, Eigen::Index k,
+                Eigen::MatrixXd& U, Eigen::VectorXd& S, Eigen::MatrixXd& V, Warnings& warnings) {
+  const bool flip = A.rows() < A.cols();
+  Eigen::MatrixXd B;
+  if (flip)
+    B = A.transpose();
+  else
+    B = A;
+  const bool want_l = flip ? want_v : want_u, want_r = flip ? want_u : want_v;
+  const lapack_int m = static_cast<lapack_int>(B.rows()), n = static_cast<lapack_int>(B.cols());
+  // LAPACK's dgesvd crossover (ilaenv ispec 6: 1.6 n): QR first for a long B.
+  const bool qr = 10 * static_cast<long>(m) >= 16 * static_cast<long>(n);
+  Eigen::VectorXd tau;
+  Eigen::MatrixXd C;  // the matrix dgebrd reduces: R (n × n) or B
+  if (qr) {
+    tau.resize(n);
+    lapack_int info = LAPACKE_dgeqrf(LAPACK_COL_MAJOR, m, n, B.data(), m, tau.data());
+    if (info != 0) throw NumericalError("exactSvd: dgeqrf returned info = " + std::to_string(info));
+    C = B.topRows(n).triangularView<Eigen::Upper>();
+  } else {
+    C = std::move(B);
+    B.resize(0, 0);
+  }
+  const lapack_int mc = static_cast<lapack_int>(C.rows());
+  Eigen::VectorXd d(n), e(std::max<lapack_int>(n - 1, 1)), tauq(n), taup(n);
+  lapack_int info =
+      LAPACKE_dgebrd(LAPACK_COL_MAJOR, mc, n, C.data(), mc, d.data(), e.data(), tauq.data(), taup.data());
+  if (info != 0) throw NumericalError("exactSvd: dgebrd returned info = " + std::to_string(info));
+  e.conservativeResize(n - 1);
+  S = d;
+  Eigen::VectorXd ework = Eigen::VectorXd::Zero(std::max<lapack_int>(n, 1));
+  ework.head(n - 1) = e;
+  if (bidiagonalValues(S, ework) != 0) throw NumericalError("exactSvd: dbdsqr did not converge");
+  if (k == 0 || !(want_l || want_r)) return;
+  Eigen::MatrixXd ub, vb;
+  bidiagonalVectors(d, e, S, static_cast<int>(k), ub, vb, warnings);
+  const lapack_int kk = static_cast<lapack_int>(k);
+  Eigen::MatrixXd L, R;
+  if (want_l) {
+    L = Eigen::MatrixXd::Zero(qr ? m : mc, k);
+    L.topRows(n) = ub;
+    info = LAPACKE_dormbr(LAPACK_COL_MAJOR, 'Q', 'L', 'N', mc, kk, n, C.data(), mc, tauq.data(), L.data(),
+                          static_cast<lapack_int>(L.rows()));
+    if (info == 0 && qr)
+      info = LAPACKE_dormqr(LAPACK_COL_MAJOR, 'L', 'N', m, kk, n, B.data(), m, tau.data(), L.data(), m);
+    if (info != 0) throw NumericalError("exactSvd: dormbr/dormqr returned info = " + std::to_string(info));
+  }
+  if (want_r) {
+    R = std::move(vb);
+    info = LAPACKE_dormbr(LAPACK_COL_MAJOR, 'P', 'L', 'N', n, kk, mc, C.data(), mc, taup.data(), R.data(), n);
+    if (info != 0) throw NumericalError("exactSvd: dormbr returned info = " + std::to_string(info));
+  }
+  U = flip ? std::move(R) : std::move(L);
+  V = flip ? std::move(L) : std::move(R);
+}
 #endif
 
 template <class Solver>
@@ -90,7 +211,13 @@ SvdResult exactSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, const ExactSvdOpt
                      " matrix has NaN or Inf entries");
   SvdResult res;
   res.passes = 1;
-  const bool vectors = options.compute_u || options.compute_v;
+  const Eigen::Index k = options.rank > 0 ? options.rank : kmax;
+  if (options.vectors > k)
+    throw InputError("exactSvd: vectors = " + std::to_string(options.vectors) + " exceeds the " +
+                     std::to_string(k) + " singular values requested of the " + std::to_string(m) + " x " +
+                     std::to_string(n) + " matrix");
+  const Eigen::Index kvec = options.vectors >= 0 ? options.vectors : k;
+  const bool vectors = (options.compute_u || options.compute_v) && kvec > 0;
   using M = ExactSvdOptions::Method;
   M method = options.method;
   if (method == M::kAuto) method = lapackAvailable() ? M::kGesdd : M::kBdcSvd;
@@ -112,7 +239,13 @@ SvdResult exactSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, const ExactSvdOpt
         res.method = "bdcsvd";
       }
 #endif
-    } else if (method == M::kBdcSvd) {
+    } else if (method == M::kLeading && lapackAvailable()) {
+#ifdef SNAPROM_HAVE_LAPACKE
+      res.method = "leading";
+      leadingSvd(A, options.compute_u && vectors, options.compute_v && vectors, vectors ? kvec : 0, res.U,
+                 res.S, res.V, res.warnings);
+#endif
+    } else if (method == M::kBdcSvd || method == M::kLeading) {
       res.method = "bdcsvd";
       eigenSvd<Eigen::BDCSVD<Eigen::MatrixXd>>(A, vectors, res.U, res.S, res.V);
     } else {
@@ -120,18 +253,19 @@ SvdResult exactSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, const ExactSvdOpt
       eigenSvd<Eigen::JacobiSVD<Eigen::MatrixXd>>(A, vectors, res.U, res.S, res.V);
     }
   }
-  const Eigen::Index k = options.rank > 0 ? options.rank : kmax;
   if (res.S.size() > k) res.S.conservativeResize(k);
-  if (options.compute_u && vectors) {
-    if (res.U.cols() > k) res.U.conservativeResize(Eigen::NoChange, k);
-  } else {
+  if (!options.compute_u)
     res.U.resize(0, 0);
-  }
-  if (options.compute_v && vectors) {
-    if (res.V.cols() > k) res.V.conservativeResize(Eigen::NoChange, k);
-  } else {
+  else if (!vectors)
+    res.U.resize(m, 0);
+  else if (res.U.cols() > kvec)
+    res.U.conservativeResize(Eigen::NoChange, kvec);
+  if (!options.compute_v)
     res.V.resize(0, 0);
-  }
+  else if (!vectors)
+    res.V.resize(n, 0);
+  else if (res.V.cols() > kvec)
+    res.V.conservativeResize(Eigen::NoChange, kvec);
   return res;
 }
 

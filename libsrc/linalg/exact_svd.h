@@ -1,6 +1,7 @@
 #pragma once
 // Exact thin SVD of a dense matrix: LAPACK dgesdd (divide and conquer, through LAPACKE when the
-// build has it) or Eigen's BDCSVD / JacobiSVD. The reference the randomized SVD is checked against,
+// build has it), Eigen's BDCSVD / JacobiSVD, or LAPACK's bidiagonal route for all singular values
+// with only the leading vectors (kLeading). The reference the randomized SVD is checked against,
 // and the default below a size threshold (linalg/svd.h).
 #include <Eigen/Dense>
 
@@ -14,6 +15,13 @@ struct ExactSvdOptions {
     kGesdd,   // LAPACK dgesdd; InputError when the build has no LAPACKE
     kBdcSvd,  // Eigen BDCSVD (divide and conquer, Jacobi below 16 columns)
     kJacobi,  // Eigen JacobiSVD (Eigen maps it to LAPACK dgesvd when the build uses LAPACKE)
+    // All singular values, only the leading `vectors` singular vectors (LAPACK; BDCSVD when the
+    // build has no LAPACKE): a Householder QR (dgeqrf) of the long side first when one side is at
+    // least 1.6× the other, dgebrd of the square factor, every σ of the bidiagonal by dbdsqr (dqds,
+    // high relative accuracy), the leading vectors by dbdsvdx (dbdsdc when that fails) back-
+    // transformed by dormbr/dormqr. Backward stable like gesdd; O(mn²) for the QR + O(n³) for the
+    // bidiagonalization, no O(n³) work for vectors nobody uses.
+    kLeading,
   };
   Method method = Method::kAuto;
   // Number of leading triplets returned; 0 = all min(m, n).
@@ -21,6 +29,9 @@ struct ExactSvdOptions {
   // Compute U / V (thin). When false the factor is returned empty.
   bool compute_u = true;
   bool compute_v = true;
+  // Number of leading singular vectors in U / V; -1 = as many as singular values. S always has
+  // `rank` (or all) values. Other methods compute all vectors and truncate.
+  Eigen::Index vectors = -1;
   void validate() const;  // OptionError naming field, value and rule
 };
 
@@ -28,7 +39,8 @@ struct ExactSvdOptions {
 bool lapackAvailable();
 
 // Thin SVD A = U diag(S) Vᵀ truncated to options.rank. Throws InputError for non-finite entries or
-// rank > min(m, n); NumericalError when the decomposition does not converge.
+// rank > min(m, n) or vectors > the number of values; NumericalError when the decomposition does
+// not converge. U and V have min(vectors, rank) columns when `vectors` >= 0.
 SvdResult exactSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, const ExactSvdOptions& options = {});
 
 }  // namespace snaprom

@@ -39,10 +39,13 @@ struct PointFactor {
   int rank = 0;
 };
 
-std::vector<PointFactor> factorHankel(const std::vector<GramianFactors>& gramians) {
+// Every Hankel singular value (ranks, diagnostics, HSV weighting) but only the leading `nzmax` left
+// vectors (the largest order fitted).
+std::vector<PointFactor> factorHankel(const std::vector<GramianFactors>& gramians, int nzmax) {
   std::vector<PointFactor> out(gramians.size());
   std::vector<std::exception_ptr> errors(gramians.size());
   const long n = static_cast<long>(gramians.size());
+  internal::SerialBlas serial;  // one BLAS thread per point
 #pragma omp parallel for schedule(dynamic)
   for (long j = 0; j < n; ++j) {  // independent SVDs: the result does not depend on the thread count
     const GramianFactors& g = gramians[j];
@@ -50,7 +53,8 @@ std::vector<PointFactor> factorHankel(const std::vector<GramianFactors>& gramian
     const Eigen::MatrixXd H = g.Lc.transpose() * g.Lo;
     SvdResult svd;
     try {
-      svd = exactSvd(H, internal::bdcSvdOptions(false));
+      const Eigen::Index k = std::min<Eigen::Index>(nzmax, std::min(H.rows(), H.cols()));
+      svd = exactSvd(H, internal::leadingSvdOptions(k));
     } catch (...) {
       errors[j] = std::current_exception();
       continue;
@@ -99,13 +103,13 @@ BmdProjection projectionFrom(const std::vector<GramianFactors>& gramians, const 
   Eigen::MatrixXd Qbar(nx, nz * static_cast<Eigen::Index>(ng));
   for (std::size_t j = 0; j < ng; ++j) {
     const Eigen::MatrixXd LcU = gramians[j].Lc * pf[j].U.leftCols(nz);
-    Eigen::MatrixXd blk = exactSvd(LcU, internal::bdcSvdOptions(false)).U.leftCols(nz);
+    Eigen::MatrixXd blk = exactSvd(LcU, internal::leadingSvdOptions(nz)).U;
     if (o.hsv_weighting) blk = blk * pf[j].s.head(nz).asDiagonal();
     Qbar.middleCols(static_cast<Eigen::Index>(j) * nz, nz) = blk;
   }
   // Lines 10–11: fixed basis space.
-  auto svd = exactSvd(Qbar, internal::bdcSvdOptions(false));
-  p.V = svd.U.leftCols(nz);
+  auto svd = exactSvd(Qbar, internal::leadingSvdOptions(nz));
+  p.V = std::move(svd.U);
   p.basis_singular_values = svd.S;
   // Lines 12–18: parameter-varying test spaces.
   for (std::size_t j = 0; j < ng; ++j) {
@@ -191,7 +195,7 @@ BmdProjection bmdProjection(const std::vector<GramianFactors>& gramians, int nz,
   if (gramians.empty()) throw InputError("bmd: no Gramian factors");
   if (nz < 1) throw OptionError("order", std::to_string(nz), "must be >= 1");
   checkGramians(gramians, gramians.front().Lc.rows(), gramians.size());
-  return projectionFrom(gramians, factorHankel(gramians), nz, options);
+  return projectionFrom(gramians, factorHankel(gramians, nz), nz, options);
 }
 
 RomSweep fitBmdSweep(const RomData& data, const std::vector<GramianFactors>& gramians,
@@ -205,7 +209,7 @@ RomSweep fitBmdSweep(const RomData& data, const std::vector<GramianFactors>& gra
   std::vector<PointFactor> pf;
   {
     ScopedTimer t(sweep.timings, "hankel_svd");
-    pf = factorHankel(gramians);
+    pf = factorHankel(gramians, *std::max_element(orders.begin(), orders.end()));
   }
   for (const auto& g : gramians)
     sweep.warnings.insert(sweep.warnings.end(), g.warnings.begin(), g.warnings.end());

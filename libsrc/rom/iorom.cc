@@ -36,18 +36,21 @@ Basis computeBasis(const RomData& data, IoromBasis kind, int r) {
   Basis b;
   const Eigen::Index nx = data.nx();
   if (kind == IoromBasis::stacked) {
+    // Stacked X0ᵀ (N × n_x, N = Σ n_s): its Householder QR (the long side) is the bulk of the work;
+    // its right singular vectors are the POD modes, only the leading r are formed.
     Eigen::Index total = 0;
     for (const auto& s : data.points) total += s.pairs();
-    Eigen::MatrixXd X(nx, total);
+    Eigen::MatrixXd Xt(total, nx);
     Eigen::Index c = 0;
     for (const auto& s : data.points) {
-      X.middleCols(c, s.pairs()) = s.X0;
+      Xt.middleRows(c, s.pairs()) = s.X0.transpose();
       c += s.pairs();
     }
-    const auto svd = exactSvd(X, internal::bdcSvdOptions(false));
-    b.sv = svd.S;
-    b.Q = svd.U.leftCols(std::min<Eigen::Index>(r, svd.U.cols()));
-    const double tol = static_cast<double>(std::max(X.rows(), X.cols())) *
+    const Eigen::Index kmax = std::min(Xt.rows(), Xt.cols());
+    auto svd = exactSvd(Xt, internal::leadingSvdOptions(std::min<Eigen::Index>(r, kmax), false, true));
+    b.sv = std::move(svd.S);
+    b.Q = std::move(svd.V);
+    const double tol = static_cast<double>(std::max(Xt.rows(), Xt.cols())) *
                        std::numeric_limits<double>::epsilon() * (b.sv.size() ? b.sv(0) : 0.0);
     while (b.numerical_rank < b.sv.size() && b.sv(b.numerical_rank) > tol) ++b.numerical_rank;
   } else {
@@ -55,8 +58,8 @@ Basis computeBasis(const RomData& data, IoromBasis kind, int r) {
     for (const auto& s : data.points) {
       Eigen::MatrixXd M(nx, US.cols() + s.pairs());
       M << US, s.X0;
-      const auto svd = exactSvd(M, internal::bdcSvdOptions(false));
-      const Eigen::Index keep = std::min<Eigen::Index>(r, svd.S.size());
+      const Eigen::Index keep = std::min<Eigen::Index>(r, std::min(M.rows(), M.cols()));
+      const auto svd = exactSvd(M, internal::leadingSvdOptions(keep));
       US = svd.U.leftCols(keep) * svd.S.head(keep).asDiagonal();
       b.Q = svd.U.leftCols(keep);
       b.sv = svd.S;
