@@ -22,6 +22,7 @@ constexpr Eigen::Index kPanel = 32;
 // Register tile: kRows rows of Y in Y = A W, kRows columns of A in Z += Aᵀ Y, each × up to 4 zmm:
 // 24 accumulators + 4 operands + 1 broadcast of the 32 zmm registers.
 constexpr int kRows = 6;
+constexpr int kPrefetchRows = 16;
 
 // Row block: A_i (mb × n) is read by Y_i = A_i W and re-read from cache by Z += A_iᵀ Y_i.
 Eigen::Index rowBlock(Eigen::Index n) {
@@ -29,6 +30,11 @@ Eigen::Index rowBlock(Eigen::Index n) {
   // machine between 64 and 384 rows at n = 500 and 2000, bench/README.md).
   const Eigen::Index target = (3 << 20) / (8 * std::max<Eigen::Index>(n, 1));
   return std::clamp<Eigen::Index>(target / kRows * kRows, 48, 384);
+}
+
+// Columns of A per block in Y = A W (W's block: 32 KB of the 48 KB L1 at 32 columns).
+Eigen::Index colBlock() {
+  return 128;
 }
 
 // Fixed number of row chunks with their own Z accumulators (independent of the thread count),
@@ -45,7 +51,7 @@ Eigen::Index chunkCount(Eigen::Index blocks, Eigen::Index n, Eigen::Index lp) {
 //   O[i, 0:8NV] (+)= Σ_t B[t·bt + i·bi] · V[t·ldv + 0:8NV],   t < len,
 // a broadcast of B times a row of V per FMA. Y_i = A_i W: B = A (bt = lda, bi = 1), V = W, t = j;
 // Z += A_iᵀ Y_i: B = A (bt = 1, bi = lda), V = Y_i, t = r (Add).
-template <int I, int NV, bool Add>
+template <int I, int NV, bool Add, bool Prefetch>
 SNAPROM_AVX512 inline void broadcastFma(const double* B, Eigen::Index bt, Eigen::Index bi, Eigen::Index len,
                                         const double* V, Eigen::Index ldv, double* O, Eigen::Index ldo) {
   __m512d acc[I][NV];
@@ -53,6 +59,9 @@ SNAPROM_AVX512 inline void broadcastFma(const double* B, Eigen::Index bt, Eigen:
     for (int v = 0; v < NV; ++v) acc[i][v] = _mm512_setzero_pd();
   for (Eigen::Index t = 0; t < len; ++t) {
     const double* b = B + t * bt;
+    // Y = A W walks A across columns, which the hardware prefetchers do not follow: fetch the
+    // line kPrefetchRows below in this column, which the tile after next reads (tiles step 6 < 8).
+    if (Prefetch) _mm_prefetch(reinterpret_cast<const char*>(b + kPrefetchRows), _MM_HINT_T0);
     const double* w = V + t * ldv;
     __m512d wv[NV];
     for (int v = 0; v < NV; ++v) wv[v] = _mm512_loadu_pd(w + 8 * v);
@@ -71,27 +80,42 @@ SNAPROM_AVX512 inline void broadcastFma(const double* B, Eigen::Index bt, Eigen:
 using Kernel = void (*)(const double*, Eigen::Index, Eigen::Index, Eigen::Index, const double*, Eigen::Index,
                         double*, Eigen::Index);
 // Tails of fewer than kRows rows / kCols columns, indexed by their count.
-template <int NV, bool Add>
+template <int NV, bool Add, bool Prefetch>
 constexpr Kernel kTail[kRows] = {nullptr,
-                                 broadcastFma<1, NV, Add>,
-                                 broadcastFma<2, NV, Add>,
-                                 broadcastFma<3, NV, Add>,
-                                 broadcastFma<4, NV, Add>,
-                                 broadcastFma<5, NV, Add>};
+                                 broadcastFma<1, NV, Add, Prefetch>,
+                                 broadcastFma<2, NV, Add, Prefetch>,
+                                 broadcastFma<3, NV, Add, Prefetch>,
+                                 broadcastFma<4, NV, Add, Prefetch>,
+                                 broadcastFma<5, NV, Add, Prefetch>};
+
+// Y (+)= A W over the mb rows at A and the len columns of this column block.
+template <int NV, bool Add>
+SNAPROM_AVX512 void rowsPass(const double* A, Eigen::Index lda, Eigen::Index mb, Eigen::Index len,
+                             const double* W, Eigen::Index ldw, double* Y, Eigen::Index ldy) {
+  Eigen::Index r = 0;
+  for (; r + kRows <= mb; r += kRows)
+    broadcastFma<kRows, NV, Add, true>(A + r, lda, 1, len, W, ldw, Y + r * ldy, ldy);
+  if (r < mb) kTail<NV, Add, true>[mb - r](A + r, lda, 1, len, W, ldw, Y + r * ldy, ldy);
+}
 
 // One panel of one row block: Y_i = A_i W_p, then (when Z) Z_p += A_iᵀ Y_i.
 template <int NV>
 SNAPROM_AVX512 void panel(const double* A, Eigen::Index lda, Eigen::Index mb, Eigen::Index n, const double* W,
                           Eigen::Index ldw, double* Y, Eigen::Index ldy, double* Z, Eigen::Index ldz) {
-  Eigen::Index r = 0;
-  for (; r + kRows <= mb; r += kRows)
-    broadcastFma<kRows, NV, false>(A + r, lda, 1, n, W, ldw, Y + r * ldy, ldy);
-  if (r < mb) kTail<NV, false>[mb - r](A + r, lda, 1, n, W, ldw, Y + r * ldy, ldy);
+  // Column blocks of kColBlock: W's rows stay in L1 across the row tiles.
+  const Eigen::Index kc = colBlock();
+  for (Eigen::Index jb = 0; jb < n; jb += kc) {
+    const Eigen::Index len = std::min(kc, n - jb);
+    if (jb == 0)
+      rowsPass<NV, false>(A, lda, mb, len, W, ldw, Y, ldy);
+    else
+      rowsPass<NV, true>(A + jb * lda, lda, mb, len, W + jb * ldw, ldw, Y, ldy);
+  }
   if (!Z) return;
   Eigen::Index j = 0;
   for (; j + kRows <= n; j += kRows)
-    broadcastFma<kRows, NV, true>(A + j * lda, 1, lda, mb, Y, ldy, Z + j * ldz, ldz);
-  if (j < n) kTail<NV, true>[n - j](A + j * lda, 1, lda, mb, Y, ldy, Z + j * ldz, ldz);
+    broadcastFma<kRows, NV, true, false>(A + j * lda, 1, lda, mb, Y, ldy, Z + j * ldz, ldz);
+  if (j < n) kTail<NV, true, false>[n - j](A + j * lda, 1, lda, mb, Y, ldy, Z + j * ldz, ldz);
 }
 
 SNAPROM_AVX512 void panelDispatch(int nv, const double* A, Eigen::Index lda, Eigen::Index mb, Eigen::Index n,

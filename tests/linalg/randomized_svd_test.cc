@@ -384,5 +384,68 @@ TEST(SvdFrontEnd, ChoosesMethodBySizeAndMaterialisesOperators) {
   EXPECT_THROW(svd(op, o), InputError);
 }
 
+// Fused power steps (one orthonormalisation per application of AᵀA, fused_power_steps): on
+// σ_i = e^{−i/2} with l = 20, cond(AᵀA W) ≈ (σ_1/σ_20)² ≈ 2e8 exceeds fused_condition_limit = 1e6,
+// so the guard switches to per-product orthonormalisation (warning) and with q = 0 recomputes
+// Bᵀ = AᵀQ by one more pass (cond(R_y)² ≈ 2e8 too). The fit is then as accurate as the per-product
+// scheme (HMT Alg. 4.4): same error ratio to the round-off of the first fused step, u·cond(Z) ≈
+// 2e-8 relative to σ_1 (σ_1/σ_11 = e^5 ≈ 150 times that relative to σ_{k+1}: 1e-5 bounds it).
+TEST(RandomizedSvd, FusedPowerStepsGuardKeepsTheAccuracy) {
+  std::mt19937_64 g(test::testSeed() + 41);
+  Eigen::VectorXd s;
+  const Eigen::MatrixXd A = build(spectra()[0], s, g);  // fast_decay, 400 × 200
+  RandomizedSvdOptions o;
+  o.rank = 10;
+  const SvdResult fused = randomizedSvd(A, o);
+  o.fused_power_steps = false;
+  const SvdResult per_product = randomizedSvd(A, o);
+  ASSERT_FALSE(fused.warnings.empty());
+  EXPECT_EQ(fused.warnings.back().code, "power_steps_unfused");
+  EXPECT_TRUE(per_product.warnings.empty());
+  EXPECT_EQ(fused.passes, 6);
+  const double ef = spectralNorm(A - fused.U * fused.S.asDiagonal() * fused.V.transpose()) / s(10);
+  const double ep =
+      spectralNorm(A - per_product.U * per_product.S.asDiagonal() * per_product.V.transpose()) / s(10);
+  std::printf("  fast_decay k = 10: error ratio guarded fused %.9f, per product %.9f\n", ef, ep);
+  EXPECT_LE(ef, kErrorFactor);
+  EXPECT_NEAR(ef, ep, 1e-5);
+  EXPECT_TRUE(test::matricesNear(fused.S, per_product.S, 1e-10, "S, guarded fused vs per product"));
+  o.fused_power_steps = true;
+  o.power_iterations = 0;
+  const SvdResult q0 = randomizedSvd(A, o);
+  EXPECT_EQ(q0.passes, 3);  // AΩ and AᵀAΩ fused, then Bᵀ = AᵀQ again: cond(R_y)² > limit
+  o.fused_power_steps = false;
+  const SvdResult q0p = randomizedSvd(A, o);
+  EXPECT_EQ(q0p.passes, 2);
+  EXPECT_TRUE(test::matricesNear(q0.S, q0p.S, 1e-10, "S, q = 0, guarded fused vs per product"));
+}
+
+// On σ_i = 1/(1 + i) (cond(AᵀA W) ≈ 30² ≪ 1e6) the steps stay fused and agree with the per-product
+// scheme, and the AVX-512 kernel with the BLAS products, to round-off amplified by the gap
+// σ_20/σ_21 ≈ 1.05 (the tolerances of CholeskyQr2AndHouseholderAgree).
+TEST(RandomizedSvd, FusedStepsAndKernelAgreeWithPerProductBlas) {
+  const Eigen::MatrixXd A = harmonicMatrix(43);
+  RandomizedSvdOptions o;
+  o.rank = 20;
+  const SvdResult fused = randomizedSvd(A, o);
+  EXPECT_TRUE(fused.warnings.empty()) << fused.warnings.front().message;
+  EXPECT_EQ(fused.passes, 6);
+  o.native_kernel = false;
+  const SvdResult blas = randomizedSvd(A, o);
+  o.fused_power_steps = false;
+  const SvdResult per_product = randomizedSvd(A, o);
+  const Eigen::MatrixXd F = fused.U * fused.S.asDiagonal() * fused.V.transpose();
+  for (const SvdResult* r : {&blas, &per_product}) {
+    EXPECT_EQ(r->passes, 6);
+    EXPECT_TRUE(test::matricesNear(fused.S, r->S, 1e-12, "S"));
+    EXPECT_TRUE(test::matricesNear(F, r->U * r->S.asDiagonal() * r->V.transpose(), 1e-10, "U S V^T"));
+  }
+  EXPECT_LE(orthoError(fused.U), kOrthoTol);
+  EXPECT_LE(orthoError(fused.V), kOrthoTol);
+  o.power_iterations = 0;
+  o.fused_power_steps = true;
+  EXPECT_EQ(randomizedSvd(A, o).passes, 2);  // cond(R_y)² ≈ 1e3: Bᵀ from the fused pass
+}
+
 }  // namespace
 }  // namespace snaprom
