@@ -4,12 +4,18 @@
 // LAPACK gesdd, Eigen BDCSVD, scikit-learn's randomized_svd (normalizer "QR" = the same algorithm,
 // and sklearn's default "auto") and NumPy's svd (bench/svd_baseline.py through /usr/bin/python3,
 // skipped with a message when it or sklearn is missing); the error ratio ‖A − UΣVᵀ‖₂ / σ_{k+1} of
-// each; and the achieved GFLOP/s and GB/s of the randomized SVD's products against a DGEMM and a
-// STREAM-triad measurement in the same process.
+// each; and the achieved GFLOP/s and GB/s of the randomized SVD's products against a DGEMM, the
+// AVX-512 FMA peak and a STREAM-triad measurement in the same process. Variants in the same run:
+// Householder orthonormalisation, BLAS products with fused steps, and the previous default
+// (per-product orthonormalisation, BLAS products), and the opt-in float32 range finder.
 //
 // usage: bench_svd [--sizes 20000x2000,20000x500] [--no-python] [--no-exact] [--no-bdcsvd]
 //                  [--repeat 5] [--tmp DIR]
 #include <omp.h>
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 #include <Eigen/Dense>
 #include <chrono>
@@ -25,6 +31,7 @@
 #include "linalg/exact_svd.h"
 #include "linalg/gaussian_sketch.h"
 #include "linalg/randomized_svd.h"
+#include "linalg/skinny_products.h"
 
 using Eigen::Index;
 using Eigen::MatrixXd;
@@ -71,6 +78,42 @@ double dgemmGflops() {
   }
   return 2.0 * double(s) * s * s / best / 1e9;
 }
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// Peak of the FMA units: 16 independent chains of 512-bit FMAs per thread (no memory traffic),
+// all OpenMP threads, best of 5. The roof of the AVX-512 kernel (linalg/skinny_products.h).
+__attribute__((target("avx512f"))) double fmaChains(long iters) {
+  __m512d acc[16];
+  for (int i = 0; i < 16; ++i) acc[i] = _mm512_set1_pd(1e-3 * i);
+  const __m512d b = _mm512_set1_pd(0.999999), c = _mm512_set1_pd(1e-9);
+  for (long t = 0; t < iters; ++t) {
+#pragma GCC unroll 16
+    for (int i = 0; i < 16; ++i) acc[i] = _mm512_fmadd_pd(acc[i], b, c);
+  }
+  for (int i = 1; i < 16; ++i) acc[0] = _mm512_add_pd(acc[0], acc[i]);
+  double lanes[8];
+  _mm512_storeu_pd(lanes, acc[0]);
+  return lanes[0] + lanes[7];
+}
+
+double fmaPeakGflops() {
+  if (!__builtin_cpu_supports("avx512f")) return 0.0;
+  const long iters = 20'000'000;
+  double best = 1e30, sink = 0;
+  for (int r = 0; r < 5; ++r) {
+    const auto t0 = Clock::now();
+#pragma omp parallel reduction(+ : sink)
+    sink += fmaChains(iters);
+    best = std::min(best, seconds(t0));
+  }
+  if (sink == 42.0) std::printf(" ");
+  return 16.0 * 16.0 * double(iters) * omp_get_max_threads() / best / 1e9;
+}
+#else
+double fmaPeakGflops() {
+  return 0.0;
+}
+#endif
 
 // STREAM triad a = b + 3 c over 3 × 80 MB (OpenMP), best of 10, counting 24 bytes per element.
 double triadGBs() {
@@ -193,8 +236,11 @@ int main(int argc, char** argv) {
   const int q = 2;
   std::printf("machine: %d OpenMP threads; BLAS: %s\n", omp_get_max_threads(),
               snaprom::lapackAvailable() ? "OpenBLAS + LAPACKE" : "Eigen kernels");
-  const double gflops = dgemmGflops(), gbs = triadGBs();
-  std::printf("roofline: DGEMM 2000^3 %.1f GFLOP/s, STREAM triad %.1f GB/s\n", gflops, gbs);
+  const double gflops = dgemmGflops(), gbs = triadGBs(), peak = fmaPeakGflops();
+  std::printf(
+      "roofline: DGEMM 2000^3 %.1f GFLOP/s, STREAM triad %.1f GB/s, AVX-512 FMA peak %.1f GFLOP/s; "
+      "skinny kernel %s\n",
+      gflops, gbs, peak, snaprom::skinnyProductsAvailable() ? "on" : "off (BLAS products)");
 
   for (const auto& [m, n] : sizes) {
     std::printf("\n== %ld x %ld, rank %ld, p = %ld, q = %d\n", long(m), long(n), long(k), long(p), q);
@@ -212,6 +258,12 @@ int main(int argc, char** argv) {
     o.orthonormalisation = snaprom::RandomizedSvdOptions::Orthonormalisation::kHouseholder;
     const Timed hh = bestRandomized(A, o, repeat);
     o.orthonormalisation = snaprom::RandomizedSvdOptions::Orthonormalisation::kCholeskyQr2;
+    o.native_kernel = false;  // fused steps, OpenBLAS products
+    const Timed blas = bestRandomized(A, o, repeat);
+    o.fused_power_steps = false;  // per-product orthonormalisation, OpenBLAS products (before 0e23a37)
+    const Timed old = bestRandomized(A, o, repeat);
+    o.native_kernel = true;
+    o.fused_power_steps = true;
     o.single_precision_iterations = true;
     Timed mixed = bestRandomized(A, o, repeat);
     std::map<std::string, double> py;
@@ -233,24 +285,34 @@ int main(int argc, char** argv) {
 
     const Index l = rs.sketch_size;
     const double t_prod = phase(rs, "products");
-    const double bytes = double(rs.passes) * double(m) * double(n) * 8.0;
+    // Products: 2q + 2 of 2mnl flops; the kernel reads A from memory once per pair (q + 1 passes).
+    const double reads = snaprom::skinnyProductsAvailable() ? double(rs.passes) / 2 : double(rs.passes);
+    const double bytes = reads * double(m) * double(n) * 8.0;
     const double flops = double(rs.passes) * 2.0 * double(m) * double(n) * double(l);
     std::printf("  randomized (CholeskyQR2): %.3f s (best of 2 x %d), %ld passes, l = %ld; phases:", t_rand,
                 repeat, rs.passes, long(l));
     for (const auto& [name, t] : rs.timings) std::printf(" %s %.3f s", name.c_str(), t);
     std::printf("\n  randomized (Householder): %.3f s (orthonormalise %.3f s) -> CholeskyQR2 %.2fx faster\n",
                 hh.seconds, phase(hh.svd, "orthonormalise"), hh.seconds / t_rand);
+    std::printf(
+        "  randomized, fused steps, BLAS products: %.3f s (products %.3f s); per-product orth., BLAS "
+        "(the previous default): %.3f s (products %.3f s) -> %.2fx / %.2fx faster\n",
+        blas.seconds, phase(blas.svd, "products"), old.seconds, phase(old.svd, "products"),
+        blas.seconds / t_rand, old.seconds / t_rand);
+    for (const auto& w : rs.warnings) std::printf("  [warning %s]", w.code.c_str());
     std::printf("  randomized (float32 range finder): %.3f s, %ld passes; phases:", mixed.seconds,
                 mixed.svd.passes);
     for (const auto& [name, t] : mixed.svd.timings) std::printf(" %s %.3f s", name.c_str(), t);
     for (const auto& w : mixed.svd.warnings) std::printf(" [warning %s]", w.code.c_str());
     std::printf("\n");
     std::printf(
-        "  ROOFLINE products: %.1f GFLOP/s = %.0f%% of DGEMM, %.1f GB/s = %.0f%% of triad "
-        "(%.1f flop/byte: compute-bound); whole fit %.1f GFLOP/s = %.0f%% of DGEMM\n",
-        flops / t_prod / 1e9, 100.0 * flops / t_prod / 1e9 / gflops, bytes / t_prod / 1e9,
-        100.0 * bytes / t_prod / 1e9 / gbs, 2.0 * double(l) / 8.0, flops / t_rand / 1e9,
-        100.0 * flops / t_rand / 1e9 / gflops);
+        "  ROOFLINE products: %.1f GFLOP/s = %.0f%% of DGEMM = %.0f%% of FMA peak, %.1f GB/s = %.0f%% of "
+        "triad "
+        "(%.1f flop/byte read: compute-bound); whole fit %.1f GFLOP/s = %.0f%% of DGEMM = %.0f%% of FMA "
+        "peak\n",
+        flops / t_prod / 1e9, 100.0 * flops / t_prod / 1e9 / gflops, 100.0 * flops / t_prod / 1e9 / peak,
+        bytes / t_prod / 1e9, 100.0 * bytes / t_prod / 1e9 / gbs, flops / bytes, flops / t_rand / 1e9,
+        100.0 * flops / t_rand / 1e9 / gflops, 100.0 * flops / t_rand / 1e9 / peak);
 
     VectorXd s_exact;
     double t_exact = 0, err_exact = 0;
@@ -277,9 +339,12 @@ int main(int argc, char** argv) {
     const double sk1 = s_exact(k);
     const double err_rand = residualNorm(A, rs.U, rs.S, rs.V);
     const double err_mixed = residualNorm(A, mixed.svd.U, mixed.svd.S, mixed.svd.V);
+    const double err_old = residualNorm(A, old.svd.U, old.svd.S, old.svd.V);
     std::printf("  sigma_k = %.6e, sigma_{k+1} = %.6e\n", s_exact(k - 1), sk1);
-    std::printf("  error ratio ||A - U S V^T||_2 / sigma_{k+1}: randomized %.6f, float32 range %.6f",
-                err_rand / sk1, err_mixed / sk1);
+    std::printf(
+        "  error ratio ||A - U S V^T||_2 / sigma_{k+1}: randomized %.6f, previous default %.6f, float32 "
+        "range %.6f",
+        err_rand / sk1, err_old / sk1, err_mixed / sk1);
     if (exact) std::printf(", gesdd %.6f", err_exact / sk1);
     if (exact && bdcsvd) std::printf(", bdcsvd %.6f", err_bdc / sk1);
     std::printf("\n  max relative error of the %ld singular values: %.2e\n", long(k),
@@ -299,8 +364,7 @@ int main(int argc, char** argv) {
         std::printf("  sklearn randomized_svd (normalizer %s): %.3f s, error ratio %.6f\n", norm,
                     py.at(key + "_time"), py.at(key + "_error_ratio") / sk1);
         ratio(("sklearn(" + std::string(norm) + ")").c_str(), py.at(key + "_time"));
-        std::printf("  (bound for any 6-product code on this BLAS: sklearn(%s) / products-only = %.2fx)\n",
-                    norm, py.at(key + "_time") / t_prod);
+        std::printf("  (sklearn(%s) / our products alone = %.2fx)\n", norm, py.at(key + "_time") / t_prod);
       }
       if (py.count("numpy_time")) {
         std::printf("  numpy svd: %.3f s, error ratio %.6f\n", py.at("numpy_time"),
