@@ -1,10 +1,12 @@
 #include "rom/admdc.h"
 
 #include <algorithm>
+#include <exception>
 #include <memory>
 #include <sstream>
 
 #include "core/error.h"
+#include "gramian/dense_numerics.h"
 
 namespace snaprom {
 
@@ -50,12 +52,23 @@ AdmdcFit assemble(const RomData& data, const DmdcOptions& o,
   return fit;
 }
 
-std::vector<std::unique_ptr<DmdcPoint>> factorAll(const RomData& data, const DmdcOptions& o) {
+// max_order: the largest n_z any fit will ask for (≤ 0: unknown, all singular vectors).
+std::vector<std::unique_ptr<DmdcPoint>> factorAll(const RomData& data, const DmdcOptions& o, int max_order) {
+  const int n = static_cast<int>(data.points.size());
   std::vector<std::unique_ptr<DmdcPoint>> pts(data.points.size());
+  std::vector<std::exception_ptr> errors(data.points.size());
+  internal::SerialBlas serial;  // one BLAS thread per point: no oversubscription, same round-off
   // Points are independent; OpenMP only where the caller allows it (results do not depend on it).
 #pragma omp parallel for schedule(dynamic)
-  for (int j = 0; j < static_cast<int>(data.points.size()); ++j)
-    pts[j] = std::make_unique<DmdcPoint>(data.points[j], o, internal::pointName(data, j));
+  for (int j = 0; j < n; ++j) {
+    try {
+      pts[j] = std::make_unique<DmdcPoint>(data.points[j], o, internal::pointName(data, j), max_order);
+    } catch (...) {
+      errors[j] = std::current_exception();
+    }
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
   return pts;
 }
 
@@ -70,7 +83,7 @@ AdmdcSweep fitAdmdcSweep(const RomData& data, const DmdcOptions& options, const 
   std::vector<std::unique_ptr<DmdcPoint>> pts;
   {
     ScopedTimer t(sweep.timings, "svd");
-    pts = factorAll(data, options);
+    pts = factorAll(data, options, *std::max_element(orders.begin(), orders.end()));  // orders >= 1
   }
   for (int nz : orders) sweep.fits.push_back(assemble(data, options, pts, nz));
   return sweep;
@@ -83,7 +96,7 @@ AdmdcFit fitAdmdc(const RomData& data, const DmdcOptions& options) {
   std::vector<std::unique_ptr<DmdcPoint>> pts;
   {
     ScopedTimer t(shared, "svd");
-    pts = factorAll(data, options);
+    pts = factorAll(data, options, options.order);
   }
   AdmdcFit f = assemble(data, options, pts, options.order);
   f.result.timings.insert(f.result.timings.begin(), shared.begin(), shared.end());

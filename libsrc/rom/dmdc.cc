@@ -85,7 +85,7 @@ int gavishDonohoRank(const Eigen::VectorXd& s, double gd_beta, Eigen::Index rows
 }
 }  // namespace
 
-DmdcPoint::DmdcPoint(const SnapshotSet& s, const DmdcOptions& options, std::string what)
+DmdcPoint::DmdcPoint(const SnapshotSet& s, const DmdcOptions& options, std::string what, int max_order)
     : s_(s), o_(options), what_(std::move(what)) {
   o_.validate();
   const Eigen::Index nx = s.nx(), nu = s.nu(), np = s.pairs();
@@ -100,19 +100,43 @@ DmdcPoint::DmdcPoint(const SnapshotSet& s, const DmdcOptions& options, std::stri
   Omega.middleRows(nx, nu) = s.U0;
   if (o_.algebraic) Omega.bottomRows(nu) = s.U1;
   input_row_norm2_ = Omega.bottomRows(Omega.rows() - nx).rowwise().squaredNorm();
-  auto svdO = exactSvd(Omega, internal::bdcSvdOptions(true));  // eq. (4)
+  omega_rows_ = Omega.rows();
+  // Every singular value (ranks, Gavish–Donoho, diagnostics); vectors only up to the largest n_z and
+  // r̃ a fit can ask for (all of them without a bound or with the Gavish–Donoho rule on Ω).
+  const Eigen::Index kO = std::min(Omega.rows(), Omega.cols()), kX = std::min(nx, np);
+  Eigen::Index vecO = kO, vecX = kX;
+  if (max_order > 0) {
+    vecX = std::min<Eigen::Index>(kX, max_order);
+    if (o_.truncation_rule != DmdcTruncation::gavish_donoho)
+      vecO = std::min<Eigen::Index>(kO, std::max(1, ruleTruncation(max_order)));
+  }
+  auto svdO = exactSvd(Omega, internal::leadingSvdOptions(vecO, true, true));  // eq. (4)
   omega_.U = std::move(svdO.U);
   omega_.V = std::move(svdO.V);
   omega_.s = std::move(svdO.S);
   omega_.rank = numericalRank(omega_.s, Omega.rows(), Omega.cols());
-  auto svdX = exactSvd(s.X1, internal::bdcSvdOptions(false));  // eq. (5)
+  auto svdX = exactSvd(s.X1, internal::leadingSvdOptions(vecX, true, false));  // eq. (5)
   x1_.U = std::move(svdX.U);
   x1_.s = std::move(svdX.S);
   x1_.rank = numericalRank(x1_.s, s.X1.rows(), s.X1.cols());
 }
 
+int DmdcPoint::ruleTruncation(int nz) const {
+  switch (o_.truncation_rule) {
+    case DmdcTruncation::order_plus_offset:
+      return nz + o_.truncation_offset;
+    case DmdcTruncation::fixed:
+      return o_.truncation;
+    case DmdcTruncation::gavish_donoho:
+      return gavishDonohoOmegaRank();
+    case DmdcTruncation::at_least_fixed:
+      return std::max(nz, o_.truncation);
+  }
+  return nz + o_.truncation_offset;
+}
+
 int DmdcPoint::gavishDonohoOmegaRank() const {
-  return gavishDonohoRank(omega_.s, o_.gd_beta, omega_.U.rows(), omega_.V.rows());
+  return gavishDonohoRank(omega_.s, o_.gd_beta, omega_rows_, s_.pairs());
 }
 
 int DmdcPoint::gavishDonohoX1Rank() const {
@@ -126,21 +150,10 @@ DmdcLocal DmdcPoint::fit(int nz, RomResult& res) const {
     throw InputError(what_ + ": DMDc order n_z = " + std::to_string(nz) + " exceeds the numerical rank " +
                      std::to_string(x1_.rank) + " of X1 (" + std::to_string(s_.X1.rows()) + " x " +
                      std::to_string(s_.X1.cols()) + ")");
-  int r = 0;
-  switch (o_.truncation_rule) {
-    case DmdcTruncation::order_plus_offset:
-      r = nz + o_.truncation_offset;
-      break;
-    case DmdcTruncation::fixed:
-      r = o_.truncation;
-      break;
-    case DmdcTruncation::gavish_donoho:
-      r = gavishDonohoOmegaRank();
-      break;
-    case DmdcTruncation::at_least_fixed:
-      r = std::max(nz, o_.truncation);
-      break;
-  }
+  if (nz > x1_.U.cols())
+    throw InputError(what_ + ": DMDc order n_z = " + std::to_string(nz) + " above the " +
+                     std::to_string(x1_.U.cols()) + " POD modes this point was factorized for");
+  int r = ruleTruncation(nz);
   if (r > omega_.rank) {
     std::ostringstream os;
     os << what_ << ": Ω truncation r̃ = " << r << " exceeds the numerical rank " << omega_.rank
@@ -149,6 +162,9 @@ DmdcLocal DmdcPoint::fit(int nz, RomResult& res) const {
     r = omega_.rank;
   }
   if (r < 1) throw InputError(what_ + ": Ω = [X0; U0; U1] has rank 0");
+  if (r > omega_.U.cols())
+    throw InputError(what_ + ": Ω truncation r̃ = " + std::to_string(r) + " above the " +
+                     std::to_string(omega_.U.cols()) + " singular vectors this point was factorized for");
   if (r <= nz) {
     std::ostringstream os;
     os << what_ << ": Ω truncation r̃ = " << r << " is not larger than n_z = " << nz
@@ -260,7 +276,7 @@ DmdcLocal fitDmdc(const SnapshotSet& snapshots, const DmdcOptions& options, RomR
   DmdcLocal out;
   {
     ScopedTimer t(res.timings, "dmdc");
-    DmdcPoint p(snapshots, options);
+    DmdcPoint p(snapshots, options, "point", options.order);
     out = p.fit(options.order, res);
   }
   res.order = out.order;

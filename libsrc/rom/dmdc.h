@@ -67,9 +67,13 @@ inline constexpr double kInputShareWarning = 0.5;
 // Factorizations of one point reused by every order of a sweep.
 class DmdcPoint {
  public:
-  // Computes the SVDs of Ω and X1 once. Throws InputError on inconsistent sizes / NaN.
-  DmdcPoint(const SnapshotSet& snapshots, const DmdcOptions& options, std::string what = "point");
-  // Model of order nz (0: the options' rule). Throws InputError when n_z or r̃ exceed the ranks.
+  // Computes the SVDs of Ω and X1 once: every singular value, and singular vectors for orders up
+  // to `max_order` (with its r̃; ≤ 0: all vectors, needed for n_z = 0 and for the Gavish–Donoho r̃
+  // which always gets all Ω vectors). Throws InputError on inconsistent sizes / NaN.
+  DmdcPoint(const SnapshotSet& snapshots, const DmdcOptions& options, std::string what = "point",
+            int max_order = 0);
+  // Model of order nz (0: the options' rule). Throws InputError when n_z or r̃ exceed the ranks or
+  // the vectors computed for `max_order`.
   DmdcLocal fit(int nz, RomResult& result) const;
   const Eigen::VectorXd& omegaSingularValues() const { return omega_.s; }
   const Eigen::VectorXd& x1SingularValues() const { return x1_.s; }
@@ -86,6 +90,8 @@ class DmdcPoint {
     int rank = 0;
   } omega_, x1_;
   Eigen::VectorXd input_row_norm2_;  // ‖Ω_i‖² of the input rows of Ω
+  Eigen::Index omega_rows_ = 0;
+  int ruleTruncation(int nz) const;  // r̃ of the rule before clipping to rank(Ω)
 };
 
 // Single-point convenience.

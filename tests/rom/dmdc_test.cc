@@ -10,6 +10,7 @@
 #include <complex>
 #include <random>
 
+#include "core/error.h"
 #include "gramian/dense_numerics.h"
 #include "rom/dmdc.h"
 #include "support/test_support.h"
@@ -143,6 +144,35 @@ TEST(Dmdc, TruncationBelowTheInputDirectionsIsReported) {
     const Eigen::RowVectorXd row = Omega.row(kNx + i);
     EXPECT_NEAR(d.input_share_kept(i), (row * Vr).squaredNorm() / row.squaredNorm(), 1e-10) << "row " << i;
   }
+}
+
+TEST(Dmdc, VectorsForTheLargestOrderOnlyGiveTheSameModels) {
+  // DmdcPoint with max_order computes all singular values but only the vectors up to the largest
+  // n_z (and its r̃): the same models as with every vector, up to round-off (basis invariant).
+  const Lti s = makeSystem(test::testSeed(8));
+  DmdcOptions o;
+  o.truncation_offset = 2;
+  const DmdcPoint all(s.data, o, "all"), bounded(s.data, o, "bounded", 6);
+  EXPECT_EQ(bounded.omegaSingularValues().size(), all.omegaSingularValues().size());
+  EXPECT_TRUE(test::matricesNear(bounded.x1SingularValues(), all.x1SingularValues(), 1e-12, "sigma(X1)"));
+  for (int nz : {3, 6}) {
+    RomResult ra, rb;
+    const DmdcLocal a = all.fit(nz, ra), b = bounded.fit(nz, rb);
+    EXPECT_EQ(a.truncation_rank, b.truncation_rank);
+    double worst = 0;
+    for (int k = 0; k < 16; ++k) {
+      const std::complex<double> z = std::polar(1.0, 3.14159265358979 * (k + 0.5) / 16);
+      const Eigen::MatrixXcd ga =
+          transfer(a.model.F, a.model.G, a.model.L, a.model.H, a.model.D, a.model.P, z);
+      const Eigen::MatrixXcd gb =
+          transfer(b.model.F, b.model.G, b.model.L, b.model.H, b.model.D, b.model.P, z);
+      worst = std::max(worst, (ga - gb).norm() / ga.norm());
+    }
+    EXPECT_LT(worst, 1e-10) << "n_z = " << nz;  // round-off of two factorizations, κ ≲ 1e5
+    EXPECT_TRUE(test::matricesNear(b.input_share_kept, a.input_share_kept, 1e-10, "input share"));
+  }
+  RomResult r;
+  EXPECT_THROW(bounded.fit(7, r), InputError);  // above the vectors computed
 }
 
 }  // namespace
