@@ -3,8 +3,19 @@
 #include <string>
 
 #include "core/error.h"
+#include "linalg/skinny_products.h"
 
 namespace snaprom {
+
+void DenseOperator::applyNormal(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& Y,
+                                Eigen::MatrixXd& Z) const {
+  if (!skinnyProductsAvailable()) {
+    LinearOperator::applyNormal(X, Y, Z);
+    return;
+  }
+  skinnyProducts(A_, X, Y, &Z);
+  passes_ += 2;
+}
 
 StackedOperator::StackedOperator(std::vector<const LinearOperator*> blocks) : blocks_(std::move(blocks)) {
   if (blocks_.empty()) throw InputError("StackedOperator: no blocks");

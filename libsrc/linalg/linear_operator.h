@@ -19,6 +19,17 @@ class LinearOperator {
   // X = Aᵀ Y, with Y rows() × k and X cols() × k.
   virtual void applyTranspose(const Eigen::Ref<const Eigen::MatrixXd>& Y,
                               Eigen::Ref<Eigen::MatrixXd> X) const = 0;
+  // Y = A X and Z = Aᵀ Y: the two products of a randomized-SVD power step (HMT 2011 Alg. 4.3;
+  // linalg/randomized_svd.h). The default makes the two calls (two passes); an operator that can do
+  // both in one read of its data overrides it (DenseOperator: linalg/skinny_products.h when the CPU
+  // has AVX-512F), still counting two passes. Y and Z are resized.
+  virtual void applyNormal(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& Y,
+                           Eigen::MatrixXd& Z) const {
+    Y.resize(rows(), X.cols());
+    Z.resize(cols(), X.cols());
+    apply(X, Y);
+    applyTranspose(Y, Z);
+  }
   // Number of complete passes over the data made so far (for bandwidth accounting).
   virtual long passes() const { return passes_; }
 
@@ -41,6 +52,9 @@ class DenseOperator final : public LinearOperator {
     X.noalias() = A_.transpose() * Y;
     ++passes_;
   }
+  void applyNormal(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& Y,
+                   Eigen::MatrixXd& Z) const override;  // linear_operator.cc
+  const Eigen::Ref<const Eigen::MatrixXd>& matrix() const { return A_; }
 
  private:
   Eigen::Ref<const Eigen::MatrixXd> A_;
