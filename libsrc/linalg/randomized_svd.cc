@@ -266,10 +266,14 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Ref<const Eige
       skinnyProducts(*dense, W, Y, &Zo);
       kernel_products += 2;
       t_products += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    } else {
+    } else if (dense) {  // BLAS products of an in-memory matrix (padded, see above)
       product(false, W, Y, false);
       if (!Y.allFinite()) return;
       product(true, Y, Zo, false);
+    } else {
+      const auto t0 = std::chrono::steady_clock::now();
+      A.applyNormal(W, Y, Zo);  // one pass when the operator can (linalg/linear_operator.h)
+      t_products += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
   };
   auto condition = [](const Eigen::MatrixXd& Rt) {
@@ -384,7 +388,8 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Ref<const Eige
 
 SvdResult randomizedSvd(const LinearOperator& A, const RandomizedSvdOptions& options) {
   options.validate();
-  SvdResult res = randomizedSvdImpl(A, nullptr, nullptr, options);
+  const auto* dense = dynamic_cast<const DenseOperator*>(&A);
+  SvdResult res = randomizedSvdImpl(A, dense ? &dense->matrix() : nullptr, nullptr, options);
   if (options.single_precision_iterations)
     res.warnings.push_back({"single_precision_off",
                             "randomizedSvd: single_precision_iterations needs an in-memory matrix; "

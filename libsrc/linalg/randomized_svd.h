@@ -64,9 +64,10 @@ struct RandomizedSvdOptions {
   // final Y = Q R exceeds the limit Bᵀ = AᵀQ is recomputed by one more pass.
   bool fused_power_steps = true;
   double fused_condition_limit = 1e6;
-  // In-memory matrices: products by the built-in AVX-512 kernel when the CPU has it
-  // (linalg/skinny_products.h; 2-3x the narrow-DGEMM rate of OpenBLAS's AVX2 kernels on the bench
-  // machine, bench/README.md); false, or no AVX-512F, = BLAS GEMMs. Operators always use apply().
+  // In-memory matrices and DenseOperator: products by the built-in AVX-512 kernel when the CPU
+  // has it (linalg/skinny_products.h; 2-3x the narrow-DGEMM rate of OpenBLAS's AVX2 kernels on
+  // the bench machine, bench/README.md); false, or no AVX-512F, = BLAS GEMMs. Other operators'
+  // fused steps call LinearOperator::applyNormal (one pass where the operator implements it).
   bool native_kernel = true;
   void validate() const;  // OptionError naming field, value and rule
 };
