@@ -107,7 +107,18 @@ int main(int argc, char** argv) {
         return Timings{};
       },
       ph);
-  print(("BMD Gramian factors (" + std::string(toString(g.used)) + ")").c_str(), t_gram, ng, ph);
+  // Per-point phases summed over the points (thread time, not wall: the points run in parallel).
+  Timings gph;
+  for (const auto& gp : g.points)
+    for (const auto& [phase, s] : gp.timings) {
+      auto it =
+          std::find_if(gph.begin(), gph.end(), [&](const auto& e) { return e.first == phase + " (sum)"; });
+      if (it == gph.end())
+        gph.emplace_back(phase + " (sum)", s);
+      else
+        it->second += s;
+    }
+  print(("BMD Gramian factors (" + std::string(toString(g.used)) + ")").c_str(), t_gram, ng, gph);
   BmdOptions bo;
   bo.order = order;
   const double t_bmd = best(

@@ -108,8 +108,11 @@ GramianFactors pointGramians(const Dataset& dataset, const std::vector<SnapshotS
                                               what + " initial-state runs");
       }
       // Compress first: the HSVs of makeGramianFactors then need an n_x × n_x SVD, not m_c × m_o.
-      compressFactor(c.L);
-      compressFactor(o.L);
+      {
+        ScopedTimer t(c.timings, "compress");
+        compressFactor(c.L);
+        compressFactor(o.L);
+      }
       g = makeGramianFactors(std::move(c), std::move(o), "runs", options.impulse.check, what);
       break;
     }

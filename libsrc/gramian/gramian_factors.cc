@@ -1,5 +1,6 @@
 #include "gramian/gramian_factors.h"
 
+#include <cstring>
 #include <sstream>
 
 #include "core/error.h"
@@ -21,6 +22,34 @@ Eigen::VectorXd hankelSingularValues(const Eigen::Ref<const Eigen::MatrixXd>& Lc
                      std::to_string(Lo.rows()));
   const Eigen::MatrixXd H = Lc.transpose() * Lo;
   return exactSvd(H, internal::leadingSvdOptions(0, false, false)).S;  // values only
+}
+
+namespace {
+
+std::uint64_t fnv(const Eigen::Ref<const Eigen::MatrixXd>& A, std::uint64_t h) {
+  constexpr std::uint64_t prime = 0x100000001b3ULL;
+  auto mix = [&](std::uint64_t w) { h = (h ^ w) * prime; };
+  mix(static_cast<std::uint64_t>(A.rows()));
+  mix(static_cast<std::uint64_t>(A.cols()));
+  for (Eigen::Index j = 0; j < A.cols(); ++j)
+    for (Eigen::Index i = 0; i < A.rows(); ++i) {
+      std::uint64_t w;
+      std::memcpy(&w, &A.coeffRef(i, j), sizeof w);
+      mix(w);
+    }
+  return h;
+}
+
+}  // namespace
+
+std::uint64_t gramianFingerprint(const Eigen::Ref<const Eigen::MatrixXd>& Lc,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& Lo) {
+  return fnv(Lo, fnv(Lc, 0xcbf29ce484222325ULL));
+}
+
+std::shared_ptr<const LeadingSvd> GramianFactors::hankelFactorization() const {
+  if (!hankel || hankel->rows() != Lc.cols() || hankel->cols() != Lo.cols()) return nullptr;
+  return gramianFingerprint(Lc, Lo) == hankel_key ? hankel : nullptr;
 }
 
 GramianFactors makeGramianFactors(GramianFactorPart c, GramianFactorPart o, const std::string& source,
@@ -46,7 +75,11 @@ GramianFactors makeGramianFactors(GramianFactorPart c, GramianFactorPart o, cons
   }
   {
     ScopedTimer t(g.timings, "hsv");
-    g.hsv = hankelSingularValues(g.Lc, g.Lo);
+    // The same factorization as hankelSingularValues (exactSvd kLeading), kept for BMD's vectors.
+    const Eigen::MatrixXd H = g.Lc.transpose() * g.Lo;
+    g.hankel = std::make_shared<const LeadingSvd>(H);
+    g.hsv = g.hankel->singularValues();
+    g.hankel_key = gramianFingerprint(g.Lc, g.Lo);
   }
   if (g.hsv.size() == 0 || !(g.hsv(0) > 0)) {
     g.warnings.push_back({"zero_hsv", what + ": all Hankel singular values are zero (L_c ⟂ L_o)"});

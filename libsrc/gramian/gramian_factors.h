@@ -3,10 +3,13 @@
 // an n_x × n_x matrix — and every producer reports the Hankel singular values σ_i = sv(L_cᵀ L_o)
 // (seed 003 Algorithm 1 line 4) plus how far its runs had decayed.
 #include <Eigen/Dense>
+#include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/diagnostics.h"
+#include "linalg/exact_svd.h"
 
 namespace snaprom {
 
@@ -26,8 +29,15 @@ struct GramianFactors {
   double decay_c = 0.0, decay_o = 0.0;  // worst run decay ratios of the two factors (0: exact)
   Warnings warnings;
   Timings timings;
+  // The factorization of H = L_cᵀ L_o the HSVs came from (shared, immutable) and the fingerprint
+  // (gramianFingerprint) of the L_c, L_o it was computed from: BMD takes its leading Hankel vectors
+  // from it instead of reducing H again. Set by makeGramianFactors; may be null.
+  std::shared_ptr<const LeadingSvd> hankel;
+  std::uint64_t hankel_key = 0;
 
   Eigen::Index nx() const { return Lc.rows(); }
+  // `hankel` while L_c and L_o are still those it was computed from, else null.
+  std::shared_ptr<const LeadingSvd> hankelFactorization() const;
   // One paragraph: sizes, the leading and trailing HSVs, decay, warnings.
   std::string summary() const;
 };
@@ -48,6 +58,10 @@ struct GramianCheckOptions {
 GramianFactors makeGramianFactors(GramianFactorPart controllability, GramianFactorPart observability,
                                   const std::string& source, const GramianCheckOptions& check = {},
                                   const std::string& what = "gramian");
+
+// 64-bit FNV-1a hash of the sizes and the bits of L_c and L_o (detects any change of the factors).
+std::uint64_t gramianFingerprint(const Eigen::Ref<const Eigen::MatrixXd>& Lc,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& Lo);
 
 // σ_i = sv(L_cᵀ L_o).
 Eigen::VectorXd hankelSingularValues(const Eigen::Ref<const Eigen::MatrixXd>& Lc,

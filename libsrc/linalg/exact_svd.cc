@@ -126,63 +126,6 @@ void bidiagonalVectors(const Eigen::VectorXd& d, const Eigen::VectorXd& e, const
   v = VT.topRows(k).transpose();
 }
 
-// kLeading (see exact_svd.h) for B = A (m >= n) or B = Aᵀ (m < n): every singular value, the leading k
-// left / right vectors of A on request. Throws NumericalError when LAPACK fails.
-void leadingSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, bool want_u, bool want_v, Eigen::Index k,
-                Eigen::MatrixXd& U, Eigen::VectorXd& S, Eigen::MatrixXd& V, Warnings& warnings) {
-  const bool flip = A.rows() < A.cols();
-  Eigen::MatrixXd B;
-  if (flip)
-    B = A.transpose();
-  else
-    B = A;
-  const bool want_l = flip ? want_v : want_u, want_r = flip ? want_u : want_v;
-  const lapack_int m = static_cast<lapack_int>(B.rows()), n = static_cast<lapack_int>(B.cols());
-  // LAPACK's dgesvd crossover (ilaenv ispec 6: 1.6 n): QR first for a long B.
-  const bool qr = 10 * static_cast<long>(m) >= 16 * static_cast<long>(n);
-  Eigen::VectorXd tau;
-  Eigen::MatrixXd C;  // the matrix dgebrd reduces: R (n × n) or B
-  if (qr) {
-    tau.resize(n);
-    lapack_int info = LAPACKE_dgeqrf(LAPACK_COL_MAJOR, m, n, B.data(), m, tau.data());
-    if (info != 0) throw NumericalError("exactSvd: dgeqrf returned info = " + std::to_string(info));
-    C = B.topRows(n).triangularView<Eigen::Upper>();
-  } else {
-    C = std::move(B);
-    B.resize(0, 0);
-  }
-  const lapack_int mc = static_cast<lapack_int>(C.rows());
-  Eigen::VectorXd d(n), e(std::max<lapack_int>(n - 1, 1)), tauq(n), taup(n);
-  lapack_int info =
-      LAPACKE_dgebrd(LAPACK_COL_MAJOR, mc, n, C.data(), mc, d.data(), e.data(), tauq.data(), taup.data());
-  if (info != 0) throw NumericalError("exactSvd: dgebrd returned info = " + std::to_string(info));
-  e.conservativeResize(n - 1);
-  S = d;
-  Eigen::VectorXd ework = Eigen::VectorXd::Zero(std::max<lapack_int>(n, 1));
-  ework.head(n - 1) = e;
-  if (bidiagonalValues(S, ework) != 0) throw NumericalError("exactSvd: dbdsqr did not converge");
-  if (k == 0 || !(want_l || want_r)) return;
-  Eigen::MatrixXd ub, vb;
-  bidiagonalVectors(d, e, S, static_cast<int>(k), ub, vb, warnings);
-  const lapack_int kk = static_cast<lapack_int>(k);
-  Eigen::MatrixXd L, R;
-  if (want_l) {
-    L = Eigen::MatrixXd::Zero(qr ? m : mc, k);
-    L.topRows(n) = ub;
-    info = LAPACKE_dormbr(LAPACK_COL_MAJOR, 'Q', 'L', 'N', mc, kk, n, C.data(), mc, tauq.data(), L.data(),
-                          static_cast<lapack_int>(L.rows()));
-    if (info == 0 && qr)
-      info = LAPACKE_dormqr(LAPACK_COL_MAJOR, 'L', 'N', m, kk, n, B.data(), m, tau.data(), L.data(), m);
-    if (info != 0) throw NumericalError("exactSvd: dormbr/dormqr returned info = " + std::to_string(info));
-  }
-  if (want_r) {
-    R = std::move(vb);
-    info = LAPACKE_dormbr(LAPACK_COL_MAJOR, 'P', 'L', 'N', n, kk, mc, C.data(), mc, taup.data(), R.data(), n);
-    if (info != 0) throw NumericalError("exactSvd: dormbr returned info = " + std::to_string(info));
-  }
-  U = flip ? std::move(R) : std::move(L);
-  V = flip ? std::move(L) : std::move(R);
-}
 #endif
 
 template <class Solver>
@@ -198,6 +141,91 @@ void eigenSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, bool vectors, Eigen::M
 }
 
 }  // namespace
+
+LeadingSvd::LeadingSvd(const Eigen::Ref<const Eigen::MatrixXd>& A) : rows_(A.rows()), cols_(A.cols()) {
+  if (!A.allFinite())
+    throw InputError("LeadingSvd: the " + std::to_string(rows_) + " x " + std::to_string(cols_) +
+                     " matrix has NaN or Inf entries");
+  if (A.size() == 0) return;
+#ifdef SNAPROM_HAVE_LAPACKE
+  // B = A (m >= n) or Aᵀ: always tall, reduced to an upper bidiagonal.
+  flip_ = A.rows() < A.cols();
+  if (flip_)
+    B_ = A.transpose();
+  else
+    B_ = A;
+  const lapack_int m = static_cast<lapack_int>(B_.rows()), n = static_cast<lapack_int>(B_.cols());
+  // LAPACK's dgesvd crossover (ilaenv ispec 6: 1.6 n): QR first for a long B.
+  qr_ = 10 * static_cast<long>(m) >= 16 * static_cast<long>(n);
+  if (qr_) {
+    tau_.resize(n);
+    const lapack_int info = LAPACKE_dgeqrf(LAPACK_COL_MAJOR, m, n, B_.data(), m, tau_.data());
+    if (info != 0) throw NumericalError("exactSvd: dgeqrf returned info = " + std::to_string(info));
+    C_ = B_.topRows(n).triangularView<Eigen::Upper>();
+  } else {
+    C_ = std::move(B_);
+    B_.resize(0, 0);
+  }
+  const lapack_int mc = static_cast<lapack_int>(C_.rows());
+  d_.resize(n);
+  e_.resize(std::max<lapack_int>(n - 1, 1));
+  tauq_.resize(n);
+  taup_.resize(n);
+  const lapack_int info = LAPACKE_dgebrd(LAPACK_COL_MAJOR, mc, n, C_.data(), mc, d_.data(), e_.data(),
+                                         tauq_.data(), taup_.data());
+  if (info != 0) throw NumericalError("exactSvd: dgebrd returned info = " + std::to_string(info));
+  e_.conservativeResize(n - 1);
+  s_ = d_;
+  Eigen::VectorXd ework = Eigen::VectorXd::Zero(std::max<lapack_int>(n, 1));
+  ework.head(n - 1) = e_;
+  if (bidiagonalValues(s_, ework) != 0) throw NumericalError("exactSvd: dbdsqr did not converge");
+#else
+  Eigen::BDCSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  if (svd.info() != Eigen::Success) throw NumericalError("exactSvd: Eigen SVD did not converge");
+  s_ = svd.singularValues();
+  B_ = svd.matrixU();
+  C_ = svd.matrixV();
+#endif
+}
+
+void LeadingSvd::vectors(Eigen::Index k, Eigen::MatrixXd* U, Eigen::MatrixXd* V, Warnings* warnings) const {
+  if (k < 0 || k > s_.size())
+    throw InputError("LeadingSvd: " + std::to_string(k) + " vectors requested of " +
+                     std::to_string(s_.size()) + " singular triplets");
+  if (U) U->resize(rows_, k);
+  if (V) V->resize(cols_, k);
+  if (k == 0 || !(U || V)) return;
+#ifdef SNAPROM_HAVE_LAPACKE
+  Warnings local;
+  Eigen::MatrixXd ub, vb;
+  bidiagonalVectors(d_, e_, s_, static_cast<int>(k), ub, vb, warnings ? *warnings : local);
+  const lapack_int kk = static_cast<lapack_int>(k), n = static_cast<lapack_int>(C_.cols());
+  const lapack_int mc = static_cast<lapack_int>(C_.rows());
+  Eigen::MatrixXd* left = flip_ ? V : U;  // left vectors of B
+  Eigen::MatrixXd* right = flip_ ? U : V;
+  if (left) {
+    const lapack_int m = qr_ ? static_cast<lapack_int>(B_.rows()) : mc;
+    Eigen::MatrixXd L = Eigen::MatrixXd::Zero(m, k);
+    L.topRows(n) = ub;
+    lapack_int info =
+        LAPACKE_dormbr(LAPACK_COL_MAJOR, 'Q', 'L', 'N', mc, kk, n, C_.data(), mc, tauq_.data(), L.data(), m);
+    if (info == 0 && qr_)
+      info = LAPACKE_dormqr(LAPACK_COL_MAJOR, 'L', 'N', m, kk, n, B_.data(), m, tau_.data(), L.data(), m);
+    if (info != 0) throw NumericalError("exactSvd: dormbr/dormqr returned info = " + std::to_string(info));
+    *left = std::move(L);
+  }
+  if (right) {
+    const lapack_int info =
+        LAPACKE_dormbr(LAPACK_COL_MAJOR, 'P', 'L', 'N', n, kk, mc, C_.data(), mc, taup_.data(), vb.data(), n);
+    if (info != 0) throw NumericalError("exactSvd: dormbr returned info = " + std::to_string(info));
+    *right = std::move(vb);
+  }
+#else
+  (void)warnings;
+  if (U) *U = B_.leftCols(k);
+  if (V) *V = C_.leftCols(k);
+#endif
+}
 
 SvdResult exactSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, const ExactSvdOptions& options) {
   options.validate();
@@ -240,11 +268,11 @@ SvdResult exactSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, const ExactSvdOpt
       }
 #endif
     } else if (method == M::kLeading && lapackAvailable()) {
-#ifdef SNAPROM_HAVE_LAPACKE
       res.method = "leading";
-      leadingSvd(A, options.compute_u && vectors, options.compute_v && vectors, vectors ? kvec : 0, res.U,
-                 res.S, res.V, res.warnings);
-#endif
+      const LeadingSvd f(A);
+      res.S = f.singularValues();
+      f.vectors(vectors ? kvec : 0, options.compute_u ? &res.U : nullptr,
+                options.compute_v ? &res.V : nullptr, &res.warnings);
     } else if (method == M::kBdcSvd || method == M::kLeading) {
       res.method = "bdcsvd";
       eigenSvd<Eigen::BDCSVD<Eigen::MatrixXd>>(A, vectors, res.U, res.S, res.V);

@@ -43,4 +43,26 @@ bool lapackAvailable();
 // not converge. U and V have min(vectors, rank) columns when `vectors` >= 0.
 SvdResult exactSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, const ExactSvdOptions& options = {});
 
+// The kLeading factorization kept (QR of the long side, dgebrd, every σ by dqds): the singular
+// values at construction, any number of leading vectors later without a second reduction (BMD forms
+// its Hankel vectors from the factorization its HSVs came from). Without LAPACKE it holds a full
+// BDCSVD. Immutable after construction; vectors() may be called from several threads.
+class LeadingSvd {
+ public:
+  // InputError for NaN/Inf entries, NumericalError when LAPACK fails.
+  explicit LeadingSvd(const Eigen::Ref<const Eigen::MatrixXd>& A);
+  const Eigen::VectorXd& singularValues() const { return s_; }  // all min(m, n), decreasing
+  Eigen::Index rows() const { return rows_; }
+  Eigen::Index cols() const { return cols_; }
+  // The leading k left (U, m × k) and right (V, n × k) singular vectors; a null pointer skips that
+  // side. InputError when k exceeds min(m, n); fallbacks are reported in `warnings`.
+  void vectors(Eigen::Index k, Eigen::MatrixXd* U, Eigen::MatrixXd* V, Warnings* warnings = nullptr) const;
+
+ private:
+  Eigen::Index rows_ = 0, cols_ = 0;
+  bool flip_ = false, qr_ = false;  // B = Aᵀ; QR of B before the bidiagonalization
+  Eigen::MatrixXd B_, C_;           // QR reflectors of B (qr_), dgebrd output
+  Eigen::VectorXd tau_, tauq_, taup_, d_, e_, s_;
+};
+
 }  // namespace snaprom

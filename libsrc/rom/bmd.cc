@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <exception>
 #include <limits>
+#include <memory>
 #include <sstream>
 
 #include "core/error.h"
@@ -50,18 +51,18 @@ std::vector<PointFactor> factorHankel(const std::vector<GramianFactors>& gramian
   for (long j = 0; j < n; ++j) {  // independent SVDs: the result does not depend on the thread count
     const GramianFactors& g = gramians[j];
     PointFactor& pf = out[j];
-    const Eigen::MatrixXd H = g.Lc.transpose() * g.Lo;
-    SvdResult svd;
     try {
-      const Eigen::Index k = std::min<Eigen::Index>(nzmax, std::min(H.rows(), H.cols()));
-      svd = exactSvd(H, internal::leadingSvdOptions(k));
+      // The HSVs' own factorization when the factors are unchanged (makeGramianFactors), else H
+      // reduced here the same way (exactSvd kLeading).
+      std::shared_ptr<const LeadingSvd> f = g.hankelFactorization();
+      if (!f) f = std::make_shared<const LeadingSvd>(Eigen::MatrixXd(g.Lc.transpose() * g.Lo));
+      pf.s = f->singularValues();
+      f->vectors(std::min<Eigen::Index>(nzmax, pf.s.size()), &pf.U, nullptr);
     } catch (...) {
       errors[j] = std::current_exception();
       continue;
     }
-    pf.U = std::move(svd.U);
-    pf.s = std::move(svd.S);
-    const double tol = static_cast<double>(std::max(H.rows(), H.cols())) *
+    const double tol = static_cast<double>(std::max(g.Lc.cols(), g.Lo.cols())) *
                        std::numeric_limits<double>::epsilon() * (pf.s.size() ? pf.s(0) : 0.0);
     while (pf.rank < pf.s.size() && pf.s(pf.rank) > tol) ++pf.rank;
   }
