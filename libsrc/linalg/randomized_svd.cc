@@ -259,11 +259,12 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Ref<const Eige
   }
   const bool kernel = dense && options.native_kernel && skinnyProductsAvailable();
   long kernel_products = 0;
+  SkinnyWorkspace workspace;
   // Y = A W and Z = Aᵀ Y: one pass of the kernel, or two products.
   auto fusedStep = [&](const Eigen::MatrixXd& W, Eigen::MatrixXd& Y, Eigen::MatrixXd& Zo) {
     if (kernel) {
       const auto t0 = std::chrono::steady_clock::now();
-      skinnyProducts(*dense, W, Y, &Zo);
+      skinnyProducts(*dense, W, Y, &Zo, &workspace);
       kernel_products += 2;
       t_products += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     } else if (dense) {  // BLAS products of an in-memory matrix (padded, see above)

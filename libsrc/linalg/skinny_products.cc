@@ -1,7 +1,6 @@
 #include "linalg/skinny_products.h"
 
 #include <algorithm>
-#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -38,10 +37,11 @@ Eigen::Index colBlock() {
 }
 
 // Fixed number of row chunks with their own Z accumulators (independent of the thread count),
-// at most 16 and at most 64 MB of accumulators.
+// at most 8 (load balance for up to 8 threads; each chunk's n × l accumulator is written, and
+// first touched, once per pass) and at most 64 MB of accumulators.
 Eigen::Index chunkCount(Eigen::Index blocks, Eigen::Index n, Eigen::Index lp) {
   const Eigen::Index cap = std::max<Eigen::Index>(1, (Eigen::Index(64) << 20) / (8 * n * lp));
-  return std::clamp<Eigen::Index>(std::min<Eigen::Index>(blocks, 16), 1, cap);
+  return std::clamp<Eigen::Index>(std::min<Eigen::Index>(blocks, 8), 1, cap);
 }
 
 #ifdef SNAPROM_SKINNY_AVX512
@@ -98,10 +98,22 @@ SNAPROM_AVX512 void rowsPass(const double* A, Eigen::Index lda, Eigen::Index mb,
   if (r < mb) kTail<NV, Add, true>[mb - r](A + r, lda, 1, len, W, ldw, Y + r * ldy, ldy);
 }
 
-// One panel of one row block: Y_i = A_i W_p, then (when Z) Z_p += A_iᵀ Y_i.
+// Z (+)= A_iᵀ Y_i over the n columns at A.
+template <int NV, bool Add>
+SNAPROM_AVX512 void colsPass(const double* A, Eigen::Index lda, Eigen::Index mb, Eigen::Index n,
+                             const double* Y, Eigen::Index ldy, double* Z, Eigen::Index ldz) {
+  Eigen::Index j = 0;
+  for (; j + kRows <= n; j += kRows)
+    broadcastFma<kRows, NV, Add, false>(A + j * lda, 1, lda, mb, Y, ldy, Z + j * ldz, ldz);
+  if (j < n) kTail<NV, Add, false>[n - j](A + j * lda, 1, lda, mb, Y, ldy, Z + j * ldz, ldz);
+}
+
+// One panel of one row block: Y_i = A_i W_p, then (when Z) Z_p = A_iᵀ Y_i for the first block
+// of a chunk, Z_p += A_iᵀ Y_i for the others.
 template <int NV>
 SNAPROM_AVX512 void panel(const double* A, Eigen::Index lda, Eigen::Index mb, Eigen::Index n, const double* W,
-                          Eigen::Index ldw, double* Y, Eigen::Index ldy, double* Z, Eigen::Index ldz) {
+                          Eigen::Index ldw, double* Y, Eigen::Index ldy, double* Z, Eigen::Index ldz,
+                          bool first) {
   // Column blocks of kColBlock: W's rows stay in L1 across the row tiles.
   const Eigen::Index kc = colBlock();
   for (Eigen::Index jb = 0; jb < n; jb += kc) {
@@ -112,27 +124,27 @@ SNAPROM_AVX512 void panel(const double* A, Eigen::Index lda, Eigen::Index mb, Ei
       rowsPass<NV, true>(A + jb * lda, lda, mb, len, W + jb * ldw, ldw, Y, ldy);
   }
   if (!Z) return;
-  Eigen::Index j = 0;
-  for (; j + kRows <= n; j += kRows)
-    broadcastFma<kRows, NV, true, false>(A + j * lda, 1, lda, mb, Y, ldy, Z + j * ldz, ldz);
-  if (j < n) kTail<NV, true, false>[n - j](A + j * lda, 1, lda, mb, Y, ldy, Z + j * ldz, ldz);
+  if (first)
+    colsPass<NV, false>(A, lda, mb, n, Y, ldy, Z, ldz);
+  else
+    colsPass<NV, true>(A, lda, mb, n, Y, ldy, Z, ldz);
 }
 
 SNAPROM_AVX512 void panelDispatch(int nv, const double* A, Eigen::Index lda, Eigen::Index mb, Eigen::Index n,
                                   const double* W, Eigen::Index ldw, double* Y, Eigen::Index ldy, double* Z,
-                                  Eigen::Index ldz) {
+                                  Eigen::Index ldz, bool first) {
   switch (nv) {
     case 1:
-      panel<1>(A, lda, mb, n, W, ldw, Y, ldy, Z, ldz);
+      panel<1>(A, lda, mb, n, W, ldw, Y, ldy, Z, ldz, first);
       break;
     case 2:
-      panel<2>(A, lda, mb, n, W, ldw, Y, ldy, Z, ldz);
+      panel<2>(A, lda, mb, n, W, ldw, Y, ldy, Z, ldz, first);
       break;
     case 3:
-      panel<3>(A, lda, mb, n, W, ldw, Y, ldy, Z, ldz);
+      panel<3>(A, lda, mb, n, W, ldw, Y, ldy, Z, ldz, first);
       break;
     default:
-      panel<4>(A, lda, mb, n, W, ldw, Y, ldy, Z, ldz);
+      panel<4>(A, lda, mb, n, W, ldw, Y, ldy, Z, ldz, first);
       break;
   }
 }
@@ -150,7 +162,7 @@ bool skinnyProductsAvailable() {
 }
 
 void skinnyProducts(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& W,
-                    Eigen::MatrixXd& Y, Eigen::MatrixXd* Z) {
+                    Eigen::MatrixXd& Y, Eigen::MatrixXd* Z, SkinnyWorkspace* workspace) {
   const Eigen::Index m = A.rows(), n = A.cols(), l = W.cols();
   if (W.rows() != n)
     throw InputError("skinnyProducts: W has " + std::to_string(W.rows()) + " rows, A has " +
@@ -166,13 +178,19 @@ void skinnyProducts(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref
 #ifdef SNAPROM_SKINNY_AVX512
   const Eigen::Index lp = (l + 7) / 8 * 8;  // padded width: zero columns never mix into the others
   const Eigen::Index panels = (lp + kPanel - 1) / kPanel;
-  std::vector<double> Wr(static_cast<std::size_t>(n * lp), 0.0);  // W row-major
-  for (Eigen::Index j = 0; j < n; ++j)
-    for (Eigen::Index c = 0; c < l; ++c) Wr[std::size_t(j * lp + c)] = W(j, c);
+  SkinnyWorkspace local;
+  SkinnyWorkspace& ws = workspace ? *workspace : local;
+  ws.w.resize(static_cast<std::size_t>(n * lp));  // W row-major, zero padded
+  double* Wr = ws.w.data();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index c = 0; c < l; ++c) Wr[j * lp + c] = W(j, c);
+    for (Eigen::Index c = l; c < lp; ++c) Wr[j * lp + c] = 0.0;
+  }
   const Eigen::Index mb = rowBlock(n);
   const Eigen::Index blocks = (m + mb - 1) / mb;
   const Eigen::Index chunks = Z ? chunkCount(blocks, n, lp) : blocks;
-  std::vector<double> Zc(Z ? static_cast<std::size_t>(chunks * n * lp) : 0);
+  if (Z) ws.z.resize(static_cast<std::size_t>(chunks * n * lp));
+  const double* Zc = ws.z.data();
   const double* a = A.data();
   const Eigen::Index lda = A.outerStride();
 #pragma omp parallel
@@ -180,19 +198,24 @@ void skinnyProducts(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref
     std::vector<double> Yi(static_cast<std::size_t>(mb * lp));  // row-major Y of one row block
 #pragma omp for schedule(dynamic, 1)
     for (Eigen::Index ch = 0; ch < chunks; ++ch) {
-      double* zc = Z ? Zc.data() + ch * n * lp : nullptr;
-      if (zc) std::memset(zc, 0, sizeof(double) * std::size_t(n * lp));
+      double* zc = Z ? ws.z.data() + ch * n * lp : nullptr;
       const Eigen::Index b0 = ch * blocks / chunks, b1 = (ch + 1) * blocks / chunks;
       for (Eigen::Index b = b0; b < b1; ++b) {
         const Eigen::Index r0 = b * mb, rows = std::min(mb, m - r0);
         for (Eigen::Index p = 0; p < panels; ++p) {
           const Eigen::Index c0 = p * kPanel;
           const int nv = int(std::min(kPanel, lp - c0) / 8);
-          panelDispatch(nv, a + r0, lda, rows, n, Wr.data() + c0, lp, Yi.data() + c0, lp,
-                        zc ? zc + c0 : nullptr, lp);
+          panelDispatch(nv, a + r0, lda, rows, n, Wr + c0, lp, Yi.data() + c0, lp, zc ? zc + c0 : nullptr, lp,
+                        b == b0);
         }
-        for (Eigen::Index c = 0; c < l; ++c)
-          for (Eigen::Index r = 0; r < rows; ++r) Y(r0 + r, c) = Yi[std::size_t(r * lp + c)];
+        // Row-major Y_i to column-major Y in blocks of 8 rows (8 cache lines of Y_i stay in L1).
+        for (Eigen::Index rb = 0; rb < rows; rb += 8) {
+          const Eigen::Index re = std::min(rows, rb + 8);
+          for (Eigen::Index c = 0; c < l; ++c) {
+            double* y = Y.data() + c * m + r0;
+            for (Eigen::Index r = rb; r < re; ++r) y[r] = Yi[std::size_t(r * lp + c)];
+          }
+        }
       }
     }
     if (Z) {
@@ -200,7 +223,7 @@ void skinnyProducts(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref
       for (Eigen::Index j = 0; j < n; ++j)
         for (Eigen::Index c = 0; c < l; ++c) {
           double s = 0.0;
-          for (Eigen::Index ch = 0; ch < chunks; ++ch) s += Zc[std::size_t((ch * n + j) * lp + c)];
+          for (Eigen::Index ch = 0; ch < chunks; ++ch) s += Zc[(ch * n + j) * lp + c];
           (*Z)(j, c) = s;
         }
     }

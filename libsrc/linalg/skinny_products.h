@@ -13,8 +13,15 @@
 // order, and the chunk sums are added in chunk order. Results differ from a BLAS GEMM only by
 // round-off (a different summation order).
 #include <Eigen/Dense>
+#include <vector>
 
 namespace snaprom {
+
+// Buffers reused across calls (W row-major, the chunks' Z accumulators): pass the same one to the
+// calls of one computation to avoid first-touch page faults of fresh buffers on every call.
+struct SkinnyWorkspace {
+  std::vector<double> w, z;
+};
 
 // True when the kernel can run here: built for x86-64 with a compiler that has the AVX-512
 // intrinsics, and the CPU (and OS) support AVX-512F. Otherwise callers use the BLAS products.
@@ -24,6 +31,6 @@ bool skinnyProductsAvailable();
 // precision before it enters Aᵀ Y. Y and Z are resized. Throws InputError on mismatched sizes and
 // std::logic_error when !skinnyProductsAvailable().
 void skinnyProducts(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& W,
-                    Eigen::MatrixXd& Y, Eigen::MatrixXd* Z);
+                    Eigen::MatrixXd& Y, Eigen::MatrixXd* Z, SkinnyWorkspace* workspace = nullptr);
 
 }  // namespace snaprom
