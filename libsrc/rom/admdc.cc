@@ -22,6 +22,22 @@ BankInterpolation bankInterpolationFromString(const std::string& s) {
 
 namespace {
 
+template <typename T>
+void append(std::vector<T>& to, const std::vector<T>& from) {
+  to.insert(to.end(), from.begin(), from.end());
+}
+
+// The per-point fields DmdcPoint::fit fills.
+void appendPointResult(const RomResult& part, RomResult& res) {
+  append(res.warnings, part.warnings);
+  append(res.truncation_rank, part.truncation_rank);
+  append(res.regression_rank, part.regression_rank);
+  append(res.regression_columns, part.regression_columns);
+  append(res.regression_residual, part.regression_residual);
+  append(res.spectral_radius, part.spectral_radius);
+  append(res.point_singular_values, part.point_singular_values);
+}
+
 AdmdcFit assemble(const RomData& data, const DmdcOptions& o,
                   const std::vector<std::unique_ptr<DmdcPoint>>& pts, int nz) {
   AdmdcFit fit;
@@ -37,10 +53,29 @@ AdmdcFit assemble(const RomData& data, const DmdcOptions& o,
   fit.bank.algebraic = o.algebraic;
   fit.model.method = res.method;
   fit.model.grid = data.grid;
-  for (const auto& p : pts) {
-    DmdcLocal loc = p->fit(nz, res);
-    fit.model.points.push_back(loc.model);
-    fit.bank.members.push_back(std::move(loc));
+  // Local models in parallel (one BLAS thread each), diagnostics merged in grid order: the same
+  // result as one loop over the points, whatever the thread count.
+  const int n = static_cast<int>(pts.size());
+  std::vector<DmdcLocal> locs(pts.size());
+  std::vector<RomResult> parts(pts.size());
+  std::vector<std::exception_ptr> errors(pts.size());
+  {
+    internal::SerialBlas serial;
+#pragma omp parallel for schedule(dynamic)
+    for (int j = 0; j < n; ++j) {
+      try {
+        locs[j] = pts[j]->fit(nz, parts[j]);
+      } catch (...) {
+        errors[j] = std::current_exception();
+      }
+    }
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  for (int j = 0; j < n; ++j) {
+    appendPointResult(parts[j], res);
+    fit.model.points.push_back(locs[j].model);
+    fit.bank.members.push_back(std::move(locs[j]));
   }
   if (data.points.size() > 1)
     res.warnings.push_back(

@@ -74,6 +74,8 @@ class DmdcPoint {
             int max_order = 0);
   // Model of order nz (0: the options' rule). Throws InputError when n_z or r̃ exceed the ranks or
   // the vectors computed for `max_order`.
+  // Appends to `result` only warnings, truncation_rank, regression_rank / _columns / _residual,
+  // spectral_radius and point_singular_values (admdc.cc merges per-point results field by field).
   DmdcLocal fit(int nz, RomResult& result) const;
   const Eigen::VectorXd& omegaSingularValues() const { return omega_.s; }
   const Eigen::VectorXd& x1SingularValues() const { return x1_.s; }

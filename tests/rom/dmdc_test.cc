@@ -5,13 +5,17 @@
 // must be recovered exactly when r̃ is the rank of Ω = [X0; U0; U1]; a truncation below the rank
 // drops the input directions first (they come last in the SVD), which the fit must report
 // ("inputs_truncated", DmdcLocal::input_share_kept) instead of returning G ≈ L ≈ 0 silently.
+// Plus: bounded singular vectors = all vectors; the bank does not depend on the thread count.
 #include <gtest/gtest.h>
+
+#include <omp.h>
 
 #include <complex>
 #include <random>
 
 #include "core/error.h"
 #include "gramian/dense_numerics.h"
+#include "rom/admdc.h"
 #include "rom/dmdc.h"
 #include "support/test_support.h"
 
@@ -173,6 +177,37 @@ TEST(Dmdc, VectorsForTheLargestOrderOnlyGiveTheSameModels) {
   }
   RomResult r;
   EXPECT_THROW(bounded.fit(7, r), InputError);  // above the vectors computed
+}
+
+TEST(Admdc, ThreadCountDoesNotChangeTheBank) {
+  // Points are factorized and fitted in parallel with one BLAS thread each and merged in grid
+  // order: bit-identical banks and diagnostics for 1 and 2 threads.
+  RomData data;
+  for (int j = 0; j < 3; ++j) data.points.push_back(makeSystem(test::testSeed(8) + j).data);
+  data.grid = Grid::fromValues({20.0, 30.0, 40.0}, "V");
+  DmdcOptions o;
+  o.truncation_offset = 2;
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const AdmdcSweep one = fitAdmdcSweep(data, o, {3, 6});
+  omp_set_num_threads(2);
+  const AdmdcSweep two = fitAdmdcSweep(data, o, {3, 6});
+  omp_set_num_threads(saved);
+  ASSERT_EQ(one.fits.size(), two.fits.size());
+  for (std::size_t i = 0; i < one.fits.size(); ++i) {
+    const RomResult &a = one.fits[i].result, &b = two.fits[i].result;
+    EXPECT_EQ(a.truncation_rank, b.truncation_rank);
+    EXPECT_EQ(a.spectral_radius, b.spectral_radius);
+    EXPECT_EQ(a.regression_residual, b.regression_residual);
+    ASSERT_EQ(a.warnings.size(), b.warnings.size());
+    for (std::size_t w = 0; w < a.warnings.size(); ++w)
+      EXPECT_EQ(a.warnings[w].message, b.warnings[w].message);
+    for (std::size_t j = 0; j < data.points.size(); ++j) {
+      const LocalModel &ma = one.fits[i].bank.members[j].model, &mb = two.fits[i].bank.members[j].model;
+      EXPECT_TRUE(ma.F == mb.F && ma.G == mb.G && ma.L == mb.L && ma.H == mb.H)
+          << "order " << i << " point " << j;
+    }
+  }
 }
 
 }  // namespace
