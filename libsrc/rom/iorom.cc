@@ -1,8 +1,10 @@
 #include "rom/iorom.h"
 
+#include <Eigen/QR>
 #include <algorithm>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include "core/error.h"
 #include "gramian/dense_numerics.h"
@@ -32,26 +34,83 @@ struct Basis {
   int numerical_rank = 0;
 };
 
+// R factors of groups of consecutive points, stacked: [R_1; …; R_G] with X0ᵀ = Q̃ [R_1; …; R_G]
+// for an orthonormal Q̃, so its singular values and right vectors are those of X0ᵀ. G is the
+// largest power of two ≤ min(8, N / (4 n_x)) (each group several times taller than wide; powers of
+// two keep the cores evenly busy), and never more than the points.
+Eigen::MatrixXd stackedTriangularFactor(const RomData& data, Eigen::Index total) {
+  const Eigen::Index nx = data.nx();
+  const std::size_t np = data.points.size();
+  std::size_t groups = 1;
+  while (groups * 2 <= std::min<std::size_t>(8, np) &&
+         static_cast<Eigen::Index>(groups * 2) * 4 * nx <= total)
+    groups *= 2;
+  // Group g holds the points whose first row lies in [g N/G, (g+1) N/G).
+  std::vector<std::size_t> first(groups + 1, np);
+  {
+    Eigen::Index row = 0;
+    std::size_t g = 0;
+    for (std::size_t j = 0; j < np; ++j) {
+      while (g < groups && row >= static_cast<Eigen::Index>(g) * total / static_cast<Eigen::Index>(groups))
+        first[g++] = j;
+      row += data.points[j].pairs();
+    }
+  }
+  auto stack = [&](std::size_t a, std::size_t b) {
+    Eigen::Index rows = 0;
+    for (std::size_t j = a; j < b; ++j) rows += data.points[j].pairs();
+    Eigen::MatrixXd Xt(rows, nx);
+    Eigen::Index c = 0;
+    for (std::size_t j = a; j < b; ++j) {
+      Xt.middleRows(c, data.points[j].pairs()) = data.points[j].X0.transpose();
+      c += data.points[j].pairs();
+    }
+    return Xt;
+  };
+  if (groups == 1) return stack(0, np);
+  std::vector<Eigen::MatrixXd> R(groups);
+  {
+    internal::SerialBlas serial;
+    const long G = static_cast<long>(groups);
+#pragma omp parallel for schedule(static, 1)
+    for (long g = 0; g < G; ++g) {
+      if (first[g] == first[g + 1]) {  // no point starts in this row range
+        R[g].resize(0, nx);
+        continue;
+      }
+      Eigen::HouseholderQR<Eigen::MatrixXd> qr(stack(first[g], first[g + 1]));
+      const Eigen::Index k = std::min(qr.rows(), nx);
+      R[g] = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
+    }
+  }
+  Eigen::Index rows = 0;
+  for (const auto& Rg : R) rows += Rg.rows();
+  Eigen::MatrixXd S(rows, nx);
+  Eigen::Index c = 0;
+  for (const auto& Rg : R) {
+    S.middleRows(c, Rg.rows()) = Rg;
+    c += Rg.rows();
+  }
+  return S;
+}
+
 Basis computeBasis(const RomData& data, IoromBasis kind, int r) {
   Basis b;
   const Eigen::Index nx = data.nx();
   if (kind == IoromBasis::stacked) {
-    // Stacked X0ᵀ (N × n_x, N = Σ n_s): its Householder QR (the long side) is the bulk of the work;
-    // its right singular vectors are the POD modes, only the leading r are formed.
+    // The POD modes are the right singular vectors of the stacked X0ᵀ (N × n_x, N = Σ n_s), equally
+    // of the triangular factor R of X0ᵀ = Q R (Q is never needed). R by a two-level TSQR: the points
+    // in a fixed number of consecutive groups (from the sizes only, never the thread count), one
+    // Householder QR per group in parallel, then the SVD (its own QR + dgebrd) of the stacked R_g.
     Eigen::Index total = 0;
     for (const auto& s : data.points) total += s.pairs();
-    Eigen::MatrixXd Xt(total, nx);
-    Eigen::Index c = 0;
-    for (const auto& s : data.points) {
-      Xt.middleRows(c, s.pairs()) = s.X0.transpose();
-      c += s.pairs();
-    }
-    const Eigen::Index kmax = std::min(Xt.rows(), Xt.cols());
-    auto svd = exactSvd(Xt, internal::leadingSvdOptions(std::min<Eigen::Index>(r, kmax), false, true));
+    const Eigen::MatrixXd R = stackedTriangularFactor(data, total);
+    const Eigen::Index kmax = std::min(total, nx);
+    auto svd = exactSvd(R, internal::leadingSvdOptions(std::min<Eigen::Index>(r, kmax), false, true));
     b.sv = std::move(svd.S);
     b.Q = std::move(svd.V);
-    const double tol = static_cast<double>(std::max(Xt.rows(), Xt.cols())) *
-                       std::numeric_limits<double>::epsilon() * (b.sv.size() ? b.sv(0) : 0.0);
+    const double tol = static_cast<double>(std::max(total, nx)) * std::numeric_limits<double>::epsilon() *
+                       (b.sv.size() ? b.sv(0) : 0.0);
     while (b.numerical_rank < b.sv.size() && b.sv(b.numerical_rank) > tol) ++b.numerical_rank;
   } else {
     Eigen::MatrixXd US(nx, 0);  // Q S of the running truncated SVD
