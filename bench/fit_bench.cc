@@ -133,7 +133,8 @@ int main(int argc, char** argv) {
   print("aDMDc (16 local DMDc)", t_admdc, ng, ph);
 
   // Where the time goes: the dense SVDs of the fits at their shapes, by the linalg kernels a fit can
-  // call — Eigen BDCSVD (thin U), LAPACK gesdd (thin U, V) and the randomized SVD at rank n_z.
+  // call — Eigen BDCSVD (thin U), LAPACK gesdd (thin U, V), kLeading (every σ, the leading n_z left
+  // vectors: what IOROM and BMD now call) and the randomized SVD at rank n_z.
   std::printf("SVD kernels at the fits' shapes (best of %d):\n", repeat);
   Eigen::MatrixXd X0(data.nx(), ns);
   Eigen::Index col = 0;
@@ -159,10 +160,19 @@ int main(int argc, char** argv) {
         repeat, [&] { return exactSvd(*M, bdc).timings; }, ph);
     const double tg = best(
         repeat, [&] { return exactSvd(*M).timings; }, ph);
+    ExactSvdOptions lead;
+    lead.method = ExactSvdOptions::Method::kLeading;
+    lead.vectors = std::min<Eigen::Index>(order, std::min(M->rows(), M->cols()));
+    lead.compute_v = false;
+    const double tl = best(
+        repeat, [&] { return exactSvd(*M, lead).timings; }, ph);
     const double tr = best(
         repeat, [&] { return randomizedSvd(*M, ro).timings; }, ph);
-    std::printf("  %-30s %5ld x %-5ld BDCSVD %8.2f ms, gesdd %8.2f ms, randomized (k = %ld) %7.2f ms\n", what,
-                long(M->rows()), long(M->cols()), 1e3 * tb, 1e3 * tg, long(ro.rank), 1e3 * tr);
+    std::printf(
+        "  %-30s %5ld x %-5ld BDCSVD %8.2f ms, gesdd %8.2f ms, leading (all sigma, %ld vectors) %7.2f ms, "
+        "randomized (k = %ld) %7.2f ms\n",
+        what, long(M->rows()), long(M->cols()), 1e3 * tb, 1e3 * tg, long(lead.vectors), 1e3 * tl,
+        long(ro.rank), 1e3 * tr);
   }
   return 0;
 }

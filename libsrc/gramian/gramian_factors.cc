@@ -15,13 +15,22 @@ void GramianCheckOptions::validate() const {
     throw OptionError("hsv_decay_tolerance", std::to_string(hsv_decay_tolerance), "must be in (0, 1)");
 }
 
+Eigen::MatrixXd hankelMatrix(const Eigen::Ref<const Eigen::MatrixXd>& Lc,
+                             const Eigen::Ref<const Eigen::MatrixXd>& Lo) {
+  if (Lc.rows() != Lo.rows())
+    throw InputError("Hankel matrix: L_c has " + std::to_string(Lc.rows()) + " rows, L_o " +
+                     std::to_string(Lo.rows()));
+  if (Lc.rows() == Lc.cols() && Lc.isLowerTriangular(0.0))
+    return Lc.transpose().triangularView<Eigen::Upper>() * Lo;
+  return Lc.transpose() * Lo;
+}
+
 Eigen::VectorXd hankelSingularValues(const Eigen::Ref<const Eigen::MatrixXd>& Lc,
                                      const Eigen::Ref<const Eigen::MatrixXd>& Lo) {
   if (Lc.rows() != Lo.rows())
     throw InputError("Hankel singular values: L_c has " + std::to_string(Lc.rows()) + " rows, L_o " +
                      std::to_string(Lo.rows()));
-  const Eigen::MatrixXd H = Lc.transpose() * Lo;
-  return exactSvd(H, internal::leadingSvdOptions(0, false, false)).S;  // values only
+  return exactSvd(hankelMatrix(Lc, Lo), internal::leadingSvdOptions(0, false, false)).S;  // values only
 }
 
 namespace {
@@ -76,8 +85,7 @@ GramianFactors makeGramianFactors(GramianFactorPart c, GramianFactorPart o, cons
   {
     ScopedTimer t(g.timings, "hsv");
     // The same factorization as hankelSingularValues (exactSvd kLeading), kept for BMD's vectors.
-    const Eigen::MatrixXd H = g.Lc.transpose() * g.Lo;
-    g.hankel = std::make_shared<const LeadingSvd>(H);
+    g.hankel = std::make_shared<const LeadingSvd>(hankelMatrix(g.Lc, g.Lo));
     g.hsv = g.hankel->singularValues();
     g.hankel_key = gramianFingerprint(g.Lc, g.Lo);
   }

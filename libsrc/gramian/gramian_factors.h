@@ -63,6 +63,11 @@ GramianFactors makeGramianFactors(GramianFactorPart controllability, GramianFact
 std::uint64_t gramianFingerprint(const Eigen::Ref<const Eigen::MatrixXd>& Lc,
                                  const Eigen::Ref<const Eigen::MatrixXd>& Lo);
 
+// H = L_cᵀ L_o (m_c × m_o); a triangular product (dtrmm, half the flops) when L_c is square and
+// lower triangular (the compressed factors of dataset_gramians.h: L = Rᵀ).
+Eigen::MatrixXd hankelMatrix(const Eigen::Ref<const Eigen::MatrixXd>& Lc,
+                             const Eigen::Ref<const Eigen::MatrixXd>& Lo);
+
 // σ_i = sv(L_cᵀ L_o).
 Eigen::VectorXd hankelSingularValues(const Eigen::Ref<const Eigen::MatrixXd>& Lc,
                                      const Eigen::Ref<const Eigen::MatrixXd>& Lo);

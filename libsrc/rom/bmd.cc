@@ -55,7 +55,7 @@ std::vector<PointFactor> factorHankel(const std::vector<GramianFactors>& gramian
       // The HSVs' own factorization when the factors are unchanged (makeGramianFactors), else H
       // reduced here the same way (exactSvd kLeading).
       std::shared_ptr<const LeadingSvd> f = g.hankelFactorization();
-      if (!f) f = std::make_shared<const LeadingSvd>(Eigen::MatrixXd(g.Lc.transpose() * g.Lo));
+      if (!f) f = std::make_shared<const LeadingSvd>(hankelMatrix(g.Lc, g.Lo));
       pf.s = f->singularValues();
       f->vectors(std::min<Eigen::Index>(nzmax, pf.s.size()), &pf.U, nullptr);
     } catch (...) {
