@@ -209,6 +209,10 @@ BankSimulationResult simulateBank(const AdmdcBank& bank, const Eigen::Ref<const 
     throw InputError("simulateBank: rho has " + std::to_string(rho.cols()) + " samples, u " +
                      std::to_string(N));
   if (!u.allFinite() || !rho.allFinite()) throw InputError("simulateBank: u or rho contains NaN or Inf");
+  if (options.initial_state.size() && options.initial_state.size() != nx)
+    throw InputError("simulateBank: initial_state has " + std::to_string(options.initial_state.size()) +
+                     " entries, expected n_x = " + std::to_string(nx));
+  if (!options.initial_state.allFinite()) throw InputError("simulateBank: initial_state contains NaN or Inf");
   if (options.interpolation == BankInterpolation::spline && bank.grid.dimension() != 1)
     throw OptionError("interpolation", "spline", "needs a 1-D grid");
   const std::size_t ng = bank.members.size();
@@ -242,7 +246,9 @@ BankSimulationResult simulateBank(const AdmdcBank& bank, const Eigen::Ref<const 
     const DmdcLocal& mem = bank.members[j];
     const LocalModel& m = mem.model;
     const bool alg = m.algebraic();
-    Eigen::VectorXd z = Eigen::VectorXd::Zero(m.nz());
+    Eigen::VectorXd z = options.initial_state.size()
+                            ? Eigen::VectorXd(mem.Uhat.transpose() * (options.initial_state - m.xbar))
+                            : Eigen::VectorXd::Zero(m.nz());
     for (Eigen::Index k = 0; k < N; ++k) {
       const Eigen::VectorXd uk = u.col(k) - m.ubar;
       const Eigen::VectorXd uk1 = u.col(std::min(k + 1, N - 1)) - m.ubar;

@@ -52,6 +52,9 @@ struct BankSimulationOptions {
   BankInterpolation interpolation = BankInterpolation::linear;
   bool lift_states = false;  // also return the interpolated x̂
   OutOfGrid out_of_grid = OutOfGrid::error;
+  // Full-order initial state x_0 (n_x); every member starts at z_j,0 = Û_jᵀ(x_0 − x̄_j), the POD
+  // coordinates of x_0 in its own basis. Empty: every member starts at its trim (z_j,0 = 0).
+  Eigen::VectorXd initial_state;
 };
 
 struct BankSimulationResult {
@@ -61,7 +64,7 @@ struct BankSimulationResult {
   Warnings warnings;
 };
 
-// Runs every member from z_j,0 = 0 with ũ = u − ū_j; sample k of member j gives
+// Runs every member from z_j,0 = 0 (or options.initial_state) with ũ = u − ū_j; sample k of member j gives
 // ŷ_{j,k} = ȳ_j + H z_k + D ũ_k + P ũ_{k+1} and x̂_{j,k} = x̄_j + Û_j z_k, then
 // z_{k+1} = F z_k + G ũ_k + L ũ_{k+1} (the input is held after the last sample). With output lag 1
 // in the training data, ŷ_k predicts y_{k+1}. rho is n_rho × N (or 1 × 1 for a frozen value), u is

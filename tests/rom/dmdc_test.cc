@@ -210,5 +210,40 @@ TEST(Admdc, ThreadCountDoesNotChangeTheBank) {
   }
 }
 
+TEST(Admdc, BankStartsFromAGivenFullOrderState) {
+  // From x_0 = 10³ T ξ_0 ≠ 0 the true outputs are C A^k ξ_0 + (input terms); a member with Û spanning
+  // T (n_z = 8, r̃ = rank Ω) started at z_0 = Ûᵀ x_0 reproduces them exactly, from z_0 = 0 it cannot.
+  const Lti s = makeSystem(test::testSeed(8));
+  RomData data;
+  data.points.push_back(s.data);
+  data.grid = Grid::fromValues({20.0}, "V");
+  DmdcOptions o;
+  o.order = kN;
+  o.truncation_rule = DmdcTruncation::fixed;
+  o.truncation = kN + 2 * kNu;
+  const AdmdcFit fit = fitAdmdc(data, o);
+  std::mt19937_64 g(test::testSeed(8) + 7);
+  const Eigen::VectorXd xi0 = randn(kN, 1, g);
+  const Eigen::MatrixXd u = randn(kNu, 101, g);
+  Eigen::MatrixXd y(kNy, 100);
+  Eigen::VectorXd xi = xi0;
+  for (Eigen::Index k = 0; k < 100; ++k) {
+    y.col(k) = s.C * xi + s.D * u.col(k) + s.P * u.col(k + 1);
+    xi = s.A * xi + s.B * u.col(k) + s.R * u.col(k + 1);
+  }
+  Eigen::MatrixXd rho(1, 1);
+  rho(0, 0) = 20.0;
+  BankSimulationOptions bo;
+  bo.initial_state = kStateGain * (s.T * xi0);
+  const auto from_x0 = simulateBank(fit.bank, rho, u.leftCols(100), bo);
+  // The bank holds the input after the last sample: compare up to the second-to-last one.
+  const double e = (from_x0.y.leftCols(99) - y.leftCols(99)).norm() / y.leftCols(99).norm();
+  EXPECT_LT(e, kExact);
+  const auto from_trim = simulateBank(fit.bank, rho, u.leftCols(100), {});
+  EXPECT_GT((from_trim.y.leftCols(99) - y.leftCols(99)).norm() / y.leftCols(99).norm(), 1e-3);
+  bo.initial_state = Eigen::VectorXd::Zero(kNx - 1);
+  EXPECT_THROW(simulateBank(fit.bank, rho, u.leftCols(100), bo), InputError);
+}
+
 }  // namespace
 }  // namespace snaprom
