@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <limits>
 #include <new>
@@ -78,6 +79,21 @@ class FloatBuffer {
   float* data_ = nullptr;
 };
 
+// Advises the 2 MB-aligned interior of a large block as transparent huge pages before its first
+// touch: on the bench machine's VM a 4 KB first-touch page fault costs ≈ 10 µs (a fresh 20000 × 30
+// block: 12 ms, a third of a 20000 × 500 fit), a 2 MB one ≈ 0.6 ms (bench/README.md).
+void adviseHugePages(Eigen::MatrixXd& M) {
+#ifdef __linux__
+  constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+  const auto b = reinterpret_cast<std::uintptr_t>(M.data());
+  const std::uintptr_t e = b + sizeof(double) * static_cast<std::uintptr_t>(M.size());
+  const std::uintptr_t bb = (b + kHuge - 1) & ~(kHuge - 1), ee = e & ~(kHuge - 1);
+  if (ee > bb) madvise(reinterpret_cast<void*>(bb), ee - bb, MADV_HUGEPAGE);  // advisory
+#else
+  (void)M;
+#endif
+}
+
 // Thin Householder QR Y = Q R (m ≥ l): LAPACK dgeqrf + dorgqr when the build has LAPACKE (blocked,
 // BLAS-3), else Eigen's HouseholderQR. R is written when non-null.
 void householderQr(const Eigen::Ref<const Eigen::MatrixXd>& Y, Eigen::MatrixXd& Q, Eigen::MatrixXd* R) {
@@ -114,13 +130,17 @@ Eigen::MatrixXd orthonormalBasis(const Eigen::Ref<const Eigen::MatrixXd>& Y) {
   return Q;
 }
 
-bool choleskyQr2(const Eigen::Ref<const Eigen::MatrixXd>& Y, Eigen::MatrixXd& Q, Eigen::MatrixXd& R) {
-  const Eigen::Index l = Y.cols();
-  if (Y.rows() < l) return false;
+namespace {
+
+// CholeskyQR2 in place: Q ← Q R⁻¹ with R = R₂ R₁. Returns 0 on success; 1 when the first pass
+// broke down (Q unchanged); 2 when the first pass lost too much orthogonality for the second to
+// repair (then Q = Q₁ = Y R₁⁻¹ and R = R₁: a basis of the same span to finish by Householder).
+int choleskyQr2InPlace(Eigen::Ref<Eigen::MatrixXd> Q, Eigen::MatrixXd& R) {
+  const Eigen::Index l = Q.cols();
+  if (Q.rows() < l) return 1;
   // Orthogonality loss of the first pass that the second still repairs to O(u): ‖Q₁ᵀQ₁ − I‖_F ≈
   // u·cond(Y)², so this admits cond(Y) up to about 3e7 (Yamamoto et al. 2015, ETNA 44, Thm. 3.2).
   constexpr double kFirstPassOrthogonality = 0.1;
-  Q = Y;
   Eigen::MatrixXd G(l, l), Rp(l, l);
   for (int pass = 0; pass < 2; ++pass) {
     G.setZero();
@@ -128,19 +148,26 @@ bool choleskyQr2(const Eigen::Ref<const Eigen::MatrixXd>& Y, Eigen::MatrixXd& Q,
     if (pass == 1) {
       Eigen::MatrixXd D = G.selfadjointView<Eigen::Lower>();
       D.diagonal().array() -= 1.0;
-      if (!(D.norm() <= kFirstPassOrthogonality)) return false;
+      if (!(D.norm() <= kFirstPassOrthogonality)) return 2;
     }
     const Eigen::LLT<Eigen::MatrixXd> llt(G);  // G = RᵀR
-    if (llt.info() != Eigen::Success) return false;
+    if (llt.info() != Eigen::Success) return pass + 1;
     Rp = llt.matrixU();
-    if (!(Rp.diagonal().array() > 0.0).all() || !Rp.allFinite()) return false;
+    if (!(Rp.diagonal().array() > 0.0).all() || !Rp.allFinite()) return pass + 1;
     Rp.triangularView<Eigen::Upper>().solveInPlace<Eigen::OnTheRight>(Q);  // Q ← Q R⁻¹ (TRSM)
     if (pass == 0)
       R = Rp;
     else
       R = Rp.triangularView<Eigen::Upper>() * R;  // Y = Q R₂ R₁
   }
-  return true;
+  return 0;
+}
+
+}  // namespace
+
+bool choleskyQr2(const Eigen::Ref<const Eigen::MatrixXd>& Y, Eigen::MatrixXd& Q, Eigen::MatrixXd& R) {
+  Q = Y;
+  return choleskyQr2InPlace(Q, R) == 0;
 }
 
 double residualNormEstimate(const LinearOperator& A, const Eigen::Ref<const Eigen::MatrixXd>& U,
@@ -194,8 +221,14 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Ref<const Eige
   auto orthonormalise = [&](Eigen::MatrixXd& Y, Eigen::MatrixXd* R) {
     const auto t0 = std::chrono::steady_clock::now();
     Eigen::MatrixXd Rw;
-    if (!(cholesky && choleskyQr2(Y, T, Rw))) householderQr(Y, T, &Rw);
-    Y.swap(T);
+    // In place (no m × l work block to allocate and first-touch); Householder when refused.
+    const int status = cholesky ? choleskyQr2InPlace(Y, Rw) : 1;
+    if (status != 0) {
+      Eigen::MatrixXd Rh;
+      householderQr(Y, T, &Rh);
+      Y.swap(T);
+      Rw = status == 2 ? Eigen::MatrixXd(Rh.triangularView<Eigen::Upper>() * Rw) : Rh;  // Y = Q₁R₁ = Q R_h R₁
+    }
     if (R) *R = std::move(Rw);
     t_orth += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
@@ -252,6 +285,7 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Ref<const Eige
   };
 
   Eigen::MatrixXd Q(m, l), Z(n, l), R;
+  adviseHugePages(Q);
   Eigen::MatrixXd Omega;
   {
     ScopedTimer t(res.timings, "sketch");
@@ -351,6 +385,8 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Ref<const Eige
       throw NumericalError("randomizedSvd: SVD of the projected matrix failed");
     res.sketch_singular_values = svd.singularValues();
     res.S = res.sketch_singular_values.head(k);
+    res.U.resize(m, k);
+    adviseHugePages(res.U);
     res.U.noalias() = Q * svd.matrixV().leftCols(k);
     res.V.noalias() = Z * svd.matrixU().leftCols(k);
   }

@@ -1,16 +1,19 @@
 #pragma once
 // Randomized truncated SVD on a matrix-free operator (Halko, Martinsson, Tropp 2011, SIAM Rev. 53:
-// Alg. 4.1 range finder with the subspace iteration of Alg. 4.4, then Alg. 5.1 direct SVD):
-//   Ω ~ N(0,1)^{n×l}, l = k + p;  Q = orth(AΩ);  q times: Q = orth(A orth(AᵀQ));
-//   B = QᵀA (via AᵀQ);  B = Ũ Σ Vᵀ;  U = Q Ũ.
-// 2q + 2 passes over the data, each a BLAS-3 product with l columns, so the same code runs on
-// in-memory, stacked multi-point and HDF5-streamed snapshot sets (linalg/linear_operator.h).
+// Alg. 4.1 range finder with the subspace iteration of Alg. 4.3/4.4, then Alg. 5.1 direct SVD):
+//   Ω ~ N(0,1)^{n×l}, l = k + p;  W = Ω;  q times: W = orth(Aᵀ(A W));
+//   Y = A W, Q = orth(Y) = Y R⁻¹;  Bᵀ = AᵀQ = (AᵀY) R⁻¹;  B = Ũ Σ Vᵀ;  U = Q Ũ.
+// 2q + 2 products with l columns, in q + 1 fused steps Y = A W, Z = AᵀY (one pass over an
+// in-memory matrix with the AVX-512 kernel of linalg/skinny_products.h, LinearOperator::applyNormal
+// for in-memory, stacked multi-point and HDF5-streamed snapshot sets, linalg/linear_operator.h).
+// Orthonormalised once per application of AᵀA while the conditioning allows it, after every
+// product otherwise (fused_power_steps below; spans are the same as Alg. 4.4's in exact arithmetic).
 // Expected error (HMT eq. 1.11 / Cor. 10.10): E‖A − UΣVᵀ‖ ≲ (1 + 4√(2 min(m,n)/(k−1)))^{1/(2q+1)} σ_{k+1}.
 // Orthonormalisation by CholeskyQR2 (Fukaya, Nakatsukasa, Yanagisawa, Yamamoto 2014: two passes of
 // R = chol(YᵀY), Y ← Y R⁻¹, all SYRK/TRSM, BLAS-3) with a Householder QR fallback when Y is too
 // ill-conditioned for it (cond(Y) ≳ u^{-1/2}); the l × l and n × l factors stay small.
 // Deterministic for a given seed, independent of the OpenMP thread count (counter-based sketch,
-// fixed order of operations).
+// fixed order of operations, fixed row chunks in the kernel).
 #include <Eigen/Dense>
 #include <cstdint>
 
