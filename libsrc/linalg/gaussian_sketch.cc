@@ -32,7 +32,10 @@ double gaussianEntry(std::uint64_t seed, std::uint64_t row, std::uint64_t col) {
 Eigen::MatrixXd gaussianMatrix(Eigen::Index rows, Eigen::Index cols, std::uint64_t seed, Eigen::Index row0,
                                Eigen::Index col0) {
   Eigen::MatrixXd M(rows, cols);
-#pragma omp parallel for schedule(static)
+  // Threads only for large blocks: a 2000 × 30 sketch takes ≈ 1 ms on one core, less than waking
+  // a busy second thread on a loaded machine (bench/README.md).
+  const bool parallel = rows * cols >= (Eigen::Index(1) << 17);
+#pragma omp parallel for schedule(static) if (parallel)
   for (Eigen::Index j = 0; j < cols; ++j)
     for (Eigen::Index i = 0; i < rows; ++i)
       M(i, j) =

@@ -12,7 +12,7 @@ namespace snaprom {
 double gaussianEntry(std::uint64_t seed, std::uint64_t row, std::uint64_t col);
 
 // rows × cols block whose entry (i, j) is gaussianEntry(seed, row0 + i, col0 + j). Filled with
-// OpenMP over columns; bit-identical for any thread count.
+// OpenMP over columns (blocks of ≥ 2^17 entries); bit-identical for any thread count.
 Eigen::MatrixXd gaussianMatrix(Eigen::Index rows, Eigen::Index cols, std::uint64_t seed,
                                Eigen::Index row0 = 0, Eigen::Index col0 = 0);
 

@@ -16,6 +16,7 @@ namespace snaprom {
 
 namespace {
 
+#ifdef SNAPROM_SKINNY_AVX512
 // Columns per panel: 4 zmm registers of 8 doubles. Wider blocks are done panel by panel.
 constexpr Eigen::Index kPanel = 32;
 // Register tile: kRows rows of Y in Y = A W, kRows columns of A in Z += Aᵀ Y, each × up to 4 zmm:
@@ -44,7 +45,6 @@ Eigen::Index chunkCount(Eigen::Index blocks, Eigen::Index n, Eigen::Index lp) {
   return std::clamp<Eigen::Index>(std::min<Eigen::Index>(blocks, 8), 1, cap);
 }
 
-#ifdef SNAPROM_SKINNY_AVX512
 #define SNAPROM_AVX512 __attribute__((target("avx512f")))
 
 // The one micro-kernel of both products: I accumulator rows of NV zmm each,
@@ -175,7 +175,9 @@ void skinnyProducts(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref
     return;
   }
   if (!skinnyProductsAvailable()) throw std::logic_error("skinnyProducts: no AVX-512F on this CPU");
-#ifdef SNAPROM_SKINNY_AVX512
+#ifndef SNAPROM_SKINNY_AVX512
+  (void)workspace;
+#else
   const Eigen::Index lp = (l + 7) / 8 * 8;  // padded width: zero columns never mix into the others
   const Eigen::Index panels = (lp + kPanel - 1) / kPanel;
   SkinnyWorkspace local;
