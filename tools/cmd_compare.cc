@@ -55,6 +55,7 @@ void addCompareOptions(CLI::App& sub, CompareArgs& a) {
                  "primary output (name or index) of the error plots; default bending/eta");
   sub.add_option("--gramian", a.gramian, "BMD Gramian source: automatic, runs, identified, model");
   sub.add_option("--grid-sizes", a.grid_sizes, "S3 grid sizes, comma-separated");
+  addTruncationOptions(sub, a.truncation_rule, a.truncation, a.truncation_offset);
 }
 
 CompareOptions compareOptionsFrom(const CompareArgs& a) {
@@ -70,6 +71,9 @@ CompareOptions compareOptionsFrom(const CompareArgs& a) {
   o.primary_output = a.output;
   o.gramians.source = gramianSourceFromString(a.gramian);
   o.grid_sizes = CompareOptions::parseOrders(a.grid_sizes);
+  o.method_options.dmdc.truncation_rule = dmdcTruncationFromString(a.truncation_rule);
+  o.method_options.dmdc.truncation = a.truncation;
+  o.method_options.dmdc.truncation_offset = a.truncation_offset;
   o.validate();
   return o;
 }

@@ -10,6 +10,7 @@
 
 #include "command.h"
 #include "core/error.h"
+#include "dmdc_cli_options.h"
 #include "gramian/dataset_gramians.h"
 #include "io/atomic_file.h"
 #include "io/dataset_file.h"
@@ -38,6 +39,8 @@ struct Args {
   bool out_of_core = false;
   long chunk_columns = 0;
   int gramian_order = 40;
+  std::string truncation_rule = "order_plus_offset";
+  int truncation = 0, truncation_offset = 10;
 };
 
 // Bytes the in-memory fit needs beyond the process's RSS: readDataset holds every run (all
@@ -149,6 +152,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("--chunk-columns", a->chunk_columns,
                  "out of core: snapshot columns per chunk (0 = from --memory-limit)")
       ->check(CLI::NonNegativeNumber);
+  addTruncationOptions(sub, a->truncation_rule, a->truncation, a->truncation_offset);
   sub.add_option("input", a->input, "dataset file (.h5)")->required();
   sub.add_option("-o,--output", a->output, "model file (.h5)")->required();
   return [a, &ctx]() {
@@ -287,6 +291,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
       DmdcOptions o;
       o.order = want.front();
       o.algebraic = algebraic;
+      o.truncation_rule = dmdcTruncationFromString(a->truncation_rule);
+      o.truncation = a->truncation;
+      o.truncation_offset = a->truncation_offset;
       if (orders.empty()) {
         bankFits.push_back(fitAdmdc(data, o));
       } else {

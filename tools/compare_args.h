@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "dmdc_cli_options.h"
 #include "studies/compare.h"
 
 namespace snaprom::cli {
@@ -17,6 +18,9 @@ struct CompareArgs {
   std::string output;
   std::string gramian = "automatic";
   std::string grid_sizes = "4,8,16";
+  // (a)DMDc truncation r̃ of Ω (rom/dmdc.h DmdcOptions).
+  std::string truncation_rule = "order_plus_offset";
+  int truncation = 0, truncation_offset = 10;
 };
 
 void addCompareOptions(CLI::App& sub, CompareArgs& a);

@@ -175,6 +175,9 @@ Prediction predict(const StudyModel& model, const Eigen::Ref<const Eigen::Matrix
   } else if (model.bank) {
     BankSimulationOptions bo;
     bo.out_of_grid = OutOfGrid::clamp;
+    // Members start from x_0 in their own POD coordinates, as the LPV path does (banks stored
+    // without bases start at their trims).
+    if (x0 && x0->size() > 0 && model.bank->nx() == x0->size()) bo.initial_state = *x0;
     auto r = simulateBank(*model.bank, rho, u, bo);
     p.y = std::move(r.y);
     p.outside_samples = r.outside_samples;

@@ -80,6 +80,22 @@ TEST_F(FitCli, AdmdcWritesABank) {
   EXPECT_THROW(readModelFile(m), FileError);  // not an LPV model
 }
 
+TEST_F(FitCli, AdmdcTruncationRuleFromTheCommandLine) {
+  // Ω = [X0; U0; U1] has 5 + 2 + 2 rows here: the default r̃ = n_z + 10 keeps all of them, a fixed
+  // r̃ = 2 cannot keep both input channels, which the fit must say (rom/dmdc.h input_share_kept).
+  const std::string m = (tmp / "a.h5").string();
+  auto r = test::runCli("fit --method admdc --order 2 '" + data + "' -o '" + m + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("keeps only"), std::string::npos) << r.err;
+  r = test::runCli("fit --method admdc --order 2 --truncation-rule fixed --truncation 2 '" + data + "' -o '" +
+                   m + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("Ω truncation r̃ = 2 keeps only"), std::string::npos) << r.err;
+  r = test::runCli("fit --method admdc --order 2 --truncation-rule fixed '" + data + "' -o '" + m + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("truncation = 0"), std::string::npos) << r.err;
+}
+
 TEST_F(FitCli, BadInputExitsTwo) {
   auto r = test::runCli("fit --method iorom '" + data + "' -o '" + (tmp / "x.h5").string() + "'");
   EXPECT_EQ(r.exit_code, 2);
