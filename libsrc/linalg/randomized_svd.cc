@@ -243,12 +243,6 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Ref<const Eige
       (dynamic_cast<const DenseOperator*>(&A) || Af) ? (l + kUnroll - 1) / kUnroll * kUnroll : l;
   Eigen::MatrixXd inM, inN, outM, outN;  // persistent padded blocks (no page faults per product)
   Eigen::MatrixXf inMf, inNf, outMf, outNf;
-  if (lp != l) {
-    inM = Eigen::MatrixXd::Zero(m, lp);
-    inN = Eigen::MatrixXd::Zero(n, lp);
-    outM.resize(m, lp);
-    outN.resize(n, lp);
-  }
   if (single) {
     inMf = Eigen::MatrixXf::Zero(m, lp);
     inNf = Eigen::MatrixXf::Zero(n, lp);
@@ -270,6 +264,10 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Ref<const Eige
     } else if (lp != l) {
       Eigen::MatrixXd& in = transpose ? inM : inN;
       Eigen::MatrixXd& out = transpose ? outN : outM;
+      if (in.cols() != lp) {  // on first use: the kernel path never needs them
+        in = Eigen::MatrixXd::Zero(X.rows(), lp);
+        out.resize(transpose ? n : m, lp);
+      }
       in.leftCols(l) = X;
       if (transpose)
         A.applyTranspose(in, out);
