@@ -52,7 +52,8 @@ struct RandomizedSvdOptions {
   // B = QᵀA stay in double, so U, Σ, V are the double Rayleigh–Ritz approximation on a range found
   // in single precision. Float round-off (≈ 6e-8 ‖A‖₂) then limits the range only below
   // σ_l ≈ single_precision_min_ratio · σ_1: when the first sketch shows σ_l/σ_1 below that, the
-  // power iterations switch back to double (warning "single_precision_off"). Default off.
+  // power iterations switch back to double (warning "single_precision_off"). Default off. Runs the
+  // per-product schedule on BLAS: slower than the double default where the AVX-512 kernel runs.
   bool single_precision_iterations = false;
   double single_precision_min_ratio = 1e-3;
   // Fused power steps (double precision): each application of AᵀA is two products with no
