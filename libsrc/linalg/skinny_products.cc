@@ -154,7 +154,10 @@ SNAPROM_AVX512 void panelDispatch(int nv, const double* A, Eigen::Index lda, Eig
 
 bool skinnyProductsAvailable() {
 #ifdef SNAPROM_SKINNY_AVX512
-  static const bool ok = __builtin_cpu_supports("avx512f");
+  static const bool ok = [] {
+    __builtin_cpu_init();  // safe also when first called from a static initialiser
+    return __builtin_cpu_supports("avx512f") != 0;
+  }();
   return ok;
 #else
   return false;
