@@ -70,7 +70,6 @@ Eigen::MatrixXd stackedTriangularFactor(const RomData& data, Eigen::Index total)
   if (groups == 1) return stack(0, np);
   std::vector<Eigen::MatrixXd> R(groups);
   {
-    internal::SerialBlas serial;
     const long G = static_cast<long>(groups);
 #pragma omp parallel for schedule(static, 1)
     for (long g = 0; g < G; ++g) {
@@ -97,6 +96,9 @@ Eigen::MatrixXd stackedTriangularFactor(const RomData& data, Eigen::Index total)
 Basis computeBasis(const RomData& data, IoromBasis kind, int r) {
   Basis b;
   const Eigen::Index nx = data.nx();
+  // Serial BLAS throughout: the groups' QRs run in parallel, and the bidiagonalization (BLAS-2) gains
+  // nothing from a second thread; no spinning OpenBLAS workers are left for the regressions.
+  internal::SerialBlas serial;
   if (kind == IoromBasis::stacked) {
     // The POD modes are the right singular vectors of the stacked X0ᵀ (N × n_x, N = Σ n_s), equally
     // of the triangular factor R of X0ᵀ = Q R (Q is never needed). R by a two-level TSQR: the points

@@ -106,12 +106,15 @@ void forEachPoint(std::size_t n, const std::function<void(std::size_t, RomResult
   std::vector<RomResult> part(n);
   std::vector<std::exception_ptr> errors(n);
   const long count = static_cast<long>(n);
+  {
+    SerialBlas serial;  // the points share the cores; threaded BLAS inside would oversubscribe them
 #pragma omp parallel for schedule(dynamic)
-  for (long j = 0; j < count; ++j) {
-    try {
-      f(static_cast<std::size_t>(j), part[j]);
-    } catch (...) {
-      errors[j] = std::current_exception();
+    for (long j = 0; j < count; ++j) {
+      try {
+        f(static_cast<std::size_t>(j), part[j]);
+      } catch (...) {
+        errors[j] = std::current_exception();
+      }
     }
   }
   auto add = [](auto& dst, const auto& src) { dst.insert(dst.end(), src.begin(), src.end()); };
