@@ -144,4 +144,26 @@ void StreamedSnapshotOperator::applyTranspose(const Eigen::Ref<const Eigen::Matr
   ++passes_;
 }
 
+void StreamedSnapshotOperator::applyTransposeNormal(const Eigen::Ref<const Eigen::MatrixXd>& Y,
+                                                    Eigen::MatrixXd& X, Eigen::MatrixXd& Z) const {
+  if (Y.rows() != rows_)
+    throw InputError("StreamedSnapshotOperator::applyTransposeNormal: Y has " + std::to_string(Y.rows()) +
+                     " rows for a " + std::to_string(rows_) + "x" + std::to_string(cols_) + " operator");
+  X.resize(cols_, Y.cols());
+  Z.setZero(rows_, Y.cols());
+  forEachChunk([&](const auto& chunk, Eigen::Index col, Eigen::Index c) {
+    auto Xc = X.middleRows(col, c);
+    Xc.noalias() = chunk.transpose() * Y;
+    Z.noalias() += chunk * Xc;
+  });
+  ++passes_;
+}
+
+SvdResult streamedRandomizedSvd(const StreamedSnapshotOperator& A, const RandomizedSvdOptions& options) {
+  const TransposedStreamedOperator At(A);
+  SvdResult res = randomizedSvd(At, options);  // Aᵀ = U' Σ V'ᵀ  ⇒  A = V' Σ U'ᵀ
+  res.U.swap(res.V);
+  return res;
+}
+
 }  // namespace snaprom

@@ -12,6 +12,7 @@
 #include "core/snapshot_set.h"
 #include "io/dataset_reader.h"
 #include "linalg/linear_operator.h"
+#include "linalg/randomized_svd.h"
 
 namespace snaprom {
 
@@ -53,6 +54,12 @@ class StreamedSnapshotOperator final : public LinearOperator {
   void apply(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::Ref<Eigen::MatrixXd> Y) const override;
   void applyTranspose(const Eigen::Ref<const Eigen::MatrixXd>& Y,
                       Eigen::Ref<Eigen::MatrixXd> X) const override;
+  // X = Aᵀ Y and Z = A X in one pass (one read of every column): per chunk c in file order
+  // X_c = A_cᵀ Y, then Z += A_c X_c. The order of a power step that column chunks fuse (Y = A W
+  // needs every chunk before AᵀY can start); used by TransposedStreamedOperator::applyNormal.
+  // Counts one pass. X and Z are resized.
+  void applyTransposeNormal(const Eigen::Ref<const Eigen::MatrixXd>& Y, Eigen::MatrixXd& X,
+                            Eigen::MatrixXd& Z) const;
 
   const std::vector<StreamedBlock>& blocks() const { return blocks_; }
   // First column of each block, plus the total at the end.
@@ -77,5 +84,37 @@ class StreamedSnapshotOperator final : public LinearOperator {
   Eigen::Index rows_ = 0, cols_ = 0;
   mutable long samples_read_ = 0;
 };
+
+// The view Aᵀ of a streamed snapshot matrix A (rows and columns swapped; not owned). Its
+// applyNormal(W, Y, Z) — Y = AᵀW, Z = A Y, the fused power step of linalg/randomized_svd.h — is one
+// pass over the file (applyTransposeNormal) instead of the two of A's own step. passes() are A's.
+class TransposedStreamedOperator final : public LinearOperator {
+ public:
+  explicit TransposedStreamedOperator(const StreamedSnapshotOperator& A) : A_(A) {}
+  Eigen::Index rows() const override { return A_.cols(); }
+  Eigen::Index cols() const override { return A_.rows(); }
+  void apply(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::Ref<Eigen::MatrixXd> Y) const override {
+    A_.applyTranspose(X, Y);
+  }
+  void applyTranspose(const Eigen::Ref<const Eigen::MatrixXd>& Y,
+                      Eigen::Ref<Eigen::MatrixXd> X) const override {
+    A_.apply(Y, X);
+  }
+  void applyNormal(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& Y,
+                   Eigen::MatrixXd& Z) const override {
+    A_.applyTransposeNormal(X, Y, Z);
+  }
+  long passes() const override { return A_.passes(); }
+
+ private:
+  const StreamedSnapshotOperator& A_;
+};
+
+// Randomized SVD of a streamed snapshot matrix A (n_x × N) computed as that of Aᵀ
+// (TransposedStreamedOperator), U and V swapped back: the sketch spans the row space, range of
+// Aᵀ(AAᵀ)^q Ω with Ω n_x × l, so the q + 1 fused steps read the file q + 1 times instead of
+// 2q + 2 (same 2q + 2 products, same HMT 2011 eq. (1.11) error bound with exponent 1/(2q + 1);
+// when the snapshot rank ≤ l both are exact to round-off). `passes` of the result are A's reads.
+SvdResult streamedRandomizedSvd(const StreamedSnapshotOperator& A, const RandomizedSvdOptions& options);
 
 }  // namespace snaprom

@@ -133,7 +133,7 @@ RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
       if (rg > std::min(nx, pairs[j]))
         throw InputError(what + ": identified-model Gramian order r_g = " + std::to_string(rg) +
                          " exceeds min(n_x, pairs) = " + std::to_string(std::min(nx, pairs[j])));
-      SvdResult svd = randomizedSvd(X0, ro);  // POD of X0_j (gramian/model_gramian.h)
+      SvdResult svd = streamedRandomizedSvd(X0, ro);  // POD of X0_j (gramian/model_gramian.h), q + 1 reads
       const Eigen::VectorXd& s = svd.sketch_singular_values;
       const double tol = static_cast<double>(std::max(nx, pairs[j])) * 2.2e-16 * s(0);
       int numrank = 0;

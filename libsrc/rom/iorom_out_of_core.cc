@@ -94,7 +94,7 @@ RomSweep fitIoromOutOfCore(const DatasetReader& reader, const IoromOptions& opti
   SvdResult svd;
   {
     ScopedTimer t(sweep.timings, "pod_basis");
-    svd = randomizedSvd(X0, ro);
+    svd = streamedRandomizedSvd(X0, ro);  // q + 1 reads of X0 (io/streamed_operator.h)
   }
   sweep.warnings.insert(sweep.warnings.end(), svd.warnings.begin(), svd.warnings.end());
   const Eigen::VectorXd& s = svd.sketch_singular_values;

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "io/dataset_file.h"
+#include "linalg/randomized_svd.h"
 #include "support/test_support.h"
 
 namespace snaprom {
@@ -75,6 +76,22 @@ struct Fixture {
 // Summation order differs from the in-memory product only by chunking: relative errors of a few
 // ulps times sqrt(#terms) ≈ 1e-15; 1e-12 leaves room for BLAS kernels.
 constexpr double kTol = 1e-12;
+
+SnapshotOptions stateTrim(TrimSource ts) {
+  SnapshotOptions o;
+  o.state_trim = ts;
+  o.input_trim = o.output_trim = TrimSource::zero;
+  return o;
+}
+
+// X0 of the training runs of every point, `chunk` columns at a time.
+StreamedSnapshotOperator streamedX0(const DatasetReader& reader, const SnapshotOptions& o,
+                                    Eigen::Index chunk) {
+  StreamedOperatorOptions so;
+  so.chunk_columns = chunk;
+  return StreamedSnapshotOperator(
+      reader, StreamedSnapshotOperator::blocksFor(reader, {}, o, {RunRole::training}, so), so);
+}
 
 void checkProducts(const LinearOperator& op, const Eigen::MatrixXd& X0, std::mt19937_64& g) {
   ASSERT_EQ(op.rows(), X0.rows());
@@ -147,6 +164,76 @@ TEST(StreamedOperator, MemoryIsBoundedByTheChunkNotTheRun) {
   Eigen::MatrixXd X = Eigen::MatrixXd::Ones(op.cols(), 1), Y(op.rows(), 1);
   op.apply(X, Y);
   EXPECT_EQ(op.samplesRead(), op.cols());
+}
+
+// The transposed view's fused step Y = AᵀW, Z = A Y is one read of the file (applyTransposeNormal)
+// and equals the two separate products (two reads) to round-off: the same chunk products in the
+// same order, only Z is accumulated while the chunk is in memory (kTol as above).
+TEST(StreamedOperator, TransposedViewFusesTheNormalStepInOnePass) {
+  Fixture f;
+  const DatasetReader reader(f.path);
+  std::mt19937_64 g(13);
+  const SnapshotOptions o = stateTrim(TrimSource::mean);
+  for (Eigen::Index chunk : {1, 7, 1000}) {
+    SCOPED_TRACE("chunk " + std::to_string(chunk));
+    const StreamedSnapshotOperator op = streamedX0(reader, o, chunk);
+    const Eigen::MatrixXd X0 = f.stackedX0(o);
+    const TransposedStreamedOperator At(op);
+    checkProducts(At, X0.transpose(), g);  // apply / applyTranspose: 2 reads
+    EXPECT_EQ(At.passes(), 2);
+    const Eigen::MatrixXd W = gauss(X0.rows(), 6, g);
+    Eigen::MatrixXd Y, Z;
+    const long samples0 = op.samplesRead();
+    At.applyNormal(W, Y, Z);
+    EXPECT_EQ(At.passes(), 3);  // one pass
+    EXPECT_EQ(op.samplesRead() - samples0, op.cols());
+    Eigen::MatrixXd Y2(op.cols(), 6), Z2(op.rows(), 6);
+    op.applyTranspose(W, Y2);
+    op.apply(Y2, Z2);
+    EXPECT_EQ(At.passes(), 5);  // the LinearOperator default: two passes
+    EXPECT_TRUE(test::matricesNear(Y, Y2, kTol, "fused Y vs applyTranspose"));
+    EXPECT_TRUE(test::matricesNear(Z, Z2, kTol, "fused Z vs apply"));
+    EXPECT_TRUE(test::matricesNear(Z, X0 * (X0.transpose() * W), kTol, "fused Z vs in-memory X0 X0^T W"));
+    std::printf("chunk %ld: fused vs two-call step: |dY|/|Y| %.2e, |dZ|/|Z| %.2e\n", static_cast<long>(chunk),
+                (Y - Y2).norm() / Y2.norm(), (Z - Z2).norm() / Z2.norm());
+  }
+}
+
+// streamedRandomizedSvd (randomized SVD of the transposed view, U and V swapped back) reads the
+// file q + 1 times instead of the 2q + 2 of randomizedSvd on A, and both equal the exact SVD when
+// the sketch spans the whole range (l = n_x = 40 here): singular values to round-off relative to
+// σ_1 (kTol), same rank-k approximation.
+TEST(StreamedOperator, RandomizedSvdOfTheTransposeReadsOncePerPowerStep) {
+  Fixture f;
+  const DatasetReader reader(f.path);
+  const SnapshotOptions o = stateTrim(TrimSource::file);
+  const StreamedSnapshotOperator op = streamedX0(reader, o, 11);
+  const Eigen::MatrixXd X0 = f.stackedX0(o);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> exact(X0, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  RandomizedSvdOptions ro;
+  ro.rank = 30;
+  ro.oversampling = 10;
+  ro.power_iterations = 2;
+  const long p0 = op.passes();
+  const SvdResult two = randomizedSvd(op, ro);
+  const long p1 = op.passes();
+  const SvdResult one = streamedRandomizedSvd(op, ro);
+  const long p2 = op.passes();
+  EXPECT_EQ(p1 - p0, 2 * ro.power_iterations + 2);
+  EXPECT_EQ(p2 - p1, ro.power_iterations + 1);
+  EXPECT_EQ(one.passes, ro.power_iterations + 1);
+  ASSERT_EQ(one.U.rows(), X0.rows());
+  ASSERT_EQ(one.V.rows(), X0.cols());
+  const Eigen::Index k = ro.rank;
+  const Eigen::MatrixXd best = exact.matrixU().leftCols(k) * exact.singularValues().head(k).asDiagonal() *
+                               exact.matrixV().leftCols(k).transpose();
+  for (const SvdResult* r : {&two, &one}) {
+    EXPECT_TRUE(test::matricesNear(r->S, exact.singularValues().head(k), kTol, "singular values"));
+    EXPECT_TRUE(
+        test::matricesNear(r->U * r->S.asDiagonal() * r->V.transpose(), best, kTol, "rank-k product"));
+    EXPECT_LT((r->U.transpose() * r->U - Eigen::MatrixXd::Identity(k, k)).norm(), 1e-13);
+    EXPECT_LT((r->V.transpose() * r->V - Eigen::MatrixXd::Identity(k, k)).norm(), 1e-13);
+  }
 }
 
 TEST(StreamedOperator, BadInputs) {

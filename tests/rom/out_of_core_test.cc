@@ -132,21 +132,31 @@ TEST(OutOfCore, IoromEqualsInMemory) {
   IoromOptions o;
   const std::vector<int> orders{4, 6, 8};
   const RomSweep mem = fitIoromSweep(f.inMemory(), o, orders);
-  OutOfCoreReport rep;
-  const RomSweep ooc = fitIoromOutOfCore(DatasetReader(f.path), o, orders, f.ooc(), &rep);
-  ASSERT_EQ(ooc.fits.size(), orders.size());
-  for (std::size_t i = 0; i < orders.size(); ++i) {
-    const double d = invariantDifference(ooc.fits[i].model, mem.fits[i].model, false);
-    std::printf("iorom n_z = %d: out-of-core vs in-memory %.2e\n", orders[i], d);
-    EXPECT_LT(d, kAgree) << "n_z = " << orders[i];
-    EXPECT_EQ(ooc.fits[i].result.spectral_radius.size(), 3u);
-  }
-  // q = 2 power iterations: 2q + 2 passes over X0, one over X1; every column read once per pass.
   const Eigen::Index N = (120 + 143) * 3 - 2 * 3 + 2 * (0 + 5 + 10);
-  EXPECT_EQ(rep.passes, 7);
-  EXPECT_EQ(rep.samples_read, 7 * N);
-  EXPECT_EQ(rep.chunk_columns, 37);
-  std::printf("%s\n", rep.summary().c_str());
+  // Reads of X0 by the randomized SVD of X0ᵀ (io/streamed_operator.h, q = 2): with p = 0 the
+  // sketch (l = 8) has the rank of X0 and the q + 1 fused steps Y = X0ᵀW, Z = X0 Y read the file
+  // once each (2q + 2 reads on X0 itself); with p = 10 (l = 18 > rank 8) Z is singular, so
+  // randomizedSvd stops fusing after the first step (power_steps_unfused): 1 + 2 + 1 reads, + 1 for
+  // Bᵀ. Plus one pass over X1; every column read once per pass.
+  for (const auto& [oversampling, passes] : {std::pair<Eigen::Index, long>{0, 4}, {10, 6}}) {
+    SCOPED_TRACE("oversampling " + std::to_string(oversampling));
+    OutOfCoreReport rep;
+    OutOfCoreOptions oo = f.ooc();
+    oo.oversampling = oversampling;
+    const RomSweep ooc = fitIoromOutOfCore(DatasetReader(f.path), o, orders, oo, &rep);
+    ASSERT_EQ(ooc.fits.size(), orders.size());
+    for (std::size_t i = 0; i < orders.size(); ++i) {
+      const double d = invariantDifference(ooc.fits[i].model, mem.fits[i].model, false);
+      std::printf("iorom n_z = %d, p = %ld: out-of-core vs in-memory %.2e\n", orders[i],
+                  static_cast<long>(oversampling), d);
+      EXPECT_LT(d, kAgree) << "n_z = " << orders[i];
+      EXPECT_EQ(ooc.fits[i].result.spectral_radius.size(), 3u);
+    }
+    EXPECT_EQ(rep.passes, passes);
+    EXPECT_EQ(rep.samples_read, passes * N);
+    EXPECT_EQ(rep.chunk_columns, 37);
+    std::printf("%s\n", rep.summary().c_str());
+  }
 }
 
 TEST(OutOfCore, BmdEqualsInMemory) {
@@ -172,7 +182,9 @@ TEST(OutOfCore, BmdEqualsInMemory) {
       for (const auto& lm : ooc.fits[i].model.points)
         EXPECT_LT(lm.diagnostics.at("biorthogonality_error"), 1e-12);
     }
-    EXPECT_EQ(rep.passes, 7);  // per point 2q + 2 + 1, each over 1/3 of the data
+    // Per point (each 1/3 of the data): r_g + p = 18 > rank 8, so 5 reads of X0_j as in the IOROM
+    // test with p = 10, + 1 of X1_j.
+    EXPECT_EQ(rep.passes, 6);
   }
 }
 
