@@ -1,5 +1,7 @@
 #include "io/streamed_operator.h"
 
+#include <algorithm>
+
 #include "core/error.h"
 
 namespace snaprom {
@@ -156,6 +158,35 @@ void StreamedSnapshotOperator::applyTransposeNormal(const Eigen::Ref<const Eigen
     Xc.noalias() = chunk.transpose() * Y;
     Z.noalias() += chunk * Xc;
   });
+  ++passes_;
+}
+
+void StreamedSnapshotOperator::applyTransposePairs(const Eigen::Ref<const Eigen::MatrixXd>& U,
+                                                   Eigen::MatrixXd& X0tU, Eigen::MatrixXd& X1tU) const {
+  if (options_.successor)
+    throw InputError(
+        "StreamedSnapshotOperator::applyTransposePairs: needs the X0 operator (successor = false)");
+  if (U.rows() != rows_)
+    throw InputError("StreamedSnapshotOperator::applyTransposePairs: U has " + std::to_string(U.rows()) +
+                     " rows for a " + std::to_string(rows_) + "x" + std::to_string(cols_) + " operator");
+  X0tU.resize(cols_, U.cols());
+  X1tU.resize(cols_, U.cols());
+  const Eigen::Index pairs = std::max<Eigen::Index>(options_.chunk_columns - 1, 1);
+  Eigen::MatrixXd buf(rows_, pairs + 1), P(pairs + 1, U.cols());
+  for (const Segment& s : segments_) {
+    const Eigen::VectorXd& xbar = blocks_[s.block].xbar;
+    for (Eigen::Index k = 0; k < s.count; k += pairs) {
+      const Eigen::Index c = std::min(pairs, s.count - k);
+      auto chunk = buf.leftCols(c + 1);
+      reader_.readSamples(*s.run, 'x', s.first_sample + k, c + 1, chunk);
+      chunk.colwise() -= xbar;
+      samples_read_ += c + 1;
+      auto Pc = P.topRows(c + 1);
+      Pc.noalias() = chunk.transpose() * U;
+      X0tU.middleRows(s.col + k, c) = Pc.topRows(c);
+      X1tU.middleRows(s.col + k, c) = Pc.bottomRows(c);
+    }
+  }
   ++passes_;
 }
 

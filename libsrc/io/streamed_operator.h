@@ -61,6 +61,14 @@ class StreamedSnapshotOperator final : public LinearOperator {
   void applyTransposeNormal(const Eigen::Ref<const Eigen::MatrixXd>& Y, Eigen::MatrixXd& X,
                             Eigen::MatrixXd& Z) const;
 
+  // X0ᵀU and X1ᵀU of the same pairs (seed 003 eq. (3)) in one read of every run: X1 column k is
+  // X0 column k + 1 within a run, so per chunk of pairs the c + 1 samples x_k … x_{k+c} − x̄ are
+  // read once and one product gives both (chunks of chunk_columns − 1 pairs, at least 1: the
+  // buffer stays within chunk_columns columns, 2 when chunk_columns = 1). This operator must be
+  // the X0 one (successor false: InputError otherwise). Counts one pass. Results are resized.
+  void applyTransposePairs(const Eigen::Ref<const Eigen::MatrixXd>& U, Eigen::MatrixXd& X0tU,
+                           Eigen::MatrixXd& X1tU) const;
+
   const std::vector<StreamedBlock>& blocks() const { return blocks_; }
   // First column of each block, plus the total at the end.
   const std::vector<Eigen::Index>& blockOffsets() const { return block_offsets_; }
@@ -115,6 +123,8 @@ class TransposedStreamedOperator final : public LinearOperator {
 // Aᵀ(AAᵀ)^q Ω with Ω n_x × l, so the q + 1 fused steps read the file q + 1 times instead of
 // 2q + 2 (same 2q + 2 products, same HMT 2011 eq. (1.11) error bound with exponent 1/(2q + 1);
 // when the snapshot rank ≤ l both are exact to round-off). `passes` of the result are A's reads.
+// The approximation is A Q Qᵀ = U Σ Vᵀ with Q spanning the sketched row space, so Uᵀ A = Σ Vᵀ
+// holds only where the sketch is exact: projections Uᵀ X0 need a pass (applyTransposePairs).
 SvdResult streamedRandomizedSvd(const StreamedSnapshotOperator& A, const RandomizedSvdOptions& options);
 
 }  // namespace snaprom

@@ -126,10 +126,7 @@ RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
     ScopedTimer t(sweep.timings, "identified_gramians");
     for (std::size_t j = 0; j < ng; ++j) {
       const std::string what = "points/" + info.points[j].id;
-      so.successor = false;
       const StreamedSnapshotOperator X0(reader, {sp.blocks[j]}, so);
-      so.successor = true;
-      const StreamedSnapshotOperator X1(reader, {sp.blocks[j]}, so);
       if (rg > std::min(nx, pairs[j]))
         throw InputError(what + ": identified-model Gramian order r_g = " + std::to_string(rg) +
                          " exceeds min(n_x, pairs) = " + std::to_string(std::min(nx, pairs[j])));
@@ -144,10 +141,10 @@ RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
                          std::to_string(nx) + " x " + std::to_string(pairs[j]) + ", randomized sketch of " +
                          std::to_string(s.size()) + " columns)");
       PointData& p = pd[j];
-      p.Z0 = svd.S.asDiagonal() * svd.V.transpose();  // Q_jᵀX0_j = Σ Vᵀ
       svd.V.resize(0, 0);
-      Eigen::MatrixXd Z1t(pairs[j], rg);
-      X1.applyTranspose(svd.U, Z1t);
+      Eigen::MatrixXd Z0t, Z1t;
+      X0.applyTransposePairs(svd.U, Z0t, Z1t);  // Q_jᵀX0_j, Q_jᵀX1_j in one read
+      p.Z0 = Z0t.transpose();
       p.Z1 = Z1t.transpose();
       p.Qxbar = svd.U.transpose() * sp.blocks[j].xbar;
       p.g = gramianFactorsFromProjectedData(p.Z0, p.Z1, sets[j], go, what);
@@ -162,7 +159,7 @@ RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
                           std::numeric_limits<double>::epsilon() * (p.s.size() ? p.s(0) : 0.0);
       while (p.rank < p.s.size() && p.s(p.rank) > htol) ++p.rank;
       store.put(j, svd.U);
-      rep.samples_read += X0.samplesRead() + X1.samplesRead();
+      rep.samples_read += X0.samplesRead();
       rep.sketch_singular_values.push_back(s);
     }
   }

@@ -1,5 +1,5 @@
-// Out-of-core IOROM (rom/out_of_core.h): randomized SVD of the streamed stacked X0, projections
-// QᵀX0 = ΣVᵀ and QᵀX1 (one pass), regressions of seed 003 eq. (21) per point.
+// Out-of-core IOROM (rom/out_of_core.h): randomized SVD of the streamed stacked X0 (q + 1 reads),
+// projections QᵀX0 and QᵀX1 (one read), regressions of seed 003 eq. (21) per point.
 #include <algorithm>
 #include <limits>
 #include <numeric>
@@ -83,8 +83,6 @@ RomSweep fitIoromOutOfCore(const DatasetReader& reader, const IoromOptions& opti
   StreamedOperatorOptions so;
   so.chunk_columns = rep.chunk_columns;
   const StreamedSnapshotOperator X0(reader, sp.blocks, so);
-  so.successor = true;
-  const StreamedSnapshotOperator X1(reader, sp.blocks, so);
 
   RandomizedSvdOptions ro;
   ro.rank = k;
@@ -108,17 +106,19 @@ RomSweep fitIoromOutOfCore(const DatasetReader& reader, const IoromOptions& opti
   Eigen::MatrixXd Z0, Z1;
   {
     ScopedTimer t(sweep.timings, "projection");
-    Z0 = svd.S.asDiagonal() * svd.V.transpose();  // QᵀX0 = Σ Vᵀ (no pass)
     svd.V.resize(0, 0);
-    Eigen::MatrixXd Z1t(N, k);
-    X1.applyTranspose(svd.U, Z1t);  // X1ᵀQ, one pass
+    // QᵀX0 and QᵀX1 in one pass (the SVD of X0ᵀ gives X0 P = UΣVᵀ, not QᵀX0 = ΣVᵀ unless the
+    // sketch is exact; io/streamed_operator.h).
+    Eigen::MatrixXd Z0t, Z1t;
+    X0.applyTransposePairs(svd.U, Z0t, Z1t);
+    Z0 = Z0t.transpose();
     Z1 = Z1t.transpose();
   }
   const Grid grid = internal::gridOf(reader);
   for (int nz : orders)
     sweep.fits.push_back(
         internal::ioromFromProjections(grid, sp.sets, offsets, svd.U, Z0, Z1, s, options, nz));
-  rep.samples_read = X0.samplesRead() + X1.samplesRead();
+  rep.samples_read = X0.samplesRead();
   rep.passes = rep.samples_read / N;
   rep.sketch_singular_values.push_back(s);
   rep.peak_rss_bytes = peakRssBytes();

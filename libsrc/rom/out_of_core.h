@@ -3,10 +3,11 @@
 // are read in chunks of columns (io/streamed_operator.h) by every pass, so memory is bounded by the
 // randomized-SVD sketch, the chunk and the n_x × n_z results, not by n_x · n_s · n_g.
 //   IOROM (seed 003 eqs. (9)–(13), (21)): Q from the randomized SVD (HMT 2011) of the stacked X0
-//     operator; QᵀX0 = Σ Vᵀ from the same SVD (U_kᵀA = Σ_k V_kᵀ holds exactly for the projected
-//     B = QᵀA), QᵀX1 from one more pass; the regressions as in rom/iorom.h.
+//     operator, computed on X0ᵀ so that each power step is one read of the file (q + 1 reads,
+//     io/streamed_operator.h streamedRandomizedSvd); QᵀX0 and QᵀX1 from one more read
+//     (applyTransposePairs); the regressions as in rom/iorom.h.
 //   BMD (seed 003 Algorithm 1) with the identified-model Gramians of gramian/model_gramian.h: per
-//     point a randomized SVD of X0_j gives Q_j (r_g columns) and Q_jᵀX0_j, Q_jᵀX1_j; the Gramian
+//     point a randomized SVD of X0_j gives Q_j (r_g columns), one more read Q_jᵀX0_j, Q_jᵀX1_j; the Gramian
 //     factors stay in the r_g coordinates (L_c = Q_j L_c,r), so H_j = L_c,rᵀ L_o,r, the blocks
 //     Q_j sv(L_c,r Ũ), W_j = Q_j L_o,r Q R⁻ᵀ and W_jᵀX_j = (L_o,r Q R⁻ᵀ)ᵀ Q_jᵀX_j need no further
 //     pass over the data. Q_j are kept in a temporary file between the two stages.

@@ -236,6 +236,35 @@ TEST(StreamedOperator, RandomizedSvdOfTheTransposeReadsOncePerPowerStep) {
   }
 }
 
+// X0ᵀU and X1ᵀU of the same pairs from one read of every run (applyTransposePairs) equal the
+// in-memory products (kTol), with skip > 0 and chunk sizes 1 (2-column buffer) … larger than a run.
+TEST(StreamedOperator, ProjectionsOfX0AndX1InOneRead) {
+  Fixture f;
+  const DatasetReader reader(f.path);
+  std::mt19937_64 g(14);
+  SnapshotOptions o = stateTrim(TrimSource::mean);
+  o.skip = 2;
+  const Eigen::MatrixXd X0 = f.stackedX0(o), X1 = f.stackedX0(o, true);
+  const Eigen::MatrixXd U = gauss(X0.rows(), 3, g);
+  for (Eigen::Index chunk : {1, 2, 8, 1000}) {
+    SCOPED_TRACE("chunk " + std::to_string(chunk));
+    const StreamedSnapshotOperator op = streamedX0(reader, o, chunk);
+    Eigen::MatrixXd A, B;
+    op.applyTransposePairs(U, A, B);
+    EXPECT_EQ(op.passes(), 1);
+    EXPECT_GE(op.samplesRead(), op.cols());
+    EXPECT_LE(op.samplesRead(), 2 * op.cols());
+    EXPECT_TRUE(test::matricesNear(A, X0.transpose() * U, kTol, "X0^T U"));
+    EXPECT_TRUE(test::matricesNear(B, X1.transpose() * U, kTol, "X1^T U"));
+  }
+  StreamedOperatorOptions so;
+  so.successor = true;
+  const StreamedSnapshotOperator x1(reader, StreamedSnapshotOperator::blocksFor(reader, {}, o), so);
+  Eigen::MatrixXd A, B;
+  EXPECT_THROW(x1.applyTransposePairs(U, A, B), InputError);
+  EXPECT_THROW(streamedX0(reader, o, 8).applyTransposePairs(U.topRows(5), A, B), InputError);
+}
+
 TEST(StreamedOperator, BadInputs) {
   Fixture f;
   const DatasetReader reader(f.path);

@@ -137,8 +137,15 @@ TEST(OutOfCore, IoromEqualsInMemory) {
   // sketch (l = 8) has the rank of X0 and the q + 1 fused steps Y = X0ᵀW, Z = X0 Y read the file
   // once each (2q + 2 reads on X0 itself); with p = 10 (l = 18 > rank 8) Z is singular, so
   // randomizedSvd stops fusing after the first step (power_steps_unfused): 1 + 2 + 1 reads, + 1 for
-  // Bᵀ. Plus one pass over X1; every column read once per pass.
-  for (const auto& [oversampling, passes] : {std::pair<Eigen::Index, long>{0, 4}, {10, 6}}) {
+  // Bᵀ. Plus one pass for QᵀX0 and QᵀX1 together, which reads the c + 1 samples of every chunk of
+  // c = 36 pairs (chunks of 37 columns).
+  Eigen::Index projection_reads = 0;
+  for (int j = 0; j < 3; ++j)
+    for (int r = 0; r < 2; ++r) {
+      const Eigen::Index np = 119 + 23 * r + 5 * j;
+      projection_reads += np + (np + 35) / 36;
+    }
+  for (const auto& [oversampling, svd_passes] : {std::pair<Eigen::Index, long>{0, 3}, {10, 5}}) {
     SCOPED_TRACE("oversampling " + std::to_string(oversampling));
     OutOfCoreReport rep;
     OutOfCoreOptions oo = f.ooc();
@@ -152,10 +159,37 @@ TEST(OutOfCore, IoromEqualsInMemory) {
       EXPECT_LT(d, kAgree) << "n_z = " << orders[i];
       EXPECT_EQ(ooc.fits[i].result.spectral_radius.size(), 3u);
     }
-    EXPECT_EQ(rep.passes, passes);
-    EXPECT_EQ(rep.samples_read, passes * N);
+    EXPECT_EQ(rep.passes, svd_passes + 1);
+    EXPECT_EQ(rep.samples_read, svd_passes * N + projection_reads);
     EXPECT_EQ(rep.chunk_columns, 37);
     std::printf("%s\n", rep.summary().c_str());
+  }
+}
+
+// With a sketch smaller than the rank (l = 4 < 8) the randomized basis Q is not X0's POD basis, but
+// the fit must still be the regression of seed 003 eq. (21) on the projected data QᵀX0_j, QᵀX1_j
+// (not on the SVD's Σ Vᵀ, which equals QᵀX0 only for an exact sketch): the in-memory regression
+// with the out-of-core model's Q gives the same local models. Same projections up to chunked
+// summation order, through regressions of condition ≲ 1e3: kAgree.
+TEST(OutOfCore, IoromRegressesOnTheProjectedData) {
+  Fixture f;
+  IoromOptions o;
+  OutOfCoreOptions oo = f.ooc();
+  oo.oversampling = 0;
+  const RomSweep ooc = fitIoromOutOfCore(DatasetReader(f.path), o, {4}, oo);
+  const LpvModel& m = ooc.fits[0].model;
+  const RomData data = f.inMemory();
+  ASSERT_EQ(m.points.size(), data.points.size());
+  for (std::size_t j = 0; j < data.points.size(); ++j) {
+    const SnapshotSet& s = data.points[j];
+    RomResult part;
+    const LocalModel ref = internal::regressLocalModel(m.V.transpose() * s.X0, m.V.transpose() * s.X1, s,
+                                                       o.algebraic, o.regression_rtol, "P", part);
+    const LocalModel& lm = m.points[j];
+    EXPECT_TRUE(test::matricesNear(lm.F, ref.F, kAgree, "F"));
+    EXPECT_TRUE(test::matricesNear(lm.G, ref.G, kAgree, "G"));
+    EXPECT_TRUE(test::matricesNear(lm.H, ref.H, kAgree, "H"));
+    EXPECT_TRUE(test::matricesNear(lm.D, ref.D, kAgree, "D"));
   }
 }
 
@@ -183,7 +217,7 @@ TEST(OutOfCore, BmdEqualsInMemory) {
         EXPECT_LT(lm.diagnostics.at("biorthogonality_error"), 1e-12);
     }
     // Per point (each 1/3 of the data): r_g + p = 18 > rank 8, so 5 reads of X0_j as in the IOROM
-    // test with p = 10, + 1 of X1_j.
+    // test with p = 10, + 1 for Q_jᵀX0_j and Q_jᵀX1_j.
     EXPECT_EQ(rep.passes, 6);
   }
 }
