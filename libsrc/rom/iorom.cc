@@ -2,6 +2,7 @@
 
 #include <Eigen/QR>
 #include <algorithm>
+#include <exception>
 #include <limits>
 #include <sstream>
 #include <vector>
@@ -69,6 +70,7 @@ Eigen::MatrixXd stackedTriangularFactor(const RomData& data, Eigen::Index total)
   };
   if (groups == 1) return stack(0, np);
   std::vector<Eigen::MatrixXd> R(groups);
+  std::vector<std::exception_ptr> errors(groups);
   {
     const long G = static_cast<long>(groups);
 #pragma omp parallel for schedule(static, 1)
@@ -77,11 +79,17 @@ Eigen::MatrixXd stackedTriangularFactor(const RomData& data, Eigen::Index total)
         R[g].resize(0, nx);
         continue;
       }
-      Eigen::HouseholderQR<Eigen::MatrixXd> qr(stack(first[g], first[g + 1]));
-      const Eigen::Index k = std::min(qr.rows(), nx);
-      R[g] = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
+      try {
+        Eigen::HouseholderQR<Eigen::MatrixXd> qr(stack(first[g], first[g + 1]));
+        const Eigen::Index k = std::min(qr.rows(), nx);
+        R[g] = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
+      } catch (...) {  // std::bad_alloc: carried out of the parallel region
+        errors[g] = std::current_exception();
+      }
     }
   }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
   Eigen::Index rows = 0;
   for (const auto& Rg : R) rows += Rg.rows();
   Eigen::MatrixXd S(rows, nx);
