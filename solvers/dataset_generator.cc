@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/serial_blas.h"
 #include "signals/chirp.h"
 #include "signals/impulse_sequence.h"
 #include "signals/prbs.h"
@@ -23,43 +24,8 @@
 #include "signals/sine.h"
 #include "solvers/frozen_plant.h"
 
-#if defined(__GNUC__) && !defined(_WIN32)
-// OpenBLAS's thread control (weak: null when OpenBLAS is not linked, e.g. SNAPROM_USE_BLAS=OFF).
-extern "C" {
-void openblas_set_num_threads(int) __attribute__((weak));
-int openblas_get_num_threads(void) __attribute__((weak));
-}
-#define SNAPROM_OPENBLAS_THREADS 1
-#endif
-
 namespace snaprom {
 namespace {
-
-// One OpenBLAS thread while the OpenMP loop over speeds runs, restored on scope exit. Pthread
-// OpenBLAS workers spin (sched_yield) after each call and only compete with the OpenMP workers
-// here (measured: 0.3 s user + 0.2 s system of ~3.9 s CPU for the default set); one thread also
-// makes the small GEMMs (POD directions) independent of OpenBLAS's own threading.
-class SerialBlasScope {
- public:
-  SerialBlasScope() {
-#ifdef SNAPROM_OPENBLAS_THREADS
-    if (openblas_set_num_threads && openblas_get_num_threads) {
-      saved_ = openblas_get_num_threads();
-      if (saved_ > 1) openblas_set_num_threads(1);
-    }
-#endif
-  }
-  ~SerialBlasScope() {
-#ifdef SNAPROM_OPENBLAS_THREADS
-    if (saved_ > 1) openblas_set_num_threads(saved_);
-#endif
-  }
-  SerialBlasScope(const SerialBlasScope&) = delete;
-  SerialBlasScope& operator=(const SerialBlasScope&) = delete;
-
- private:
-  int saved_ = 0;
-};
 
 std::string num(double v) {
   std::ostringstream s;
@@ -433,7 +399,10 @@ std::string DatasetGeneratorResult::summary() const {
 
 DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const Progress& progress) {
   opt.validate();
-  const SerialBlasScope serial_blas;
+  // One OpenBLAS thread while the OpenMP loop over speeds runs: its workers would only spin against
+  // the OpenMP workers (measured 0.3 s user + 0.2 s system of ~3.9 s CPU for the default set), and
+  // the small GEMMs (POD directions) become independent of OpenBLAS's own threading.
+  const SerialBlas serial_blas;
   DatasetGeneratorResult res;
   const auto t0 = std::chrono::steady_clock::now();
   const PlantFamily fam = family(opt);
@@ -743,7 +712,7 @@ void addLinearModels(Dataset& d, const Progress& progress) {
     throw InputError(std::string("dataset attribute generator_options is not valid JSON: ") + e.what());
   }
   const int n = static_cast<int>(d.points.size());
-  const SerialBlasScope serial_blas;
+  const SerialBlas serial_blas;  // as above
   std::vector<std::string> errors(static_cast<std::size_t>(n));
   std::size_t done = 0;
 #pragma omp parallel for schedule(dynamic)

@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <string>
 
+#include "core/serial_blas.h"
 #include "linalg/exact_svd.h"
 #include "linalg/regression.h"
 
@@ -18,19 +19,9 @@ ExactSvdOptions bdcSvdOptions(bool want_v);
 // + bidiagonalization, dqds values; BDCSVD without LAPACKE), the same factorization to round-off.
 ExactSvdOptions leadingSvdOptions(Eigen::Index vectors, bool want_u = true, bool want_v = false);
 
-// One OpenBLAS thread while it lives (restored on destruction), for loops whose iterations run in
-// parallel (OpenMP) and call LAPACK: no oversubscription of the cores, and each iteration's
-// round-off is that of the serial BLAS whatever the thread counts. No-op without OpenBLAS.
-class SerialBlas {
- public:
-  SerialBlas();
-  ~SerialBlas();
-  SerialBlas(const SerialBlas&) = delete;
-  SerialBlas& operator=(const SerialBlas&) = delete;
+// One OpenBLAS thread for parallel per-point loops (core/serial_blas.h).
+using snaprom::SerialBlas;
 
- private:
-  int saved_ = 0;
-};
 // Options of linalg's leastSquares (linalg/regression.h) with the pinv tolerance `rtol` of the
 // regressor options (< 0: MATLAB pinv's default max(rows, cols) · eps(σ_1)).
 RegressionOptions pinvOptions(double rtol);
