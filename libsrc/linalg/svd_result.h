@@ -9,11 +9,12 @@
 namespace snaprom {
 
 struct SvdResult {
-  Eigen::MatrixXd U;                       // m × k, orthonormal columns
-  Eigen::VectorXd S;                       // k singular values, decreasing
-  Eigen::MatrixXd V;                       // n × k, orthonormal columns
-  std::string method;                      // "gesdd", "bdcsvd", "jacobi" or "randomized"
-  long passes = 0;                         // complete passes over the operator's data (randomized: 2q + 2)
+  Eigen::MatrixXd U;   // m × k, orthonormal columns
+  Eigen::VectorXd S;   // k singular values, decreasing
+  Eigen::MatrixXd V;   // n × k, orthonormal columns
+  std::string method;  // "gesdd", "bdcsvd", "jacobi" or "randomized"
+  long passes =
+      0;  // operator products (randomized: 2q + 2, + 1 when the fused final step recomputes Bᵀ = AᵀQ)
   Eigen::Index sketch_size = 0;            // l = k + p (randomized), 0 for exact
   Eigen::VectorXd sketch_singular_values;  // all l singular values of QᵀA (randomized)
   double residual_norm_estimate = -1.0;    // estimate of ‖A − U S Vᵀ‖₂ when requested, else −1
