@@ -4,6 +4,11 @@
 #include <cmath>
 #include <string>
 #include <type_traits>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "core/error.h"
 
@@ -30,22 +35,17 @@ inline void rowBlockAxpy(const double* A, Eigen::Index m, Eigen::Index n, const 
   for (int r = 0; r < R; ++r) y[r] = acc[r];
 }
 
-// Y += α A X. Plain loops only, so no BLAS gemm/gemv call (whose thread start-up dominates the small
-// per-step products on a loaded machine). Serial on purpose: on the shared 2-core machine an OpenMP
-// split of A_w Γ_w measured 4–7× slower than one thread (bench/plant_bench.cc). Zero entries of X (an
-// empty wake) are skipped. Rows go in register blocks of 32/8/1 (1.7× faster than column axpys
-// at K = 64); every column of Y gets exactly the arithmetic of one matrix-vector product, so a batch
-// of runs is bit-identical to one run at a time, and a row block of A is reused from cache for all.
-void addMatVec(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::MatrixXd>& X,
-               Eigen::Ref<Eigen::MatrixXd> Y, double alpha = 1.0) {
-  const Eigen::Index m = A.rows(), n = A.cols(), nb = X.cols();
-  if (m == 0) return;
-  // Column panels of ~128 KiB stream A once in memory order (large A_w is bandwidth-bound); within
-  // a panel the row blocks keep their partial sums in registers. Summation per entry stays in
-  // column order.
+// Y += α A[:, j_begin..j_end) X[j_begin..j_end): column panels of ~128 KiB stream A in memory order
+// (large A_w is bandwidth-bound); within a panel the row blocks of 32/8/1 keep their partial sums
+// in registers (1.7× faster than column axpys at K = 64). Each entry is summed in column order
+// whatever the blocking, so every column of Y gets exactly the arithmetic of one matrix-vector
+// product: a batch of runs is bit-identical to one run at a time.
+void addMatVecColumns(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::MatrixXd>& X,
+                      Eigen::Ref<Eigen::MatrixXd> Y, double alpha, Eigen::Index j_begin, Eigen::Index j_end) {
+  const Eigen::Index m = A.rows(), nb = X.cols();
   const Eigen::Index panel = std::max<Eigen::Index>(8, 16384 / m);
-  for (Eigen::Index j0 = 0; j0 < n; j0 += panel) {
-    const Eigen::Index nj = std::min(panel, n - j0);
+  for (Eigen::Index j0 = j_begin; j0 < j_end; j0 += panel) {
+    const Eigen::Index nj = std::min(panel, j_end - j0);
     const double* Ap = A.data() + j0 * m;
     Eigen::Index i0 = 0;
     auto blocks = [&](auto width) {
@@ -60,6 +60,46 @@ void addMatVec(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::MatrixXd>
   }
 }
 
+// Products with fewer entries than this run serially: below it an OpenMP fork/join costs more than
+// it saves (the REF wing's A_w is 64 × 480; on the loaded shared machine a split of that product
+// measured 4–7× slower than one thread). Above it (the stress wings' A_w, 39–205 MB) the product is
+// memory-bandwidth bound.
+constexpr Eigen::Index kParallelEntries = Eigen::Index(1) << 21;  // 16 MiB of doubles
+// Large products are summed in this many column slices, each into its own partial result, and the
+// partials are added in slice order: a fixed association, so the result does not depend on how
+// many threads share the slices (it differs from the serial column order only by round-off).
+constexpr Eigen::Index kColumnSlices = 16;
+
+bool parallelProduct(Eigen::Index entries) {
+#ifdef _OPENMP
+  return entries >= kParallelEntries && !omp_in_parallel() && omp_get_max_threads() > 1;
+#else
+  (void)entries;
+  return false;
+#endif
+}
+
+// Y += α A X. Plain loops only, so no BLAS gemm/gemv call (whose thread start-up dominates the small
+// per-step products on a loaded machine). Zero entries of X (an empty wake) are skipped.
+void addMatVec(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::MatrixXd>& X,
+               Eigen::Ref<Eigen::MatrixXd> Y, double alpha = 1.0) {
+  const Eigen::Index m = A.rows(), n = A.cols();
+  if (m == 0) return;
+  if (A.size() < kParallelEntries) {
+    addMatVecColumns(A, X, Y, alpha, 0, n);
+    return;
+  }
+  std::vector<Eigen::MatrixXd> part(static_cast<std::size_t>(kColumnSlices));
+  const Eigen::Index width = (n + kColumnSlices - 1) / kColumnSlices;
+#pragma omp parallel for schedule(dynamic, 1) if (parallelProduct(A.size()))
+  for (Eigen::Index s = 0; s < kColumnSlices; ++s) {
+    Eigen::MatrixXd& P = part[static_cast<std::size_t>(s)];
+    P.setZero(m, X.cols());
+    addMatVecColumns(A, X, P, alpha, std::min(n, s * width), std::min(n, (s + 1) * width));
+  }
+  for (const auto& P : part) Y += P;
+}
+
 // a · x over m entries in a fixed order (8 interleaved partial sums, then a fixed reduction), so the
 // value does not depend on the alignment of the data as Eigen's vectorised dot does.
 inline double fixedOrderDot(const double* a, const double* x, Eigen::Index m) {
@@ -72,12 +112,14 @@ inline double fixedOrderDot(const double* a, const double* x, Eigen::Index m) {
   return t;
 }
 
-// Y += α Aᵀ X by column dot products (serial, no BLAS call, for the reasons of addMatVec).
+// Y += α Aᵀ X by column dot products (no BLAS call, for the reasons of addMatVec). Each entry is one
+// fixed-order dot product, so splitting the columns over threads (large A only) changes no bit.
 void addMatTVec(const Eigen::MatrixXd& A, const Eigen::Ref<const Eigen::MatrixXd>& X,
                 Eigen::Ref<Eigen::MatrixXd> Y, double alpha = 1.0) {
-  const Eigen::Index m = A.rows(), nb = X.cols();
+  const Eigen::Index m = A.rows(), n = A.cols(), nb = X.cols();
   if (m == 0) return;
-  for (Eigen::Index j = 0; j < A.cols(); ++j)
+#pragma omp parallel for schedule(dynamic, 256) if (parallelProduct(A.size()))
+  for (Eigen::Index j = 0; j < n; ++j)
     for (Eigen::Index c = 0; c < nb; ++c)
       Y(j, c) += alpha * fixedOrderDot(A.data() + j * m, X.col(c).data(), m);
 }

@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include <omp.h>
+
 #include "core/error.h"
 #include "solvers/wing.h"
 #include "support/test_support.h"
@@ -201,6 +203,42 @@ TEST(WingPlant, BatchedStepsAreBitIdenticalToSingleSteps) {
   Y = X;
   w.adjointStepBatch(Y, Y);
   EXPECT_EQ(std::memcmp(Y.data(), Pn.data(), sizeof(double) * static_cast<std::size_t>(Y.size())), 0);
+}
+
+TEST(WingPlant, LargeWingStepsAreIndependentOfTheThreadCount) {
+  // Products with ≥ 2^21 matrix entries (here A_w: K = 256 bound × K_w = 9600 wake panels) are shared
+  // by the OpenMP threads: forward in 16 fixed column slices whose partial sums are added in slice
+  // order, adjoint by columns (one fixed-order dot product each). The association does not depend
+  // on the thread count, so 1 and 2 threads must give the same bits.
+  WingConfig c;
+  c.span_panels = 16;
+  c.chord_panels = 8;
+  c.wake_rows = 300;
+  const WingPlant w(c, 35.0);
+  ASSERT_GE(w.layout().K * w.layout().Kw, Eigen::Index(1) << 21);
+  std::mt19937_64 gen(test::testSeed() + 6u);
+  std::normal_distribution<double> nd;
+  Eigen::MatrixXd X(w.nx(), 2), Uk(6, 2), Uk1(6, 2);
+  for (Eigen::Index i = 0; i < X.size(); ++i) X.data()[i] = nd(gen);
+  for (Eigen::Index i = 0; i < Uk.size(); ++i) Uk.data()[i] = nd(gen), Uk1.data()[i] = nd(gen);
+  const int saved = omp_get_max_threads();
+  Eigen::MatrixXd Xn[2], Pn[2];
+  for (int t : {1, 2}) {
+    omp_set_num_threads(t);
+    Xn[t - 1].resize(w.nx(), 2);
+    Pn[t - 1].resize(w.nx(), 2);
+    w.stepBatch(X, Uk, Uk1, Xn[t - 1]);
+    w.adjointStepBatch(X, Pn[t - 1]);
+  }
+  omp_set_num_threads(saved);
+  const auto bytes = sizeof(double) * static_cast<std::size_t>(X.size());
+  EXPECT_EQ(std::memcmp(Xn[0].data(), Xn[1].data(), bytes), 0) << "forward step, 1 vs 2 threads";
+  EXPECT_EQ(std::memcmp(Pn[0].data(), Pn[1].data(), bytes), 0) << "adjoint step, 1 vs 2 threads";
+  // The split must not lose work: a batch column equals a single step (bitwise, as at REF).
+  const Eigen::VectorXd x1 = w.step(X.col(1), Uk.col(1), Uk1.col(1));
+  EXPECT_EQ(std::memcmp(x1.data(), Xn[1].col(1).data(), sizeof(double) * static_cast<std::size_t>(w.nx())),
+            0);
+  EXPECT_GT(Xn[1].col(1).segment(w.layout().bound, w.layout().K).norm(), 0.0);
 }
 
 TEST(WingPlant, V9StructuralZerosAndPredictorTwin) {
