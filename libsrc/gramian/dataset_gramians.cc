@@ -1,9 +1,9 @@
 #include "gramian/dataset_gramians.h"
 
 #include <Eigen/QR>
-#include <exception>
 
 #include "core/error.h"
+#include "core/parallel_for.h"
 #include "gramian/dense_numerics.h"
 
 namespace snaprom {
@@ -169,21 +169,8 @@ DatasetGramians gramiansForDataset(const Dataset& dataset, const std::vector<Sna
   // depend on the thread count. Warnings are merged and the first error rethrown in point order.
   const std::size_t ng = dataset.points.size();
   out.points.resize(ng);
-  std::vector<std::exception_ptr> errors(ng);
-  {
-    internal::SerialBlas serial;
-    const long count = static_cast<long>(ng);
-#pragma omp parallel for schedule(dynamic)
-    for (long j = 0; j < count; ++j) {
-      try {
-        out.points[j] = pointGramians(dataset, snapshots, static_cast<std::size_t>(j), src, options);
-      } catch (...) {
-        errors[j] = std::current_exception();
-      }
-    }
-  }
+  parallelFor(ng, [&](std::size_t j) { out.points[j] = pointGramians(dataset, snapshots, j, src, options); });
   for (std::size_t j = 0; j < ng; ++j) {
-    if (errors[j]) std::rethrow_exception(errors[j]);
     for (const auto& w : out.points[j].warnings)
       out.warnings.push_back({w.code, dataset.points[j].id + ": " + w.message});
   }

@@ -239,8 +239,7 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Ref<const Eige
   // bench machine (bench/README.md), more than the 7 % of extra flops. The zero columns never mix
   // into the others (each output column is A times its own input column).
   constexpr Eigen::Index kUnroll = 8;
-  const Eigen::Index lp =
-      (dynamic_cast<const DenseOperator*>(&A) || Af) ? (l + kUnroll - 1) / kUnroll * kUnroll : l;
+  const Eigen::Index lp = (dense || Af) ? (l + kUnroll - 1) / kUnroll * kUnroll : l;
   Eigen::MatrixXd inM, inN, outM, outN;  // persistent padded blocks (no page faults per product)
   Eigen::MatrixXf inMf, inNf, outMf, outNf;
   if (single) {

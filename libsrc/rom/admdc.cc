@@ -1,11 +1,11 @@
 #include "rom/admdc.h"
 
 #include <algorithm>
-#include <exception>
 #include <memory>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/parallel_for.h"
 #include "gramian/dense_numerics.h"
 
 namespace snaprom {
@@ -58,20 +58,7 @@ AdmdcFit assemble(const RomData& data, const DmdcOptions& o,
   const int n = static_cast<int>(pts.size());
   std::vector<DmdcLocal> locs(pts.size());
   std::vector<RomResult> parts(pts.size());
-  std::vector<std::exception_ptr> errors(pts.size());
-  {
-    internal::SerialBlas serial;
-#pragma omp parallel for schedule(dynamic)
-    for (int j = 0; j < n; ++j) {
-      try {
-        locs[j] = pts[j]->fit(nz, parts[j]);
-      } catch (...) {
-        errors[j] = std::current_exception();
-      }
-    }
-  }
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  parallelFor(pts.size(), [&](std::size_t j) { locs[j] = pts[j]->fit(nz, parts[j]); });
   for (int j = 0; j < n; ++j) {
     appendPointResult(parts[j], res);
     fit.model.points.push_back(locs[j].model);
@@ -89,21 +76,11 @@ AdmdcFit assemble(const RomData& data, const DmdcOptions& o,
 
 // max_order: the largest n_z any fit will ask for (≤ 0: unknown, all singular vectors).
 std::vector<std::unique_ptr<DmdcPoint>> factorAll(const RomData& data, const DmdcOptions& o, int max_order) {
-  const int n = static_cast<int>(data.points.size());
   std::vector<std::unique_ptr<DmdcPoint>> pts(data.points.size());
-  std::vector<std::exception_ptr> errors(data.points.size());
-  internal::SerialBlas serial;  // one BLAS thread per point: no oversubscription, same round-off
-  // Points are independent; OpenMP only where the caller allows it (results do not depend on it).
-#pragma omp parallel for schedule(dynamic)
-  for (int j = 0; j < n; ++j) {
-    try {
-      pts[j] = std::make_unique<DmdcPoint>(data.points[j], o, internal::pointName(data, j), max_order);
-    } catch (...) {
-      errors[j] = std::current_exception();
-    }
-  }
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  // Points are independent, one BLAS thread each: no oversubscription, the same round-off.
+  parallelFor(data.points.size(), [&](std::size_t j) {
+    pts[j] = std::make_unique<DmdcPoint>(data.points[j], o, internal::pointName(data, j), max_order);
+  });
   return pts;
 }
 

@@ -1,12 +1,12 @@
 #include "rom/bmd.h"
 
 #include <algorithm>
-#include <exception>
 #include <limits>
 #include <memory>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/parallel_for.h"
 #include "gramian/dense_numerics.h"
 
 namespace snaprom {
@@ -44,30 +44,19 @@ struct PointFactor {
 // vectors (the largest order fitted).
 std::vector<PointFactor> factorHankel(const std::vector<GramianFactors>& gramians, int nzmax) {
   std::vector<PointFactor> out(gramians.size());
-  std::vector<std::exception_ptr> errors(gramians.size());
-  const long n = static_cast<long>(gramians.size());
-  internal::SerialBlas serial;  // one BLAS thread per point
-#pragma omp parallel for schedule(dynamic)
-  for (long j = 0; j < n; ++j) {  // independent SVDs: the result does not depend on the thread count
+  parallelFor(gramians.size(), [&](std::size_t j) {  // independent SVDs, one BLAS thread each
     const GramianFactors& g = gramians[j];
     PointFactor& pf = out[j];
-    try {
-      // The HSVs' own factorization when the factors are unchanged (makeGramianFactors), else H
-      // reduced here the same way (exactSvd kLeading).
-      std::shared_ptr<const LeadingSvd> f = g.hankelFactorization();
-      if (!f) f = std::make_shared<const LeadingSvd>(hankelMatrix(g.Lc, g.Lo));
-      pf.s = f->singularValues();
-      f->vectors(std::min<Eigen::Index>(nzmax, pf.s.size()), &pf.U, nullptr);
-    } catch (...) {
-      errors[j] = std::current_exception();
-      continue;
-    }
+    // The HSVs' own factorization when the factors are unchanged (makeGramianFactors), else H
+    // reduced here the same way (exactSvd kLeading).
+    std::shared_ptr<const LeadingSvd> f = g.hankelFactorization();
+    if (!f) f = std::make_shared<const LeadingSvd>(hankelMatrix(g.Lc, g.Lo));
+    pf.s = f->singularValues();
+    f->vectors(std::min<Eigen::Index>(nzmax, pf.s.size()), &pf.U, nullptr);
     const double tol = static_cast<double>(std::max(g.Lc.cols(), g.Lo.cols())) *
                        std::numeric_limits<double>::epsilon() * (pf.s.size() ? pf.s(0) : 0.0);
     while (pf.rank < pf.s.size() && pf.s(pf.rank) > tol) ++pf.rank;
-  }
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  });
   return out;
 }
 

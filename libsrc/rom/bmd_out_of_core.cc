@@ -2,7 +2,6 @@
 // kept in the r_g coordinates of each point's randomized POD basis Q_j.
 #include <algorithm>
 #include <atomic>
-#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <limits>

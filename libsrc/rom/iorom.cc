@@ -2,12 +2,12 @@
 
 #include <Eigen/QR>
 #include <algorithm>
-#include <exception>
 #include <limits>
 #include <sstream>
 #include <vector>
 
 #include "core/error.h"
+#include "core/parallel_for.h"
 #include "gramian/dense_numerics.h"
 
 namespace snaprom {
@@ -70,26 +70,15 @@ Eigen::MatrixXd stackedTriangularFactor(const RomData& data, Eigen::Index total)
   };
   if (groups == 1) return stack(0, np);
   std::vector<Eigen::MatrixXd> R(groups);
-  std::vector<std::exception_ptr> errors(groups);
-  {
-    const long G = static_cast<long>(groups);
-#pragma omp parallel for schedule(static, 1)
-    for (long g = 0; g < G; ++g) {
-      if (first[g] == first[g + 1]) {  // no point starts in this row range
-        R[g].resize(0, nx);
-        continue;
-      }
-      try {
-        Eigen::HouseholderQR<Eigen::MatrixXd> qr(stack(first[g], first[g + 1]));
-        const Eigen::Index k = std::min(qr.rows(), nx);
-        R[g] = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
-      } catch (...) {  // std::bad_alloc: carried out of the parallel region
-        errors[g] = std::current_exception();
-      }
+  parallelFor(groups, [&](std::size_t g) {
+    if (first[g] == first[g + 1]) {  // no point starts in this row range
+      R[g].resize(0, nx);
+      return;
     }
-  }
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+    Eigen::HouseholderQR<Eigen::MatrixXd> qr(stack(first[g], first[g + 1]));
+    const Eigen::Index k = std::min(qr.rows(), nx);
+    R[g] = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
+  });
   Eigen::Index rows = 0;
   for (const auto& Rg : R) rows += Rg.rows();
   Eigen::MatrixXd S(rows, nx);

@@ -1,10 +1,10 @@
 #include "rom/rom_common.h"
 
 #include <algorithm>
-#include <exception>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/parallel_for.h"
 #include "gramian/dense_numerics.h"
 
 namespace snaprom {
@@ -104,22 +104,9 @@ std::string pointName(const RomData& data, std::size_t j) {
 
 void forEachPoint(std::size_t n, const std::function<void(std::size_t, RomResult&)>& f, RomResult& result) {
   std::vector<RomResult> part(n);
-  std::vector<std::exception_ptr> errors(n);
-  const long count = static_cast<long>(n);
-  {
-    SerialBlas serial;  // the points share the cores; threaded BLAS inside would oversubscribe them
-#pragma omp parallel for schedule(dynamic)
-    for (long j = 0; j < count; ++j) {
-      try {
-        f(static_cast<std::size_t>(j), part[j]);
-      } catch (...) {
-        errors[j] = std::current_exception();
-      }
-    }
-  }
+  parallelFor(n, [&](std::size_t j) { f(j, part[j]); });
   auto add = [](auto& dst, const auto& src) { dst.insert(dst.end(), src.begin(), src.end()); };
   for (std::size_t j = 0; j < n; ++j) {
-    if (errors[j]) std::rethrow_exception(errors[j]);
     add(result.regression_rank, part[j].regression_rank);
     add(result.regression_columns, part[j].regression_columns);
     add(result.regression_residual, part[j].regression_residual);

@@ -81,7 +81,7 @@ LocalModel regressLocalModel(const Eigen::Ref<const Eigen::MatrixXd>& Z0,
 // Runs f(j, part_j) for the points j = 0 … n−1 in parallel (OpenMP), each writing only its own
 // RomResult part (and its own outputs), then appends the parts' per-point diagnostics and warnings to
 // `result` in grid order: the result does not depend on the thread count. One OpenBLAS thread while
-// the points run (gramian/dense_numerics.h SerialBlas). The first exception in grid order is rethrown.
+// the points run (core/parallel_for.h). The first exception in grid order is rethrown.
 void forEachPoint(std::size_t n, const std::function<void(std::size_t, RomResult&)>& f, RomResult& result);
 
 // Checks 1 <= order and every order the same way for all methods; `what` names the option.
