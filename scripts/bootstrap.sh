@@ -12,6 +12,13 @@ packages=(cmake g++ make pkg-config ccache
           libopenblas-dev liblapacke-dev
           python3-h5py python3-numpy python3-scipy python3-sklearn
           chromium fonts-dejavu-core)
+# Only the test suite needs these (scripts/test.sh sets SNAPROM_TEST_DEPS=1): the Python module's
+# build and tests, Octave for the MATLAB export, an SDP solver for LPV stability certificates,
+# clang's libFuzzer for the fuzz harnesses.
+if [ "${SNAPROM_TEST_DEPS:-0}" = "1" ]; then
+  packages+=(python3-dev pybind11-dev python3-pybind11 python3-pytest python3-matplotlib
+             octave octave-control coinor-csdp libdsdp-dev clang libfuzzer-14-dev)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -9,7 +9,7 @@ build=${SNAPROM_BUILD_DIR:-build}
 if [ "${CI:-}" = "true" ]; then
   export CMAKE_ARGS="${CMAKE_ARGS:-} -DSNAPROM_WERROR=ON"
 fi
-bash scripts/bootstrap.sh
+SNAPROM_TEST_DEPS=1 bash scripts/bootstrap.sh
 start=$(date +%s)
 ctest --test-dir "$build" --output-on-failure -j "${SNAPROM_JOBS:-$(nproc)}" -LE slow "$@"
 if [ "${SNAPROM_SKIP_SLOW:-0}" != "1" ]; then
