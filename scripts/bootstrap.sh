@@ -1,10 +1,14 @@
 #!/usr/bin/env bash
-# Installs the Debian packages snaprom needs (when missing) and builds it into build/.
-# Usage: scripts/bootstrap.sh [--no-build]
-# Environment: SNAPROM_BUILD_DIR (default build), SNAPROM_JOBS (default nproc), CMAKE_ARGS.
+# Installs the Debian packages snaprom needs (when missing) and builds it into build/, telling the
+# user what it does: which packages it installs, then a one-line build progress (k/n steps).
+# Usage: scripts/bootstrap.sh [--no-build] [--target T ...]   (default: every target)
+# Environment: SNAPROM_BUILD_DIR (default build), SNAPROM_JOBS (default nproc), CMAKE_ARGS,
+#              SNAPROM_TEST_DEPS=1 (also the test-only packages), SNAPROM_VERBOSE=1 (full build log).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"
+
+say() { printf 'snaprom: %s\n' "$*" >&2; }
 
 packages=(cmake g++ make pkg-config ccache
           libeigen3-dev libspectra-dev libhdf5-dev hdf5-tools libceres-dev
@@ -19,22 +23,72 @@ if [ "${SNAPROM_TEST_DEPS:-0}" = "1" ]; then
   packages+=(python3-dev pybind11-dev python3-pybind11 python3-pytest python3-matplotlib
              octave octave-control coinor-csdp libdsdp-dev clang libfuzzer-14-dev)
 fi
+
+no_build=0
+targets=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --no-build) no_build=1 ;;
+    --target) shift; targets+=("$1") ;;
+    *) say "bootstrap: unknown argument '$1'"; exit 2 ;;
+  esac
+  shift
+done
+
+# One dpkg-query for all packages (one call per package costs seconds).
+installed=$(dpkg-query -W -f='${Package} ${Status}\n' "${packages[@]}" 2>/dev/null |
+            awk '$NF == "installed" {print $1}' || true)
 missing=()
 for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  grep -qx "$p" <<<"$installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -gt 0 ]; then
-  echo "snaprom: installing ${missing[*]}" >&2
+  say "installing ${#missing[@]} Debian packages: ${missing[*]}"
   sudo=""
   [ "$(id -u)" -ne 0 ] && sudo=sudo
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+  say "apt-get update ..."
+  $sudo apt-get update -qq >&2
+  # apt prints one line per package it unpacks and sets up: count them as progress.
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y --no-install-recommends "${missing[@]}" 2>&1 |
+    awk '/^Get:/ {g++} /^Setting up/ {s++; printf "\rsnaprom: apt: %d downloaded, %d set up", g, s > "/dev/stderr"}
+         /^E:/ {print > "/dev/stderr"} END {if (s) print "" > "/dev/stderr"}'
+  [ "${PIPESTATUS[0]}" -eq 0 ] || { say "apt-get install failed"; exit 1; }
 fi
 
-[ "${1:-}" = "--no-build" ] && exit 0
+[ "$no_build" = 1 ] && exit 0
 build=${SNAPROM_BUILD_DIR:-build}
 jobs=${SNAPROM_JOBS:-$(nproc)}
 if [ ! -f "$build/CMakeCache.txt" ]; then
-  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release ${CMAKE_ARGS:-} >&2
+  say "configuring the build in $build/ ..."
+  log=$(mktemp)
+  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release ${CMAKE_ARGS:-} >"$log" 2>&1 ||
+    { cat "$log" >&2; rm -f "$log"; exit 1; }
+  rm -f "$log"
 fi
-cmake --build "$build" -j "$jobs" >&2
+target_args=()
+for t in "${targets[@]}"; do target_args+=(--target "$t"); done
+what=${targets[*]:-everything}
+if [ "${SNAPROM_VERBOSE:-0}" = "1" ]; then
+  cmake --build "$build" -j "$jobs" "${target_args[@]}" >&2
+  exit 0
+fi
+# Make prints "[ 42%] Building ..." lines: on a terminal one updating line, in a log a line per
+# tenth of the build; errors in full.
+tty=0
+[ -t 2 ] && tty=1
+log=$(mktemp)
+set +e
+cmake --build "$build" -j "$jobs" "${target_args[@]}" 2>&1 | tee "$log" |
+  awk -v what="$what" -v tty="$tty" '
+    /^\[ *[0-9]+%\]/ {p = $0; sub(/\].*/, "", p); sub(/\[ */, "", p); p += 0
+      if (tty) {printf "\rsnaprom: building %s: %d%%", what, p > "/dev/stderr"; fflush("/dev/stderr")}
+      else if (p >= last + 10) {printf "snaprom: building %s: %d%%\n", what, p > "/dev/stderr"; last = p}}
+    END {if (tty) print "" > "/dev/stderr"}'
+rc=${PIPESTATUS[0]}
+set -e
+if [ "$rc" -ne 0 ]; then
+  grep -E "error|Error|warning" "$log" | head -40 >&2
+  say "build failed (full log: $log)"
+  exit "$rc"
+fi
+rm -f "$log"
