@@ -10,6 +10,8 @@
 #include "command.h"
 #include "compare_args.h"
 #include "core/error.h"
+#include "report/report_writer.h"
+#include "core/order_spec.h"
 #include "io/dataset_file.h"
 #include "studies/compare.h"
 
@@ -48,11 +50,11 @@ nlohmann::json compareJson(const CompareResult& r) {
 
 void addCompareOptions(CLI::App& sub, CompareArgs& a) {
   sub.add_option("--methods", a.methods, "comma-separated methods: dmdc, admdc, iorom, bmd");
-  sub.add_option("--orders", a.orders, "model orders: N, A:B, A:STEP:B or a list 1,2,4");
+  sub.add_option("--orders", a.orders, std::string("model orders: ") + orderSpecHelp());
   sub.add_option("--study", a.studies, "comma-separated studies: S1, S2, S3, S4, LOSO");
   sub.add_option("--detail-order", a.detail_order, "n_z of the time histories, S4 and pole plots");
-  sub.add_option("--output", a.output,
-                 "primary output (name or index) of the error plots; default bending/eta");
+  sub.add_option("--primary-output", a.output,
+                 "output channel (name or index) of the error plots; default bending/eta");
   sub.add_option("--gramian", a.gramian, "BMD Gramian source: automatic, runs, identified, model");
   sub.add_option("--grid-sizes", a.grid_sizes, "S3 grid sizes, comma-separated");
   addTruncationOptions(sub, a.truncation_rule, a.truncation, a.truncation_offset);
@@ -61,7 +63,7 @@ void addCompareOptions(CLI::App& sub, CompareArgs& a) {
 CompareOptions compareOptionsFrom(const CompareArgs& a) {
   CompareOptions o;
   o.methods = methodsFromList(a.methods);
-  o.orders = CompareOptions::parseOrders(a.orders);
+  o.orders = parseOrderSpec(a.orders);
   o.studies.clear();
   std::stringstream ss(a.studies);
   std::string s;
@@ -70,7 +72,7 @@ CompareOptions compareOptionsFrom(const CompareArgs& a) {
   o.detail_order = a.detail_order;
   o.primary_output = a.output;
   o.gramians.source = gramianSourceFromString(a.gramian);
-  o.grid_sizes = CompareOptions::parseOrders(a.grid_sizes);
+  o.grid_sizes = parseOrderSpec(a.grid_sizes, {"grid-sizes", 1});
   o.method_options.dmdc.truncation_rule = dmdcTruncationFromString(a.truncation_rule);
   o.method_options.dmdc.truncation = a.truncation;
   o.method_options.dmdc.truncation_offset = a.truncation_offset;
@@ -83,14 +85,13 @@ namespace {
 Runner setup(CLI::App& sub, Context& ctx) {
   auto a = std::make_shared<CompareArgs>();
   sub.add_option("dataset", a->dataset, "dataset file (.h5)")->required();
-  sub.add_option("-o,--out", a->out, "report folder (created; its parent must exist)")->required();
+  sub.add_option("-o,--output", a->out, "report folder (created with its parents)")->required();
   addCompareOptions(sub, *a);
   return [a, &ctx]() {
     const auto t0 = std::chrono::steady_clock::now();
     const CompareOptions o = compareOptionsFrom(*a);
     const std::filesystem::path out(a->out);
-    if (!out.parent_path().empty() && !std::filesystem::is_directory(out.parent_path()))
-      throw FileError(a->out, "", "parent folder does not exist");
+    report::checkFolderPath(out);
     ctx.info("reading " + a->dataset);
     const Dataset d = readDataset(a->dataset);
     const CompareResult r =

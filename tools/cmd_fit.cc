@@ -10,6 +10,7 @@
 
 #include "command.h"
 #include "core/error.h"
+#include "core/order_spec.h"
 #include "dmdc_cli_options.h"
 #include "gramian/dataset_gramians.h"
 #include "io/atomic_file.h"
@@ -57,37 +58,6 @@ std::size_t inMemoryBytes(const DatasetReader& r, RunRole role) {
   return 8 * (all + 4 * train);
 }
 
-std::vector<int> parseOrders(const std::string& s) {
-  std::vector<int> out;
-  auto bad = [&](const std::string& why) {
-    throw OptionError("orders", s, why + " (expected A:B, A:B:STEP or N,M,...)");
-  };
-  try {
-    if (s.find(':') != std::string::npos) {
-      std::vector<int> p;
-      std::stringstream ss(s);
-      std::string t;
-      while (std::getline(ss, t, ':')) p.push_back(std::stoi(t));
-      if (p.size() < 2 || p.size() > 3) bad("wrong number of fields");
-      const int step = p.size() == 3 ? p[2] : 1;
-      if (step < 1 || p[0] < 1 || p[1] < p[0]) bad("need 1 <= A <= B and STEP >= 1");
-      for (int k = p[0]; k <= p[1]; k += step) out.push_back(k);
-    } else {
-      std::stringstream ss(s);
-      std::string t;
-      while (std::getline(ss, t, ',')) out.push_back(std::stoi(t));
-    }
-  } catch (const std::logic_error&) {
-    bad("not integers");
-  }
-  for (int k : out)
-    if (k < 1) bad("orders must be >= 1");
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  if (out.empty()) bad("empty");
-  return out;
-}
-
 std::string orderPath(const std::string& out, int nz, int width) {
   const std::filesystem::path p(out);
   char buf[32];
@@ -120,9 +90,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
       ->check(CLI::IsMember({"dmdc", "admdc", "iorom", "bmd"}));
   sub.add_option("--order", a->order,
                  "reduced order n_z (bmd: 0 = from --hsv-threshold; admdc: 0 = Gavish-Donoho)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   sub.add_option("--orders", a->orders,
-                 "sweep of orders A:B[:STEP] or N,M,...; one file per order (M_nzNN.h5)");
+                 std::string("sweep of orders, one file per order (M_nzNN.h5): ") + orderSpecHelp());
   sub.add_option("--gramian", a->gramian, "bmd Gramian source: automatic, runs, identified, model")
       ->check(CLI::IsMember({"automatic", "runs", "identified", "model"}));
   sub.add_flag("--algebraic", a->algebraic, "with the algebraic L, P terms (default for admdc, iorom, bmd)");
@@ -148,10 +118,10 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("--gramian-order", a->gramian_order,
                  "bmd with identified-model Gramians: order r_g of the IOROM identified at each point "
                  "(authors: 40; 0 = max(n_z + 10, 40))")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   sub.add_option("--chunk-columns", a->chunk_columns,
                  "out of core: snapshot columns per chunk (0 = from --memory-limit)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   addTruncationOptions(sub, a->truncation_rule, a->truncation, a->truncation_offset);
   sub.add_option("input", a->input, "dataset file (.h5)")->required();
   sub.add_option("-o,--output", a->output, "model file (.h5)")->required();
@@ -163,7 +133,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       throw OptionError("orders", a->orders, "give --order or --orders, not both");
     const bool algebraic = a->algebraic || (!a->no_algebraic && a->method != "dmdc");
     std::vector<int> orders;
-    if (!a->orders.empty()) orders = parseOrders(a->orders);
+    if (!a->orders.empty()) orders = parseOrderSpec(a->orders);
     if (orders.empty() && a->order == 0 && (a->method == "iorom" || a->method == "dmdc"))
       throw OptionError("order", "0", "--order N (N >= 1) or --orders A:B is required for " + a->method);
     if (orders.empty() && a->order == 0 && a->method == "bmd" && !(a->hsv_threshold > 0))

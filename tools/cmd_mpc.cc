@@ -17,6 +17,8 @@
 
 #include "command.h"
 #include "core/error.h"
+#include "report/report_writer.h"
+#include "core/order_spec.h"
 #include "io/atomic_file.h"
 #include "io/dataset_file.h"
 #include "io/h5.h"
@@ -221,14 +223,13 @@ int runStudy(const Args& a, Context& ctx) {
   const auto t0 = std::chrono::steady_clock::now();
   MpcStudyOptions o;
   o.methods = methodsFromList(a.methods);
-  o.orders = CompareOptions::parseOrders(a.orders);
+  o.orders = parseOrderSpec(a.orders);
   o.cases = splitList(a.cases);
   o.scenario = a.scenario;
   o.exact = !a.no_exact;
   o.validate();
   const std::filesystem::path out(a.output);
-  if (!out.parent_path().empty() && !std::filesystem::is_directory(out.parent_path()))
-    throw FileError(a.output, "", "parent folder does not exist");
+  report::checkFolderPath(out);
   if (!a.dataset.empty() && !a.generator_config.empty())
     throw OptionError("generator-config", a.generator_config,
                       "give --dataset or --generator-config, not both");

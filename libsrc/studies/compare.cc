@@ -25,45 +25,6 @@ std::vector<int> CompareOptions::defaultOrders(int n) {
   return o;
 }
 
-std::vector<int> CompareOptions::parseOrders(const std::string& spec) {
-  std::vector<int> out;
-  auto toInt = [&](const std::string& s) {
-    try {
-      std::size_t pos = 0;
-      const int v = std::stoi(s, &pos);
-      if (pos != s.size()) throw std::invalid_argument(s);
-      return v;
-    } catch (const std::exception&) {
-      throw OptionError("orders", spec, "expected N, A:B, A:STEP:B or a comma-separated list of integers");
-    }
-  };
-  std::stringstream ss(spec);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (item.empty()) continue;
-    std::vector<std::string> parts;
-    std::stringstream is(item);
-    std::string p;
-    while (std::getline(is, p, ':')) parts.push_back(p);
-    if (parts.size() == 1) {
-      out.push_back(toInt(parts[0]));
-    } else if (parts.size() == 2 || parts.size() == 3) {
-      const int a = toInt(parts[0]), b = toInt(parts.back()), st = parts.size() == 3 ? toInt(parts[1]) : 1;
-      if (st <= 0 || b < a)
-        throw OptionError("orders", spec, "ranges must be A:B with A <= B and a positive step");
-      for (int v = a; v <= b; v += st) out.push_back(v);
-    } else {
-      throw OptionError("orders", spec, "expected N, A:B, A:STEP:B or a comma-separated list of integers");
-    }
-  }
-  if (out.empty()) throw OptionError("orders", spec, "no order given");
-  for (int v : out)
-    if (v < 1) throw OptionError("orders", spec, "orders must be >= 1");
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
-}
-
 void CompareOptions::validate() const {
   if (methods.empty()) throw OptionError("methods", "(empty)", "give at least one method");
   if (orders.empty()) throw OptionError("orders", "(empty)", "give at least one order");

@@ -36,8 +36,6 @@ struct CompareOptions {
   void validate() const;
 
   static std::vector<int> defaultOrders(int n);
-  // "1:30", "1:2:30", "4,8,12" → orders.
-  static std::vector<int> parseOrders(const std::string& spec);
 };
 
 // The orders of the summary table and of the diagnostics: 1, 2, 4, 6, 8, 10, 14, 20, 30, 40 where
