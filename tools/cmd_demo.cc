@@ -10,6 +10,7 @@
 #include "command.h"
 #include "compare_args.h"
 #include "core/error.h"
+#include "report/report_writer.h"
 #include "io/dataset_file.h"
 #include "lpv/model_file.h"
 #include "solvers/dataset_generator.h"
@@ -29,7 +30,8 @@ struct DemoArgs {
 Runner setup(CLI::App& sub, Context& ctx) {
   auto a = std::make_shared<DemoArgs>();
   a->compare.studies = "S2,S4";
-  sub.add_option("--dir", a->dir, "folder for the data set, the models and the report (created)");
+  sub.add_option("-o,--output,--dir", a->dir,
+                 "folder for the data set, the models and the report (created; default snaprom-demo)");
   sub.add_flag("--no-dataset", a->no_dataset,
                "do not write the generated data set (std.h5, ~350 MB) to the folder");
   sub.add_flag("--operators", a->operators,
@@ -42,9 +44,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     };
     const std::filesystem::path dir(a->dir);
-    if (!dir.parent_path().empty() && !std::filesystem::is_directory(dir.parent_path()))
-      throw FileError(a->dir, "", "parent folder does not exist");
-    std::filesystem::create_directories(dir);
+    report::prepareFolder(dir);
     const CompareOptions co = compareOptionsFrom(a->compare);
     StageProgress stages(ctx.progress(), "demo", 4);
 

@@ -1,6 +1,7 @@
 // `snaprom info FILE.h5`: what a dataset file holds (grid, sizes, runs, trims, models, sweeps,
 // snapshot conventions), a NaN/Inf scan, and on request the leading singular values of each point's X0
-// (seed 003 eq. (3), trims per the file's conventions; Eigen BDCSVD).
+// (seed 003 eq. (3), trims per the file's conventions; Eigen BDCSVD). For a model file: method, order,
+// grid, sizes, per-point poles and spectral radius, HSVs, diagnostics and warnings (lpv/model_summary.h).
 #include <Eigen/SVD>
 #include <iostream>
 #include <sstream>
@@ -10,6 +11,8 @@
 #include "core/snapshot_set.h"
 #include "io/dataset_reader.h"
 #include "io/snapshot_conventions.h"
+#include "lpv/model_file.h"
+#include "lpv/model_summary.h"
 
 namespace snaprom::cli {
 namespace {
@@ -39,14 +42,90 @@ std::string vec(const Eigen::VectorXd& v) {
   return os.str();
 }
 
+nlohmann::json complexList(const Eigen::VectorXcd& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back({v(i).real(), v(i).imag()});
+  return a;
+}
+
+int describeModel(const std::string& file, const Context& ctx) {
+  const ModelSummary s = summarizeModel(readModelFileContent(file));
+  const bool discrete = s.dt > 0.0;
+  nlohmann::json j = {{"file", file},
+                      {"format", "snaprom-model"},
+                      {"kind", s.kind},
+                      {"method", s.method},
+                      {"order", s.order},
+                      {"dt", s.dt},
+                      {"algebraic", s.algebraic},
+                      {"interpolation", s.interpolation},
+                      {"out_of_grid", s.out_of_grid},
+                      {"n_x", s.nx},
+                      {"n_u", s.nu},
+                      {"n_y", s.ny},
+                      {"basis", s.has_basis},
+                      {"test_spaces", s.has_test_spaces},
+                      {"parameter_names", s.parameter_names},
+                      {"created_by", s.created_by},
+                      {"stability_measure", discrete ? "spectral_radius" : "spectral_abscissa"}};
+  nlohmann::json pts = nlohmann::json::array();
+  for (const auto& p : s.points) {
+    nlohmann::json pj = {{"id", p.id},
+                         {"rho", std::vector<double>(p.rho.data(), p.rho.data() + p.rho.size())},
+                         {"stability", p.stability},
+                         {"stable", p.stable},
+                         {"poles", complexList(p.poles)},
+                         {"hsv", std::vector<double>(p.hsv.data(), p.hsv.data() + p.hsv.size())}};
+    if (!p.diagnostics.empty()) pj["diagnostics"] = p.diagnostics;
+    pts.push_back(pj);
+  }
+  j["points"] = pts;
+  nlohmann::json w = nlohmann::json::array();
+  for (const auto& x : s.warnings) w.push_back({{"code", x.code}, {"message", x.message}});
+  j["warnings"] = w;
+  if (!s.options_json.empty()) j["options"] = nlohmann::json::parse(s.options_json, nullptr, false);
+  if (ctx.json) {
+    printJson(j);
+    return 0;
+  }
+  std::cout << file << ": snaprom model, " << s.method << " (" << s.kind
+            << (s.kind == "bank" ? ": local models without a common state, simulated as a bank" : "")
+            << "), n_z = " << s.order << ", dt = " << s.dt << " s" << (s.algebraic ? ", algebraic L, P" : "")
+            << "\n";
+  std::cout << "  sizes: n_u = " << s.nu << ", n_y = " << s.ny;
+  if (s.has_basis) std::cout << ", basis V " << s.nx << " x " << s.order;
+  if (s.has_test_spaces) std::cout << ", test spaces W";
+  std::cout << "\n  grid: " << s.points.size() << " points";
+  if (!s.parameter_names.empty()) {
+    std::cout << " of (";
+    for (std::size_t i = 0; i < s.parameter_names.size(); ++i) std::cout << (i ? ", " : "") << s.parameter_names[i];
+    std::cout << ")";
+  }
+  std::cout << ", interpolation " << s.interpolation << ", outside the grid: " << s.out_of_grid << "\n";
+  std::cout << "  " << (discrete ? "spectral radius |z|max" : "spectral abscissa Re(s)max") << " per point:\n";
+  for (const auto& p : s.points) {
+    std::cout << "    " << p.id << "  rho = [" << vec(p.rho) << "]  " << p.stability << (p.stable ? "" : "  UNSTABLE");
+    if (p.hsv.size() > 0) {
+      std::cout << "  hsv:";
+      for (Eigen::Index i = 0; i < std::min<Eigen::Index>(p.hsv.size(), 5); ++i) std::cout << " " << p.hsv(i);
+      if (p.hsv.size() > 5) std::cout << " ... (" << p.hsv.size() << ")";
+    }
+    std::cout << "\n";
+  }
+  std::cout << "  poles: --json lists every pole of every point\n";
+  for (const auto& x : s.warnings) std::cout << "  warning: " << x.message << "\n";
+  return 0;
+}
+
 Runner setup(CLI::App& sub, Context& ctx) {
   auto a = std::make_shared<Args>();
-  sub.add_option("file", a->file, "dataset file (.h5)")->required();
+  sub.add_option("file", a->file, "dataset or model file (.h5)")->required();
   sub.add_option("--singular-values", a->singular_values,
                  "print the N leading singular values of each point's X0")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   sub.add_flag("--no-nan-check", a->no_nan_check, "skip the NaN/Inf scan of every array");
   return [a, &ctx]() {
+    if (fileFormat(a->file) == "snaprom-model") return describeModel(a->file, ctx);
     const DatasetReader reader(a->file);
     const DatasetInfo& info = reader.info();
     if (!a->no_nan_check) reader.checkFinite(std::size_t(8) << 20, ctx.progress());
@@ -173,7 +252,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
   };
 }
 
-Registrar reg("info", "describe a dataset file: grid, sizes, runs, trims, models, NaN check, singular values",
+Registrar reg("info",
+              "describe a dataset file (grid, sizes, runs, trims, NaN check, singular values) or a model "
+              "file (method, order, grid, poles, spectral radius, HSVs, warnings)",
               setup);
 
 }  // namespace

@@ -53,7 +53,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option(
          "--order", a->order,
          "oblique: n_z (0 = from --epsilon); modal: balanced truncation to n_z after matching (0 = none)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   sub.add_option("--epsilon", a->epsilon, "oblique: trace(Σ₂²) < ε·trace(Σ²) when --order 0");
   sub.add_flag("--no-hsv-weighting", a->no_hsv_weighting,
                "oblique: do not weight the bases by HSVs (eq. 25)");

@@ -5,6 +5,7 @@
 // runs the command. Global flags (--config, --print-config, --json, --threads, --quiet) live in
 // Context; errors thrown as snaprom::InputError exit with code 2 and a one-line cause.
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -23,9 +24,23 @@ struct Context {
   std::string config_file;    // --config FILE.json
   nlohmann::json config;      // parsed config (object; empty if none)
 
+ private:
+  struct Warning {
+    std::string first;  // the first message of its group
+    std::string key;    // the message with its numbers replaced, the grouping key
+    int count = 0, identical = 0;
+  };
+  mutable std::vector<Warning> warnings_;
+
+ public:
+
   // Informational line on stderr unless --quiet (stdout is reserved for results / JSON).
   void info(const std::string& line) const;
+  // A warning, shown on stderr when the command ends (nothing with --quiet): repeated warnings and
+  // warnings that differ only in their numbers (e.g. one per grid point) are shown once with a count.
   void warn(const std::string& line) const;
+  // Prints the collected warnings (main.cc calls it after the command, also when it failed).
+  void flushWarnings() const;
   // A progress callback: a bar on a terminal, plain lines otherwise, nothing with --quiet/--json.
   Progress progress() const;
 };
@@ -57,9 +72,24 @@ T configValue(const Context& ctx, const std::string& key, const T& fallback) {
 }
 
 // Applies ctx.config to the options of `sub` that were not given on the command line (main.cc
-// does this before running a command); effectiveConfig() is what --print-config prints.
-void applyConfig(CLI::App& sub, const nlohmann::json& config);
+// does this before running a command; `file` names the config in errors). Keys are the long option
+// names without dashes, positionals by their name; values typed (numbers, booleans for flags,
+// arrays for repeated options, null = unset). An unknown key is an error naming the nearest valid one.
+void applyConfig(CLI::App& sub, const nlohmann::json& config, const std::string& file);
+// What --print-config prints: the same keys with typed values, which --config reads back.
 nlohmann::json effectiveConfig(const CLI::App& sub, const nlohmann::json& config);
+
+// Validator for options that must be a number >= 0 (CLI11's NonNegativeNumber prints the whole range
+// 0 … 1.8e308 as a 300-digit number).
+inline const CLI::Validator kNonNegative(
+    [](std::string& s) -> std::string {
+      char* end = nullptr;
+      const double v = std::strtod(s.c_str(), &end);
+      if (s.empty() || *end != '\0') return "'" + s + "' is not a number";
+      if (!(v >= 0)) return "must be >= 0, got " + s;
+      return {};
+    },
+    "NUMBER >= 0");
 
 // Prints a JSON document to stdout (pretty, one trailing newline).
 void printJson(const nlohmann::json& j);

@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "command.h"
+
 namespace snaprom::cli {
 
 inline void addTruncationOptions(CLI::App& sub, std::string& rule, int& rank, int& offset) {
@@ -11,9 +13,9 @@ inline void addTruncationOptions(CLI::App& sub, std::string& rule, int& rank, in
                  "default), fixed, gavish_donoho, at_least_fixed (authors' code, 40)")
       ->check(CLI::IsMember({"order_plus_offset", "fixed", "gavish_donoho", "at_least_fixed"}));
   sub.add_option("--truncation", rank, "admdc/dmdc: r~ for fixed, lower bound for at_least_fixed")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   sub.add_option("--truncation-offset", offset, "admdc/dmdc: r~ = n_z + offset for order_plus_offset (10)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
 }
 
 }  // namespace snaprom::cli

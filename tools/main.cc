@@ -2,7 +2,11 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -29,7 +33,36 @@ void Context::info(const std::string& line) const {
 }
 
 void Context::warn(const std::string& line) const {
-  std::cerr << "warning: " << line << "\n";
+  if (quiet) return;
+  std::string key;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const bool digit = std::isdigit(static_cast<unsigned char>(line[i])) != 0;
+    if (digit || (line[i] == '.' && !key.empty() && key.back() == '#')) {
+      if (key.empty() || key.back() != '#') key += '#';
+    } else {
+      key += line[i];
+    }
+  }
+  for (Warning& w : warnings_)
+    if (w.key == key) {
+      ++w.count;
+      if (w.first == line) ++w.identical;
+      return;
+    }
+  warnings_.push_back({line, key, 1, 1});
+}
+
+void Context::flushWarnings() const {
+  for (const Warning& w : warnings_) {
+    std::cerr << "warning: " << w.first;
+    if (w.count > 1 && w.identical == w.count) {
+      std::cerr << " (" << w.count << " times)";
+    } else if (w.count > 1) {
+      std::cerr << " (and " << w.count - 1 << " more like it)";
+    }
+    std::cerr << "\n";
+  }
+  warnings_.clear();
 }
 
 namespace {
@@ -70,33 +103,96 @@ void printJson(const nlohmann::json& j) {
 }
 
 namespace {
+// The config key of an option: its first long name, else a positional's name, else its short name.
 std::string optionKey(const CLI::Option* o) {
-  std::string n = o->get_name(false, true);  // long name if any
-  while (!n.empty() && n.front() == '-') n.erase(n.begin());
-  return n;
+  if (!o->get_lnames().empty()) return o->get_lnames().front();
+  if (o->get_positional()) return o->get_name(true, false);
+  if (!o->get_snames().empty()) return o->get_snames().front();
+  return {};
 }
+
+bool isFlag(const CLI::Option* o) { return o->get_expected_max() == 0; }
+bool isList(const CLI::Option* o) { return o->get_items_expected_max() > 1; }
 
 std::string scalarString(const nlohmann::json& v) {
   if (v.is_string()) return v.get<std::string>();
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
   return v.dump();
 }
+
+// "14" -> 14, "1e-13" -> 1e-13, "true" -> true (flags only), else the string itself.
+nlohmann::json typed(const std::string& s, bool flag) {
+  if (flag) return s == "true" || s == "1" || s.empty();
+  if (s.empty()) return nullptr;
+  char* end = nullptr;
+  const long long i = std::strtoll(s.c_str(), &end, 10);
+  if (*end == '\0' && s.find_first_not_of("+-0123456789") == std::string::npos) return i;
+  const double d = std::strtod(s.c_str(), &end);
+  if (*end == '\0' && s.find_first_not_of("+-.0123456789eE") == std::string::npos) return d;
+  return s;
+}
+
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+const std::vector<std::string>& globalKeys() {
+  static const std::vector<std::string> k = {"json", "quiet", "threads"};
+  return k;
+}
 }  // namespace
 
 // Options the user did not give on the command line take their value from the config file
 // (keys = long option names without dashes; flags given on the command line win).
-void applyConfig(CLI::App& sub, const nlohmann::json& config) {
+void applyConfig(CLI::App& sub, const nlohmann::json& config, const std::string& file) {
   if (!config.is_object()) return;
+  // `plant` reads --config as the generator's own document (datasets/standard/*.json), not as options.
+  if (sub.get_name() == "plant") return;
+  std::vector<std::string> keys = globalKeys();
+  for (const CLI::Option* o : sub.get_options()) {
+    const std::string key = optionKey(o);
+    if (!key.empty() && key != "help") keys.push_back(key);
+  }
+  for (const auto& [key, value] : config.items()) {
+    if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
+    std::string nearest;
+    std::size_t best = std::string::npos;
+    for (const auto& k : keys)
+      if (editDistance(key, k) < best) best = editDistance(key, k), nearest = k;
+    throw snaprom::FileError(file, "", "unknown key '" + key + "' for 'snaprom " + sub.get_name() +
+                                           "'" + (best <= 3 ? " (did you mean '" + nearest + "'?)" : ""));
+  }
   for (CLI::Option* o : sub.get_options()) {
     const std::string key = optionKey(o);
     if (key.empty() || key == "help" || o->count() > 0 || !config.contains(key)) continue;
     const auto& v = config.at(key);
-    if (v.is_array()) {
-      for (const auto& e : v) o->add_result(scalarString(e));
-    } else {
-      o->add_result(scalarString(v));
+    if (v.is_null()) continue;
+    if (isFlag(o) && !v.is_boolean())
+      throw snaprom::FileError(file, "", "key '" + key + "' = " + v.dump() + ": must be true or false");
+    if (isFlag(o) && !v.get<bool>()) continue;
+    if (v.is_object() || (v.is_array() && !isList(o)))
+      throw snaprom::FileError(file, "", "key '" + key + "' = " + v.dump() + ": must be a single value");
+    try {
+      if (v.is_array()) {
+        for (const auto& e : v) o->add_result(scalarString(e));
+      } else {
+        o->add_result(scalarString(v));
+      }
+      o->run_callback();
+    } catch (const CLI::Error& e) {
+      throw snaprom::FileError(file, "", "key '" + key + "' = " + v.dump() + ": " + e.what());
     }
-    o->run_callback();
   }
 }
 
@@ -106,10 +202,12 @@ nlohmann::json effectiveConfig(const CLI::App& sub, const nlohmann::json& config
     const std::string key = optionKey(o);
     if (key.empty() || key == "help") continue;
     if (o->count() > 0) {
-      const auto& r = o->results();
-      j[key] = r.size() == 1 ? nlohmann::json(r.front()) : nlohmann::json(r);
+      nlohmann::json values = nlohmann::json::array();
+      for (const auto& r : o->results()) values.push_back(typed(r, isFlag(o)));
+      j[key] = isFlag(o) ? nlohmann::json(true) : isList(o) ? values : values.front();
     } else if (!j.contains(key)) {
-      j[key] = o->get_default_str();
+      j[key] = isFlag(o) ? nlohmann::json(false) : typed(o->get_default_str(), false);
+      if (isList(o) && !j[key].is_null() && !j[key].is_array()) j[key] = nlohmann::json::array({j[key]});
     }
   }
   return j;
@@ -127,7 +225,7 @@ int main(int argc, char** argv) {
   app.add_flag("--print-config", ctx.print_config, "print the effective configuration as JSON and exit");
   app.add_flag("--json", ctx.json, "machine-readable JSON on stdout");
   app.add_option("--threads", ctx.threads, "number of threads (0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   app.add_flag("-q,--quiet", ctx.quiet, "no progress or informational output");
   // Global flags are accepted after the subcommand too; defaults are captured for --print-config.
   app.fallthrough();
@@ -138,14 +236,37 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand(c.name, c.help);
     runners.emplace_back(sub, c.setup(*sub, ctx));
   }
+  // With --config (or --print-config) required options may come from the file: CLI11 must not
+  // insist on them while parsing; they are checked after the config is applied.
+  bool config_given = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string t = argv[i];
+    if (t == "--config" || t.rfind("--config=", 0) == 0 || t == "--print-config") config_given = true;
+  }
+  std::vector<std::pair<CLI::App*, CLI::Option*>> required;
+  if (config_given)
+    for (auto& [sub, run] : runners)
+      for (CLI::Option* o : sub->get_options())
+        if (o->get_required()) {
+          required.emplace_back(sub, o);
+          o->required(false);
+        }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   }
+  const auto finish = [&ctx](int rc) {
+    ctx.flushWarnings();
+    return rc;
+  };
   try {
     if (!ctx.config_file.empty()) {
+      namespace fs = std::filesystem;
+      std::error_code ec;
+      if (fs::is_directory(ctx.config_file, ec))
+        throw snaprom::FileError(ctx.config_file, "", "is a folder, not a JSON configuration file");
       std::ifstream in(ctx.config_file);
       if (!in) throw snaprom::FileError(ctx.config_file, "", "cannot open configuration file");
       try {
@@ -155,24 +276,47 @@ int main(int argc, char** argv) {
       }
       if (!ctx.config.is_object())
         throw snaprom::FileError(ctx.config_file, "", "configuration must be a JSON object");
+      // Global flags from the file unless given on the command line.
+      const auto global = [&](const char* key) -> const nlohmann::json* {
+        return ctx.config.contains(key) && !ctx.config.at(key).is_null() ? &ctx.config.at(key) : nullptr;
+      };
+      try {
+        if (auto* v = global("json"); v && app.get_option("--json")->count() == 0) ctx.json = v->get<bool>();
+        if (auto* v = global("quiet"); v && app.get_option("--quiet")->count() == 0) ctx.quiet = v->get<bool>();
+        if (auto* v = global("threads"); v && app.get_option("--threads")->count() == 0) {
+          ctx.threads = v->get<int>();
+          if (ctx.threads < 0) throw snaprom::FileError(ctx.config_file, "", "key 'threads' must be >= 0");
+        }
+      } catch (const nlohmann::json::exception&) {
+        throw snaprom::FileError(ctx.config_file, "",
+                                 "keys 'json' and 'quiet' must be true or false, 'threads' an integer >= 0");
+      }
     }
     if (ctx.threads > 0) omp_set_num_threads(ctx.threads);
     for (auto& [sub, run] : runners) {
       if (!sub->parsed()) continue;
-      applyConfig(*sub, ctx.config);
+      applyConfig(*sub, ctx.config, ctx.config_file);
       if (ctx.print_config) {
         printJson(effectiveConfig(*sub, ctx.config));
         return 0;
       }
-      return run();
+      for (const auto& [owner, o] : required)
+        if (owner == sub && o->count() == 0)
+          throw snaprom::InputError(sub->get_name() + ": " +
+                                    (o->get_positional() ? o->get_name(true, false) : o->get_name()) +
+                                    " is required (on the command line or in --config)");
+      return finish(run());
     }
   } catch (const snaprom::InputError& e) {
+    ctx.flushWarnings();
     std::cerr << "snaprom: error: " << e.what() << "\n";
     return 2;
   } catch (const nlohmann::json::exception& e) {
+    ctx.flushWarnings();
     std::cerr << "snaprom: error: configuration: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
+    ctx.flushWarnings();
     std::cerr << "snaprom: internal error: " << e.what() << "\n";
     return 1;
   }

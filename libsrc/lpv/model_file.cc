@@ -372,3 +372,11 @@ LpvModel readModelFile(const std::string& path) {
 }
 
 }  // namespace snaprom
+
+namespace snaprom {
+std::string fileFormat(const std::string& path) {
+  const h5::File f = h5::File::open(path);
+  const h5::Group root = f.root();
+  return root.hasAttribute("format") ? root.stringAttribute("format") : std::string();
+}
+}  // namespace snaprom

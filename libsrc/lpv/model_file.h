@@ -65,3 +65,9 @@ ModelFileContent readModelFileContent(const std::string& path);
 LpvModel readModelFile(const std::string& path);
 
 }  // namespace snaprom
+
+namespace snaprom {
+// The root attribute `format` of an HDF5 file ("snaprom-model", "snaprom-dataset", "" when absent).
+// Throws FileError when the file cannot be opened as HDF5.
+std::string fileFormat(const std::string& path);
+}  // namespace snaprom

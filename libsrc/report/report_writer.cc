@@ -110,12 +110,34 @@ void Report::figure(Figure f) {
   blocks_.push_back({Kind::figure, 0, "", {}, figures_.size() - 1});
 }
 
-void Report::write(const fs::path& dir) const {
+void prepareFolder(const fs::path& dir) {
   std::error_code ec;
-  if (!dir.parent_path().empty() && !fs::is_directory(dir.parent_path()))
-    throw FileError(dir.string(), "", "parent folder does not exist");
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw FileError(dir.string(), "", "exists and is not a folder");
   fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir)) throw FileError(dir.string(), "", "cannot create report folder");
+  if (!fs::is_directory(dir, ec))
+    throw FileError(dir.string(), "", "cannot create the folder" + (ec ? ": " + ec.message() : std::string()));
+}
+
+void checkFolderPath(const fs::path& dir) {
+  std::error_code ec;
+  fs::path p = fs::absolute(dir, ec).lexically_normal();
+  if (fs::exists(p, ec)) {
+    if (!fs::is_directory(p, ec)) throw FileError(dir.string(), "", "exists and is not a folder");
+    return;
+  }
+  while (p.has_parent_path() && p != p.parent_path()) {
+    p = p.parent_path();
+    if (fs::exists(p, ec)) {
+      if (!fs::is_directory(p, ec))
+        throw FileError(dir.string(), "", "cannot create the folder: '" + p.string() + "' is not a folder");
+      return;
+    }
+  }
+}
+
+void Report::write(const fs::path& dir) const {
+  prepareFolder(dir);
 
   std::ostringstream md, html;
   md << "# " << title_ << "\n\n";

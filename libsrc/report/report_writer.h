@@ -57,4 +57,12 @@ std::string formatNumber(double v, int digits = 4);
 // Writes `content` to `path` atomically (temporary file in the same folder, then rename).
 void writeFileAtomic(const std::filesystem::path& path, const std::string& content);
 
+// Creates the output folder `dir` with its parents ("out/", "a/b/c" and "." are fine); FileError
+// when it exists as something else or cannot be created.
+void prepareFolder(const std::filesystem::path& dir);
+// The same checks without creating anything (commands call it before their work, so a bad output
+// path fails at once and a failed run leaves no empty folder): `dir` is a folder or does not exist,
+// and its nearest existing ancestor is a folder.
+void checkFolderPath(const std::filesystem::path& dir);
+
 }  // namespace snaprom::report

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 
 #include "core/error.h"
 #include "report/svg_plot.h"
@@ -59,9 +61,17 @@ TEST(Report, TablesAgreeAcrossMarkdownHtmlAndCsv) {
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
 }
 
-TEST(Report, MissingParentIsFileError) {
+TEST(Report, CreatesMissingParentsAndRefusesANonFolder) {
   Report r("x");
-  EXPECT_THROW(r.write("/nonexistent-dir-snaprom/rep"), FileError);
+  test::TempDir tmp;
+  r.write(tmp / "a/b/rep/");  // parents created, trailing slash fine
+  EXPECT_TRUE(std::filesystem::exists(tmp / "a/b/rep/report.html"));
+  std::ofstream(tmp / "file.txt") << "x";
+  EXPECT_THROW(r.write(tmp / "file.txt"), FileError);
+  EXPECT_THROW(r.write(tmp / "file.txt/rep"), FileError);
+  EXPECT_THROW(checkFolderPath(tmp / "file.txt/rep"), FileError);
+  EXPECT_NO_THROW(checkFolderPath(tmp / "new/one/"));
+  EXPECT_FALSE(std::filesystem::exists(tmp / "new"));  // checked, not created
 }
 
 TEST(Report, FormatNumber) {

@@ -222,7 +222,13 @@ TEST_F(BadInput, NotADatasetAndBadMappingJson) {
     h5::File f = h5::File::create(path("model.h5"));
     f.root().setAttribute("format", "snaprom-model");
   }
-  expectBad("info model.h5", {"model.h5", "format = \"snaprom-model\", expected \"snaprom-dataset\""});
+  // info reads a file marked as a model as a model file: a broken one names what is missing.
+  expectBad("info model.h5", {"model.h5", "missing attribute 'version'"});
+  {
+    h5::File f = h5::File::create(path("other.h5"));
+    f.root().setAttribute("format", "something-else");
+  }
+  expectBad("info other.h5", {"other.h5", "format = \"something-else\", expected \"snaprom-dataset\""});
   std::ofstream(path("broken.json")) << "{\"dt\": 0.01, \"points\": [";
   expectBad("-q import --mapping broken.json -o out.h5", {"broken.json", "invalid JSON"});
   expectBad("-q import --preset flexwing /nonexistent/folder -o out.h5",

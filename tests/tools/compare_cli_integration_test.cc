@@ -53,8 +53,9 @@ TEST(CompareCli, BadOptionsExitTwo) {
   EXPECT_NE(r.err.find("foo"), std::string::npos) << r.err;
   r = test::runCli("compare '" + d.string() + "' --orders 5:1 -o '" + (tmp / "rep").string() + "'");
   EXPECT_EQ(r.exit_code, 2);
-  r = test::runCli("compare '" + d.string() + "' -o /nonexistent-dir/rep");
+  r = test::runCli("compare '" + d.string() + "' -o '" + (d / "rep").string() + "'");  // under a file
   EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("not a folder"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(tmp / "rep"));
 }
 
