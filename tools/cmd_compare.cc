@@ -10,9 +10,9 @@
 #include "command.h"
 #include "compare_args.h"
 #include "core/error.h"
-#include "report/report_writer.h"
 #include "core/order_spec.h"
 #include "io/dataset_file.h"
+#include "report/report_writer.h"
 #include "studies/compare.h"
 
 namespace snaprom::cli {

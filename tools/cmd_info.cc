@@ -98,13 +98,16 @@ int describeModel(const std::string& file, const Context& ctx) {
   std::cout << "\n  grid: " << s.points.size() << " points";
   if (!s.parameter_names.empty()) {
     std::cout << " of (";
-    for (std::size_t i = 0; i < s.parameter_names.size(); ++i) std::cout << (i ? ", " : "") << s.parameter_names[i];
+    for (std::size_t i = 0; i < s.parameter_names.size(); ++i)
+      std::cout << (i ? ", " : "") << s.parameter_names[i];
     std::cout << ")";
   }
   std::cout << ", interpolation " << s.interpolation << ", outside the grid: " << s.out_of_grid << "\n";
-  std::cout << "  " << (discrete ? "spectral radius |z|max" : "spectral abscissa Re(s)max") << " per point:\n";
+  std::cout << "  " << (discrete ? "spectral radius |z|max" : "spectral abscissa Re(s)max")
+            << " per point:\n";
   for (const auto& p : s.points) {
-    std::cout << "    " << p.id << "  rho = [" << vec(p.rho) << "]  " << p.stability << (p.stable ? "" : "  UNSTABLE");
+    std::cout << "    " << p.id << "  rho = [" << vec(p.rho) << "]  " << p.stability
+              << (p.stable ? "" : "  UNSTABLE");
     if (p.hsv.size() > 0) {
       std::cout << "  hsv:";
       for (Eigen::Index i = 0; i < std::min<Eigen::Index>(p.hsv.size(), 5); ++i) std::cout << " " << p.hsv(i);

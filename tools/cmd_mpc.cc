@@ -17,7 +17,6 @@
 
 #include "command.h"
 #include "core/error.h"
-#include "report/report_writer.h"
 #include "core/order_spec.h"
 #include "io/atomic_file.h"
 #include "io/dataset_file.h"
@@ -26,6 +25,7 @@
 #include "model_bank.h"
 #include "mpc_scenario.h"
 #include "mpc_study.h"
+#include "report/report_writer.h"
 #include "report/svg_plot.h"
 #include "solvers/dataset_generator.h"
 #include "stage_progress.h"

@@ -33,7 +33,6 @@ struct Context {
   mutable std::vector<Warning> warnings_;
 
  public:
-
   // Informational line on stderr unless --quiet (stdout is reserved for results / JSON).
   void info(const std::string& line) const;
   // A warning, shown on stderr when the command ends (nothing with --quiet): repeated warnings and

@@ -111,8 +111,12 @@ std::string optionKey(const CLI::Option* o) {
   return {};
 }
 
-bool isFlag(const CLI::Option* o) { return o->get_expected_max() == 0; }
-bool isList(const CLI::Option* o) { return o->get_items_expected_max() > 1; }
+bool isFlag(const CLI::Option* o) {
+  return o->get_expected_max() == 0;
+}
+bool isList(const CLI::Option* o) {
+  return o->get_items_expected_max() > 1;
+}
 
 std::string scalarString(const nlohmann::json& v) {
   if (v.is_string()) return v.get<std::string>();
@@ -170,8 +174,9 @@ void applyConfig(CLI::App& sub, const nlohmann::json& config, const std::string&
     std::size_t best = std::string::npos;
     for (const auto& k : keys)
       if (editDistance(key, k) < best) best = editDistance(key, k), nearest = k;
-    throw snaprom::FileError(file, "", "unknown key '" + key + "' for 'snaprom " + sub.get_name() +
-                                           "'" + (best <= 3 ? " (did you mean '" + nearest + "'?)" : ""));
+    throw snaprom::FileError(file, "",
+                             "unknown key '" + key + "' for 'snaprom " + sub.get_name() + "'" +
+                                 (best <= 3 ? " (did you mean '" + nearest + "'?)" : ""));
   }
   for (CLI::Option* o : sub.get_options()) {
     const std::string key = optionKey(o);
@@ -224,8 +229,7 @@ int main(int argc, char** argv) {
   app.add_option("--config", ctx.config_file, "JSON configuration file (keys = long option names)");
   app.add_flag("--print-config", ctx.print_config, "print the effective configuration as JSON and exit");
   app.add_flag("--json", ctx.json, "machine-readable JSON on stdout");
-  app.add_option("--threads", ctx.threads, "number of threads (0 = all cores)")
-      ->check(kNonNegative);
+  app.add_option("--threads", ctx.threads, "number of threads (0 = all cores)")->check(kNonNegative);
   app.add_flag("-q,--quiet", ctx.quiet, "no progress or informational output");
   // Global flags are accepted after the subcommand too; defaults are captured for --print-config.
   app.fallthrough();
@@ -282,7 +286,8 @@ int main(int argc, char** argv) {
       };
       try {
         if (auto* v = global("json"); v && app.get_option("--json")->count() == 0) ctx.json = v->get<bool>();
-        if (auto* v = global("quiet"); v && app.get_option("--quiet")->count() == 0) ctx.quiet = v->get<bool>();
+        if (auto* v = global("quiet"); v && app.get_option("--quiet")->count() == 0)
+          ctx.quiet = v->get<bool>();
         if (auto* v = global("threads"); v && app.get_option("--threads")->count() == 0) {
           ctx.threads = v->get<int>();
           if (ctx.threads < 0) throw snaprom::FileError(ctx.config_file, "", "key 'threads' must be >= 0");

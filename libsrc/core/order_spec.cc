@@ -74,8 +74,7 @@ std::vector<int> parseOrderSpec(const std::string& spec, const OrderSpecOptions&
     if (r.b > options.max_value)
       fail("entries must be <= " + std::to_string(options.max_value) + ", got " + std::to_string(r.b));
     count += (r.b - r.a) / r.step + 1;
-    if (count > options.max_count)
-      fail("more than " + std::to_string(options.max_count) + " entries");
+    if (count > options.max_count) fail("more than " + std::to_string(options.max_count) + " entries");
     ranges.push_back(r);
   }
   std::vector<int> out;

@@ -16,10 +16,10 @@ namespace snaprom {
 struct ModelPointSummary {
   std::string id;
   Eigen::VectorXd rho;
-  Eigen::VectorXcd poles;   // eigenvalues of F, sorted by decreasing modulus (dt > 0) or real part
-  double stability = 0.0;   // spectral radius (dt > 0) or spectral abscissa max Re (dt = 0)
-  bool stable = false;      // < 1 (dt > 0) or < 0 (dt = 0)
-  Eigen::VectorXd hsv;      // stored Hankel singular values (may be empty)
+  Eigen::VectorXcd poles;  // eigenvalues of F, sorted by decreasing modulus (dt > 0) or real part
+  double stability = 0.0;  // spectral radius (dt > 0) or spectral abscissa max Re (dt = 0)
+  bool stable = false;     // < 1 (dt > 0) or < 0 (dt = 0)
+  Eigen::VectorXd hsv;     // stored Hankel singular values (may be empty)
   std::map<std::string, double> diagnostics;
 };
 

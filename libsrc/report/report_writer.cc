@@ -116,7 +116,8 @@ void prepareFolder(const fs::path& dir) {
     throw FileError(dir.string(), "", "exists and is not a folder");
   fs::create_directories(dir, ec);
   if (!fs::is_directory(dir, ec))
-    throw FileError(dir.string(), "", "cannot create the folder" + (ec ? ": " + ec.message() : std::string()));
+    throw FileError(dir.string(), "",
+                    "cannot create the folder" + (ec ? ": " + ec.message() : std::string()));
 }
 
 void checkFolderPath(const fs::path& dir) {

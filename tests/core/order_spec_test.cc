@@ -17,7 +17,7 @@ TEST(OrderSpec, MatlabColonNotationAndLists) {
   EXPECT_EQ(parseOrderSpec("2:4:10"), V({2, 6, 10}));  // A:STEP:B as in MATLAB, not A:B:STEP
   EXPECT_EQ(parseOrderSpec("2:4:11"), V({2, 6, 10}));
   EXPECT_EQ(parseOrderSpec("1,5:7,20"), V({1, 5, 6, 7, 20}));
-  EXPECT_EQ(parseOrderSpec(" 3 , 1 "), V({1, 3}));  // sorted, spaces around entries allowed
+  EXPECT_EQ(parseOrderSpec(" 3 , 1 "), V({1, 3}));    // sorted, spaces around entries allowed
   EXPECT_EQ(parseOrderSpec("4,4,2:2:4"), V({2, 4}));  // duplicates removed
 }
 
