@@ -2,6 +2,7 @@
 
 #include <matio.h>
 
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -264,7 +265,81 @@ matvar_t* makeVar(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& M, 
       return Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, const_cast<double*>(D.data()), 0);
   }
 }
+// MATLAB char data are UTF-16 code units; invalid UTF-8 bytes become U+FFFD.
+std::vector<mat_uint16_t> utf16(const std::string& s) {
+  std::vector<mat_uint16_t> out;
+  for (std::size_t i = 0; i < s.size();) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    const int n = c < 0x80 ? 0 : (c >> 5) == 0x6 ? 1 : (c >> 4) == 0xE ? 2 : (c >> 3) == 0x1E ? 3 : -1;
+    std::uint32_t cp = n == 0 ? c : n == 1 ? (c & 0x1Fu) : n == 2 ? (c & 0x0Fu) : (c & 0x07u);
+    bool ok = n >= 0 && i + static_cast<std::size_t>(n) < s.size();
+    for (int k = 1; ok && k <= n; ++k) {
+      const unsigned char d = static_cast<unsigned char>(s[i + k]);
+      ok = (d >> 6) == 0x2;
+      cp = (cp << 6) | (d & 0x3Fu);
+    }
+    if (!ok) {
+      out.push_back(0xFFFD);
+      ++i;
+      continue;
+    }
+    i += static_cast<std::size_t>(n) + 1;
+    if (cp >= 0x10000) {
+      cp -= 0x10000;
+      out.push_back(static_cast<mat_uint16_t>(0xD800 + (cp >> 10)));
+      out.push_back(static_cast<mat_uint16_t>(0xDC00 + (cp & 0x3FF)));
+    } else {
+      out.push_back(static_cast<mat_uint16_t>(cp));
+    }
+  }
+  return out;
+}
+
+matvar_t* makeChar(const char* name, const std::string& text) {
+  std::vector<mat_uint16_t> u = utf16(text);
+  size_t dims[2] = {1, u.size()};
+  return Mat_VarCreate(name, MAT_C_CHAR, MAT_T_UINT16, 2, dims, u.empty() ? nullptr : u.data(), 0);
+}
+
 }  // namespace
+
+void MatWriter::addArray(const std::string& name, const std::vector<std::size_t>& dims, const double* data) {
+  if (dims.size() < 2) throw FileError(path_, name, "an array needs at least 2 dimensions");
+  std::vector<size_t> d(dims.begin(), dims.end());
+  VarPtr v(Mat_VarCreate(name.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, static_cast<int>(d.size()), d.data(),
+                         const_cast<double*>(data), 0));
+  if (!v || Mat_VarWrite(impl_->mat, v.get(), MAT_COMPRESSION_NONE) != 0)
+    throw FileError(path_, name, "cannot write variable" + lastMatioMessage());
+}
+
+void MatWriter::addString(const std::string& name, const std::string& text) {
+  VarPtr v(makeChar(name.c_str(), text));
+  if (!v || Mat_VarWrite(impl_->mat, v.get(), MAT_COMPRESSION_NONE) != 0)
+    throw FileError(path_, name, "cannot write char variable" + lastMatioMessage());
+}
+
+void MatWriter::addStrings(const std::string& name, const std::vector<std::string>& texts) {
+  size_t dims[2] = {1, texts.size()};
+  // With data = nullptr matio allocates the element pointers; the cell owns what Mat_VarSetCell puts in.
+  VarPtr c(Mat_VarCreate(name.c_str(), MAT_C_CELL, MAT_T_CELL, 2, dims, nullptr, 0));
+  if (!c) throw FileError(path_, name, "cannot create cell" + lastMatioMessage());
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    matvar_t* e = makeChar(nullptr, texts[i]);
+    if (!e)
+      throw FileError(path_, name, "cannot create cell element " + std::to_string(i) + lastMatioMessage());
+    VarPtr old(Mat_VarSetCell(c.get(), static_cast<int>(i), e));  // returns the previous element (none)
+  }
+  if (Mat_VarWrite(impl_->mat, c.get(), MAT_COMPRESSION_NONE) != 0)
+    throw FileError(path_, name, "cannot write cell" + lastMatioMessage());
+}
+
+void MatWriter::addLogical(const std::string& name, bool value) {
+  size_t dims[2] = {1, 1};
+  mat_uint8_t b = value ? 1 : 0;
+  VarPtr v(Mat_VarCreate(name.c_str(), MAT_C_UINT8, MAT_T_UINT8, 2, dims, &b, MAT_F_LOGICAL));
+  if (!v || Mat_VarWrite(impl_->mat, v.get(), MAT_COMPRESSION_NONE) != 0)
+    throw FileError(path_, name, "cannot write logical variable" + lastMatioMessage());
+}
 
 void MatWriter::add(const std::string& name, const Eigen::Ref<const Eigen::MatrixXd>& M, MatClass cls) {
   VarPtr v(makeVar(name.c_str(), M, cls));

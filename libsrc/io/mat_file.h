@@ -4,6 +4,7 @@
 // [rows, cols] shape. Complex, sparse, cell and char data are refused with a clear error. matio's
 // own log output is captured, never printed.
 #include <Eigen/Dense>
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <utility>
@@ -36,8 +37,9 @@ class MatFile {
 
 enum class MatClass { double_, single, int32 };
 
-// Writes numeric variables and 1 × 1 structs of numeric fields (exports, and test files).
-// Not atomic by itself: write into an AtomicFile's tempPath() for that.
+// Writes numeric variables (2-D and N-D), char strings, cells of strings, logical scalars and 1 × 1
+// structs of numeric fields (exports, and test files). Not atomic by itself: write into an
+// AtomicFile's tempPath() for that. Strings are UTF-8 in, MATLAB's UTF-16 char data out.
 class MatWriter {
  public:
   MatWriter(const std::string& path, bool v73 = false);  // throws FileError
@@ -46,6 +48,11 @@ class MatWriter {
   MatWriter& operator=(const MatWriter&) = delete;
   void add(const std::string& name, const Eigen::Ref<const Eigen::MatrixXd>& M,
            MatClass cls = MatClass::double_);
+  // A double array of any rank ≥ 2 from column-major (MATLAB-order) data of prod(dims) entries.
+  void addArray(const std::string& name, const std::vector<std::size_t>& dims, const double* data);
+  void addString(const std::string& name, const std::string& text);                 // 1 × n char
+  void addStrings(const std::string& name, const std::vector<std::string>& texts);  // 1 × n cell
+  void addLogical(const std::string& name, bool value);
   void addStruct(const std::string& name, const std::vector<std::pair<std::string, Eigen::MatrixXd>>& fields);
   void close();
 

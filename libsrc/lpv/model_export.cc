@@ -5,6 +5,8 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "io/atomic_file.h"
+#include "io/mat_file.h"
 
 namespace snaprom {
 
@@ -41,6 +43,7 @@ ojson modelToJson(const ModelFileContent& c, const JsonExportOptions& o) {
   ojson j;
   j["format"] = "snaprom-model";
   j["version"] = 1;
+  j["kind"] = c.isBank() ? "bank" : "lpv";
   j["method"] = m.method;
   j["order"] = c.effectiveOrder();
   j["dt"] = m.dt;
@@ -111,9 +114,7 @@ void CHeaderOptions::validate() const {
 
 std::string modelToCHeader(const ModelFileContent& c, const CHeaderOptions& o) {
   o.validate();
-  if (!c.hasLpv())
-    throw InputError("C header export needs local models; this '" + c.lpv.method +
-                     "' file holds a bank of independent models only");
+  requireInterpolableModel(c, "C header export", o.source);
   const LpvModel& m = c.lpv;
   m.validate();
   std::string P = o.prefix;
@@ -181,6 +182,96 @@ std::string modelToCHeader(const ModelFileContent& c, const CHeaderOptions& o) {
     os << "static const double " << p << "_V[" << m.V.rows() << "][" << nz << "] = " << matrix(m.V) << ";\n";
   os << "\n#endif /* " << P << "_MODEL_H */\n";
   return os.str();
+}
+
+void requireInterpolableModel(const ModelFileContent& c, const std::string& consumer,
+                              const std::string& source) {
+  const std::string file = source.empty() ? "" : source + ": ";
+  if (c.isBank())
+    throw InputError(consumer + ": " + file + "this '" + c.lpv.method +
+                     "' model file holds a bank of independent local models (kind = bank: DMDc/aDMDc, "
+                     "each member with its own basis, no common reduced state), not an LPV model; its "
+                     "matrices must not be interpolated between grid points. Simulate it with `snaprom "
+                     "simulate`, which runs every member and interpolates their outputs");
+  if (!c.hasLpv())
+    throw InputError(consumer + ": " + file + "the model file holds no local models (/points)");
+}
+
+void writeModelMatFile(const ModelFileContent& c, const std::string& path, const MatExportOptions& o) {
+  requireInterpolableModel(c, "MAT export", o.source);
+  const LpvModel& m = c.lpv;
+  m.validate();
+  const std::size_t ng = static_cast<std::size_t>(m.grid.size()), nz = static_cast<std::size_t>(m.nz()),
+                    nu = static_cast<std::size_t>(m.nu()), ny = static_cast<std::size_t>(m.ny());
+  const bool alg = m.algebraic();
+  // Per-point matrices stacked as [rows, cols, n_g] (column-major: point j is one contiguous slab).
+  auto stack = [&](std::size_t r, std::size_t cc, auto get) {
+    std::vector<double> a(r * cc * ng);
+    for (std::size_t j = 0; j < ng; ++j) {
+      const Eigen::MatrixXd& x = get(m.points[j]);
+      std::copy(x.data(), x.data() + r * cc, a.begin() + static_cast<std::ptrdiff_t>(j * r * cc));
+    }
+    return a;
+  };
+  auto columns = [&](std::size_t n, auto get) {
+    Eigen::MatrixXd a(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(ng));
+    for (std::size_t j = 0; j < ng; ++j) a.col(static_cast<Eigen::Index>(j)) = get(m.points[j]);
+    return a;
+  };
+  const Eigen::MatrixXd Lz = Eigen::MatrixXd::Zero(m.nz(), m.nu()),
+                        Pz = Eigen::MatrixXd::Zero(m.ny(), m.nu());
+  std::vector<std::string> ids;
+  for (std::size_t j = 0; j < ng; ++j) ids.push_back(m.pointId(static_cast<Eigen::Index>(j)));
+  const LocalModel& p0 = m.points.front();
+  const Eigen::Index nx = m.hasBasis() ? m.V.rows() : p0.xbar.size() > 0 ? p0.xbar.size() : p0.W.rows();
+  bool all_w = o.include_test_spaces;
+  for (const auto& p : m.points) all_w = all_w && p.W.size() > 0 && p.W.rows() == p0.W.rows();
+  bool all_xbar = o.include_state_trims;
+  for (const auto& p : m.points) all_xbar = all_xbar && p.xbar.size() > 0 && p.xbar.size() == nx;
+
+  AtomicFile out(path, o.inputs);
+  {
+    MatWriter w(out.tempPath());
+    w.addString("file_format", "snaprom-model");
+    w.add("format_version", Eigen::MatrixXd::Constant(1, 1, 1.0));
+    w.addString("kind", "lpv");
+    w.addString("method", m.method);
+    w.add("n_z", Eigen::MatrixXd::Constant(1, 1, static_cast<double>(nz)));
+    w.add("n_u", Eigen::MatrixXd::Constant(1, 1, static_cast<double>(nu)));
+    w.add("n_y", Eigen::MatrixXd::Constant(1, 1, static_cast<double>(ny)));
+    w.add("n_x", Eigen::MatrixXd::Constant(1, 1, static_cast<double>(nx)));
+    w.add("dt", Eigen::MatrixXd::Constant(1, 1, m.dt));
+    w.addLogical("algebraic", alg);
+    w.addString("interpolation", toString(m.interpolation));
+    w.addString("out_of_grid", toString(m.out_of_grid));
+    w.addString("options", m.options_json.empty() ? std::string("{}") : m.options_json);
+    w.addString("created_by", c.created_by.empty() ? std::string("snaprom") : c.created_by);
+    w.addString("source", o.source);
+    w.addStrings("parameter_names", m.grid.parameterNames());
+    w.addStrings("point_ids", ids);
+    w.add("grid_rho", m.grid.points());
+    using M = const Eigen::MatrixXd&;
+    using LM = const LocalModel&;
+    w.addArray("F", {nz, nz, ng}, stack(nz, nz, [](LM p) -> M { return p.F; }).data());
+    w.addArray("G", {nz, nu, ng}, stack(nz, nu, [](LM p) -> M { return p.G; }).data());
+    w.addArray("L", {nz, nu, ng}, stack(nz, nu, [&](LM p) -> M { return alg ? p.L : Lz; }).data());
+    w.addArray("H", {ny, nz, ng}, stack(ny, nz, [](LM p) -> M { return p.H; }).data());
+    w.addArray("D", {ny, nu, ng}, stack(ny, nu, [](LM p) -> M { return p.D; }).data());
+    w.addArray("P", {ny, nu, ng}, stack(ny, nu, [&](LM p) -> M { return alg ? p.P : Pz; }).data());
+    w.add("zbar", columns(nz, [](LM p) -> const Eigen::VectorXd& { return p.zbar; }));
+    w.add("ubar", columns(nu, [](LM p) -> const Eigen::VectorXd& { return p.ubar; }));
+    w.add("ybar", columns(ny, [](LM p) -> const Eigen::VectorXd& { return p.ybar; }));
+    if (all_xbar)
+      w.add("xbar",
+            columns(static_cast<std::size_t>(nx), [](LM p) -> const Eigen::VectorXd& { return p.xbar; }));
+    if (o.include_basis && m.hasBasis()) w.add("V", m.V);
+    if (all_w) {
+      const std::size_t nw = static_cast<std::size_t>(m.points.front().W.rows());
+      w.addArray("W", {nw, nz, ng}, stack(nw, nz, [](LM p) -> M { return p.W; }).data());
+    }
+    w.close();
+  }
+  out.commit();
 }
 
 }  // namespace snaprom

@@ -108,6 +108,7 @@ void writeRoot(const h5::Group& root, const ModelFileContent& c, Eigen::Index nx
   const LpvModel& m = c.lpv;
   root.setAttribute("format", kFormat);
   root.setAttribute("version", kVersion);
+  root.setAttribute("kind", c.isBank() ? "bank" : "lpv");
   root.setAttribute("method", m.method);
   root.setAttribute("order", c.effectiveOrder());
   root.setAttribute("dt", m.dt);
@@ -143,6 +144,11 @@ void writeBank(const h5::Group& root, const std::vector<ModelBankEntry>& bank) {
 }
 
 }  // namespace
+
+bool ModelFileContent::isBank() const {
+  if (!declared_kind.empty()) return declared_kind == "bank";
+  return !bank.empty() || lpv.method == "dmdc" || lpv.method == "admdc";
+}
 
 void writeModelFile(const LpvModel& model, const std::string& path, const ModelWriteOptions& options) {
   ModelFileContent c;
@@ -227,6 +233,11 @@ ModelFileContent readModelFileContent(const std::string& path) {
                   std::to_string(kVersion));
   ModelFileContent c;
   LpvModel& m = c.lpv;
+  if (root.hasAttribute("kind")) {
+    c.declared_kind = root.stringAttribute("kind");
+    if (c.declared_kind != "lpv" && c.declared_kind != "bank")
+      fail("/", "attribute kind = '" + c.declared_kind + "', expected 'lpv' or 'bank'");
+  }
   m.method = root.stringAttribute("method");
   c.order = static_cast<int>(root.intAttribute("order"));
   m.dt = root.doubleAttribute("dt");
@@ -357,12 +368,14 @@ ModelFileContent readModelFileContent(const std::string& path) {
     }
   }
   if (!c.hasLpv() && c.bank.empty()) fail("/", "the file has neither /points nor /bank");
+  if (c.declared_kind == "lpv" && !c.bank.empty())
+    fail("bank", "attribute kind = 'lpv' but the file holds /bank groups (a DMDc/aDMDc bank)");
   return c;
 }
 
 LpvModel readModelFile(const std::string& path) {
   ModelFileContent c = readModelFileContent(path);
-  if (!c.hasLpv() || !c.bank.empty())
+  if (!c.hasLpv() || c.isBank())
     throw FileError(
         path, c.hasLpv() ? "bank" : "points",
         "this '" + c.lpv.method +

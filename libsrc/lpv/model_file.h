@@ -2,9 +2,9 @@
 // Model files (SPEC §2.3): the HDF5 form of an LpvModel, and of the aDMDc bank (which has no
 // common reduced state and is therefore not an LpvModel).
 //
-//   /            attrs format = "snaprom-model", version = 1, method, order (n_z), dt,
-//                algebraic (h5py-style bool), interpolation, out_of_grid, created_by,
-//                options (JSON string), n_u, n_y, n_x (0 when unknown)
+//   /            attrs format = "snaprom-model", version = 1, kind ("lpv" | "bank"), method,
+//                order (n_z), dt, algebraic (h5py-style bool), interpolation, out_of_grid,
+//                created_by, options (JSON string), n_u, n_y, n_x (0 when unknown)
 //   /grid/rho    [n_g, n_rho], attr parameter_names [n_rho]
 //   /basis/V     [n_x, n_z]                                     optional
 //   /points/<id> attrs index (grid index), rho [n_rho], one float attribute per diagnostics entry
@@ -14,6 +14,10 @@
 //                xbar [n_x], W [n_x,n_z], hsv [*]                optional
 //   /bank/<id>   aDMDc bank: attrs index, rho, numeric attributes; one dataset per named array
 //                (Uhat [n_x,r], Atilde [r,r], Btilde [r,n_u], Ltilde [r,n_u], output head, trims ...)
+//
+// `kind` says whether the local models may be interpolated: "lpv" (one reduced state for the whole
+// grid) or "bank" (DMDc/aDMDc: every member has its own basis Û_j, so interpolating their matrices
+// is meaningless). Files written before the attribute are classified by /bank and the method.
 //
 // Matrices are stored in their natural [rows, cols] shape as h5py shows them (the io/h5.h layer
 // transposes between row-major HDF5 and column-major Eigen). Writes are atomic (temporary file +
@@ -43,7 +47,13 @@ struct ModelFileContent {
   std::vector<ModelBankEntry> bank;
   int order = 0;           // n_z; 0 → lpv.nz()
   std::string created_by;  // "" → "snaprom <version>"
+  // Root attribute `kind` as read ("lpv" or "bank"); "" for files written before it and for
+  // content built in memory, which isBank() then classifies.
+  std::string declared_kind;
   bool hasLpv() const { return !lpv.points.empty(); }
+  // A bank of independent local models that must not be interpolated: kind = "bank", or without
+  // the attribute /bank groups or method dmdc/admdc (SPEC §5).
+  bool isBank() const;
   int effectiveOrder() const { return order > 0 ? order : static_cast<int>(lpv.nz()); }
 };
 
@@ -61,7 +71,7 @@ void writeModelFile(const LpvModel& model, const std::string& path, const ModelW
 
 // Reads and validates. Throws FileError naming file / object / dimension / value.
 ModelFileContent readModelFileContent(const std::string& path);
-// The LPV model only; FileError when the file holds an aDMDc/DMDc bank.
+// The LPV model only; FileError when the file holds an aDMDc/DMDc bank (isBank()).
 LpvModel readModelFile(const std::string& path);
 
 }  // namespace snaprom

@@ -111,8 +111,8 @@ TEST(ModelFile, NaturalShapesOnDisk) {
   EXPECT_EQ(root.dataset("points/V30/hsv").shape(), (std::vector<hsize_t>{4}));
 }
 
-TEST(ModelFile, BankRoundTrip) {
-  test::TempDir tmp;
+// An aDMDc bank as `snaprom fit` writes it: the members under /points and their arrays under /bank.
+ModelFileContent admdcBank() {
   ModelFileContent c;
   c.lpv = sampleModel();
   c.lpv.method = "admdc";
@@ -125,6 +125,12 @@ TEST(ModelFile, BankRoundTrip) {
     e.attributes["truncation_rank"] = 16;
     c.bank.push_back(e);
   }
+  return c;
+}
+
+TEST(ModelFile, BankRoundTrip) {
+  test::TempDir tmp;
+  const ModelFileContent c = admdcBank();
   writeModelFile(c, (tmp / "b.h5").string());
   const ModelFileContent r = readModelFileContent((tmp / "b.h5").string());
   ASSERT_EQ(r.bank.size(), 3u);
@@ -154,6 +160,73 @@ std::string errorOf(const std::string& path) {
     return e.what();
   }
   return "";
+}
+
+// The root attribute `kind` says whether the local models may be interpolated; files written before
+// it are classified by /bank and the method, a contradicting or unknown kind is a FileError.
+TEST(ModelFile, KindAttributeAndFilesWithoutIt) {
+  test::TempDir tmp;
+  const std::string lpv = (tmp / "m.h5").string(), bank = (tmp / "b.h5").string();
+  writeModelFile(sampleModel(), lpv);
+  const ModelFileContent b = admdcBank();
+  writeModelFile(b, bank);
+  EXPECT_EQ(h5::File::open(lpv).root().stringAttribute("kind"), "lpv");
+  EXPECT_EQ(h5::File::open(bank).root().stringAttribute("kind"), "bank");
+  EXPECT_FALSE(readModelFileContent(lpv).isBank());
+  EXPECT_TRUE(readModelFileContent(bank).isBank());
+  auto setKind = [](const std::string& path, const char* kind) {
+    hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    hid_t r = H5Gopen2(f, "/", H5P_DEFAULT);
+    H5Adelete(r, "kind");
+    if (kind) {  // a variable-length UTF-8 string, as h5py and io/h5.h write them
+      hid_t t = H5Tcopy(H5T_C_S1);
+      H5Tset_size(t, H5T_VARIABLE);
+      H5Tset_cset(t, H5T_CSET_UTF8);
+      hid_t sp = H5Screate(H5S_SCALAR);
+      hid_t a = H5Acreate2(r, "kind", t, sp, H5P_DEFAULT, H5P_DEFAULT);
+      H5Awrite(a, t, &kind);
+      H5Aclose(a);
+      H5Sclose(sp);
+      H5Tclose(t);
+    }
+    H5Gclose(r);
+    H5Fclose(f);
+  };
+  // Old files: no attribute.
+  setKind(lpv, nullptr);
+  setKind(bank, nullptr);
+  EXPECT_FALSE(readModelFileContent(lpv).isBank());
+  EXPECT_TRUE(readModelFileContent(bank).isBank());
+  EXPECT_THROW(readModelFile(bank), FileError);
+  // An aDMDc file without /bank groups (members under /points only) is still a bank.
+  ModelFileContent pointsOnly;
+  pointsOnly.lpv = b.lpv;
+  writeModelFile(pointsOnly, bank);
+  setKind(bank, nullptr);
+  EXPECT_TRUE(readModelFileContent(bank).isBank());
+  try {
+    readModelFile(bank);
+    ADD_FAILURE() << "readModelFile accepted an aDMDc file";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("bank of independent local models"), std::string::npos) << e.what();
+  }
+  // Contradicting and unknown kinds.
+  writeModelFile(b, bank);
+  setKind(bank, "lpv");
+  try {
+    readModelFileContent(bank);
+    ADD_FAILURE() << "kind = lpv with /bank groups accepted";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("kind = 'lpv'"), std::string::npos) << e.what();
+  }
+  setKind(lpv, "table");
+  try {
+    readModelFileContent(lpv);
+    ADD_FAILURE() << "kind = table accepted";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("kind = 'table'"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ModelFile, ValidationErrorsNameTheObject) {

@@ -75,13 +75,19 @@ print(repr(float(f["points/P002/G"][5, 1])), repr(float(f["points/P002/H"][2, 7]
   EXPECT_EQ(r, 44.0);
 }
 
-TEST(ModelFilePython, ReadmeSnippetMatchesCppSimulation) {
-  if (!havePythonH5py()) GTEST_SKIP() << "/usr/bin/python3 with h5py not available";
+// The ```python block of libsrc/lpv/README.md ("" when there is none).
+std::string readmeSnippet() {
   const std::string readme = test::readText(test::sourceDir() / "libsrc/lpv/README.md");
   const auto b = readme.find("```python\n");
-  ASSERT_NE(b, std::string::npos) << "no python block in libsrc/lpv/README.md";
+  if (b == std::string::npos) return "";
   const auto e = readme.find("```", b + 10);
-  const std::string snippet = readme.substr(b + 10, e - b - 10);
+  return readme.substr(b + 10, e - b - 10);
+}
+
+TEST(ModelFilePython, ReadmeSnippetMatchesCppSimulation) {
+  if (!havePythonH5py()) GTEST_SKIP() << "/usr/bin/python3 with h5py not available";
+  const std::string snippet = readmeSnippet();
+  ASSERT_FALSE(snippet.empty()) << "no python block in libsrc/lpv/README.md";
   test::TempDir tmp;
   const LpvModel m = sample();
   writeModelFile(m, (tmp / "m.h5").string());
@@ -114,6 +120,65 @@ TEST(ModelFilePython, ReadmeSnippetMatchesCppSimulation) {
   const auto r = simulate(readModelFile((tmp / "m.h5").string()), rho, u, Eigen::VectorXd::Zero(8));
   // Same arithmetic in a different order (numpy vs Eigen): rounding differences only.
   EXPECT_TRUE(test::matricesNear(ypy, r.y, 1e-12, "Python snippet vs C++ simulate"));
+}
+
+// The snippet refuses DMDc/aDMDc banks (kind = "bank", and by /bank or the method in files written
+// before the attribute) and ρ outside the grid, instead of interpolating silently.
+TEST(ModelFilePython, ReadmeSnippetRefusesBanks) {
+  if (!havePythonH5py()) GTEST_SKIP() << "/usr/bin/python3 with h5py not available";
+  const std::string snippet = readmeSnippet();
+  ASSERT_FALSE(snippet.empty()) << "no python block in libsrc/lpv/README.md";
+  test::TempDir tmp;
+  ModelFileContent bank;
+  bank.lpv = sample();
+  bank.lpv.method = "admdc";
+  for (Eigen::Index j = 0; j < bank.lpv.grid.size(); ++j) {
+    ModelBankEntry e;
+    e.rho = bank.lpv.grid.point(j);
+    e.arrays["Uhat"] = bank.lpv.V;
+    bank.bank.push_back(e);
+  }
+  writeModelFile(bank, (tmp / "bank.h5").string());
+  ModelFileContent points_only;  // an aDMDc file as old versions may have left it: no /bank, no kind
+  points_only.lpv = bank.lpv;
+  writeModelFile(points_only, (tmp / "old.h5").string());
+  writeModelFile(sample(), (tmp / "m.h5").string());
+  std::ofstream((tmp / "run.py").string()) << snippet << R"(
+import sys
+with h5py.File(sys.argv[2], "r+") as f:
+    del f.attrs["kind"]
+for path in sys.argv[1:3]:
+    try:
+        load_model(path)
+        print("accepted", path)
+    except ValueError as e:
+        print("refused:", e)
+grid, M = load_model(sys.argv[3])
+try:
+    simulate(grid, M, np.array([20.0, 49.0, 51.0]), np.zeros((3, 2)))
+    print("accepted rho 51")
+except ValueError as e:
+    print("refused:", e)
+)";
+  std::string out;
+  ASSERT_EQ(run(std::string(kPython) + " '" + (tmp / "run.py").string() + "' '" + (tmp / "bank.h5").string() +
+                    "' '" + (tmp / "old.h5").string() + "' '" + (tmp / "m.h5").string() + "'",
+                &out),
+            0)
+      << out;
+  EXPECT_EQ(out.find("accepted"), std::string::npos) << out;
+  std::istringstream is(out);
+  std::string l1, l2, l3;
+  std::getline(is, l1);
+  std::getline(is, l2);
+  std::getline(is, l3);
+  for (const std::string& l : {l1, l2}) {
+    EXPECT_NE(l.find("bank of independent local models"), std::string::npos) << out;
+    EXPECT_NE(l.find("must not be interpolated"), std::string::npos) << out;
+  }
+  EXPECT_NE(l1.find("bank.h5"), std::string::npos) << out;
+  EXPECT_NE(l2.find("old.h5"), std::string::npos) << out;
+  EXPECT_NE(l3.find("outside the grid"), std::string::npos) << out;
 }
 
 TEST(ModelExportC, GeneratedHeaderCompilesAndHoldsTheModel) {
