@@ -11,6 +11,7 @@ foreach(_dir libsrc/core libsrc/io libsrc/linalg libsrc/gramian libsrc/rom libsr
 endforeach()
 install(DIRECTORY solvers/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/snaprom/solvers
         FILES_MATCHING PATTERN "*.h" PATTERN "internal" EXCLUDE)
+install(DIRECTORY matlab/ DESTINATION ${CMAKE_INSTALL_DATADIR}/snaprom/matlab)  # MATLAB/Octave functions
 install(EXPORT snapromTargets NAMESPACE snaprom:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/snaprom)
 configure_package_config_file(cmake/snapromConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/snapromConfig.cmake
