@@ -39,16 +39,25 @@ void DatasetGramianOptions::validate() const {
 
 namespace {
 
-bool hasStates(const std::vector<const Trajectory*>& runs) {
-  if (runs.empty()) return false;
-  for (const auto* r : runs)
-    if (!r->hasStates()) return false;
-  return true;
+std::vector<std::pair<RunRole, bool>> rolesOf(const GridPoint& p) {
+  std::vector<std::pair<RunRole, bool>> out;
+  for (const auto& r : p.runs) out.emplace_back(r.role, r.hasStates());
+  return out;
+}
+
+// Every run with `role` has states, and there is at least one.
+bool allWithStates(const std::vector<std::pair<RunRole, bool>>& runs, RunRole role) {
+  bool any = false;
+  for (const auto& [r, x] : runs)
+    if (r == role) {
+      if (!x) return false;
+      any = true;
+    }
+  return any;
 }
 
 bool pointHasRuns(const GridPoint& p) {
-  return hasStates(p.runsWithRole(RunRole::impulse)) &&
-         (hasStates(p.runsWithRole(RunRole::adjoint)) || hasStates(p.runsWithRole(RunRole::initial_state)));
+  return pointHasGramianRuns(rolesOf(p));
 }
 
 // Directions d_l = (x_0 − x̄)/a_l of the initial-state runs, one column per channel l.
@@ -98,7 +107,7 @@ GramianFactors pointGramians(const Dataset& dataset, const std::vector<SnapshotS
                                                   what + " impulse runs");
       GramianFactorPart o;
       const auto adj = p.runsWithRole(RunRole::adjoint);
-      if (hasStates(adj)) {
+      if (observabilityRunsOf(rolesOf(p)) == ObservabilityRuns::adjoint) {
         o = factorFromImpulseRuns(adj, Eigen::VectorXd::Zero(xbar.size()), options.impulse,
                                   what + " adjoint runs");
       } else {
@@ -136,6 +145,32 @@ GramianFactors pointGramians(const Dataset& dataset, const std::vector<SnapshotS
 
 }  // namespace
 
+ObservabilityRuns observabilityRunsOf(const std::vector<std::pair<RunRole, bool>>& runs) {
+  if (allWithStates(runs, RunRole::adjoint)) return ObservabilityRuns::adjoint;
+  if (allWithStates(runs, RunRole::initial_state)) return ObservabilityRuns::initial_state;
+  return ObservabilityRuns::none;
+}
+
+bool pointHasGramianRuns(const std::vector<std::pair<RunRole, bool>>& runs) {
+  return allWithStates(runs, RunRole::impulse) && observabilityRunsOf(runs) != ObservabilityRuns::none;
+}
+
+GramianChoice chooseGramianSource(GramianSource requested, bool every_point_has_runs, int identified_order) {
+  GramianChoice c;
+  if (requested != GramianSource::automatic) {
+    c.used = requested;
+    c.reason = std::string("requested: ") + toString(requested);
+  } else if (every_point_has_runs) {
+    c.used = GramianSource::runs;
+    c.reason = "every point has impulse and observability (adjoint or initial-state) runs";
+  } else {
+    c.used = GramianSource::identified;
+    c.reason = "no impulse/initial-state runs at every point: Gramians of an IOROM model of order " +
+               std::to_string(identified_order) + " identified at each point (seed authors' route)";
+  }
+  return c;
+}
+
 bool datasetHasGramianRuns(const Dataset& dataset) {
   if (dataset.points.empty()) return false;
   for (const auto& p : dataset.points)
@@ -150,21 +185,11 @@ DatasetGramians gramiansForDataset(const Dataset& dataset, const std::vector<Sna
     throw InputError("gramians: " + std::to_string(snapshots.size()) + " snapshot sets for " +
                      std::to_string(dataset.points.size()) + " grid points");
   DatasetGramians out;
-  GramianSource src = options.source;
-  if (src == GramianSource::automatic) {
-    if (datasetHasGramianRuns(dataset)) {
-      src = GramianSource::runs;
-      out.reason = "every point has impulse and observability (adjoint or initial-state) runs";
-    } else {
-      src = GramianSource::identified;
-      out.reason = "no impulse/initial-state runs at every point: Gramians of an IOROM model of order " +
-                   std::to_string(options.identified.order) +
-                   " identified at each point (seed authors' route)";
-    }
-  } else {
-    out.reason = std::string("requested: ") + toString(src);
-  }
+  const GramianChoice choice =
+      chooseGramianSource(options.source, datasetHasGramianRuns(dataset), options.identified.order);
+  const GramianSource src = choice.used;
   out.used = src;
+  out.reason = choice.reason;
   // Points in parallel, each serial (one OpenBLAS thread) and independent: the factors do not
   // depend on the thread count. Warnings are merged and the first error rethrown in point order.
   const std::size_t ng = dataset.points.size();

@@ -47,4 +47,22 @@ DatasetGramians gramiansForDataset(const Dataset& dataset, const std::vector<Sna
 // True when every point has impulse runs and adjoint or initial-state runs with states.
 bool datasetHasGramianRuns(const Dataset& dataset);
 
+// The Gramian source rule (the one place deciding it, for the in-memory fit and the out-of-core
+// fit of rom/out_of_core.h alike): an explicit request is kept; `automatic` takes the runs when
+// every point has impulse runs and adjoint or initial-state runs with states
+// (`every_point_has_runs`), else the identified model of order `identified_order`.
+struct GramianChoice {
+  GramianSource used = GramianSource::identified;
+  std::string reason;
+};
+GramianChoice chooseGramianSource(GramianSource requested, bool every_point_has_runs, int identified_order);
+
+// Which runs give a point's observability factor under --gramian runs: adjoint runs when it has
+// adjoint runs and all of them have states, else initial-state runs (same rule in and out of core).
+enum class ObservabilityRuns { adjoint, initial_state, none };
+// `roles_with_states`: (role, has states) of every run of the point.
+ObservabilityRuns observabilityRunsOf(const std::vector<std::pair<RunRole, bool>>& roles_with_states);
+// Impulse runs with states and adjoint / initial-state runs with states (the rule above).
+bool pointHasGramianRuns(const std::vector<std::pair<RunRole, bool>>& roles_with_states);
+
 }  // namespace snaprom

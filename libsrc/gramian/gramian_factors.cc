@@ -61,6 +61,22 @@ std::shared_ptr<const LeadingSvd> GramianFactors::hankelFactorization() const {
   return gramianFingerprint(Lc, Lo) == hankel_key ? hankel : nullptr;
 }
 
+void appendHsvWarnings(const Eigen::Ref<const Eigen::VectorXd>& hsv, Eigen::Index nx,
+                       const GramianCheckOptions& check, const std::string& what, Warnings& warnings) {
+  if (hsv.size() == 0 || !(hsv(0) > 0)) {
+    warnings.push_back({"zero_hsv", what + ": all Hankel singular values are zero (L_c ⟂ L_o)"});
+    return;
+  }
+  const double ratio = hsv(hsv.size() - 1) / hsv(0);
+  if (ratio > check.hsv_decay_tolerance && hsv.size() < nx) {
+    std::ostringstream os;
+    os << what << ": Hankel singular values have not decayed (σ_last/σ_1 = " << ratio << " > "
+       << check.hsv_decay_tolerance << " with " << hsv.size()
+       << " values); the factors may miss part of the dynamics";
+    warnings.push_back({"hsv_not_decayed", os.str()});
+  }
+}
+
 GramianFactors makeGramianFactors(GramianFactorPart c, GramianFactorPart o, const std::string& source,
                                   const GramianCheckOptions& check, const std::string& what) {
   check.validate();
@@ -89,18 +105,7 @@ GramianFactors makeGramianFactors(GramianFactorPart c, GramianFactorPart o, cons
     g.hsv = g.hankel->singularValues();
     g.hankel_key = gramianFingerprint(g.Lc, g.Lo);
   }
-  if (g.hsv.size() == 0 || !(g.hsv(0) > 0)) {
-    g.warnings.push_back({"zero_hsv", what + ": all Hankel singular values are zero (L_c ⟂ L_o)"});
-  } else {
-    const double ratio = g.hsv(g.hsv.size() - 1) / g.hsv(0);
-    if (ratio > check.hsv_decay_tolerance && g.hsv.size() < g.nx()) {
-      std::ostringstream os;
-      os << what << ": Hankel singular values have not decayed (σ_last/σ_1 = " << ratio << " > "
-         << check.hsv_decay_tolerance << " with " << g.hsv.size()
-         << " values); the factors may miss part of the dynamics";
-      g.warnings.push_back({"hsv_not_decayed", os.str()});
-    }
-  }
+  appendHsvWarnings(g.hsv, g.nx(), check, what, g.warnings);
   return g;
 }
 

@@ -59,6 +59,11 @@ GramianFactors makeGramianFactors(GramianFactorPart controllability, GramianFact
                                   const std::string& source, const GramianCheckOptions& check = {},
                                   const std::string& what = "gramian");
 
+// The HSV checks of makeGramianFactors ("zero_hsv", "hsv_not_decayed" when fewer than n_x values
+// have not decayed below check.hsv_decay_tolerance), appended to `warnings`.
+void appendHsvWarnings(const Eigen::Ref<const Eigen::VectorXd>& hsv, Eigen::Index nx,
+                       const GramianCheckOptions& check, const std::string& what, Warnings& warnings);
+
 // 64-bit FNV-1a hash of the sizes and the bits of L_c and L_o (detects any change of the factors).
 std::uint64_t gramianFingerprint(const Eigen::Ref<const Eigen::MatrixXd>& Lc,
                                  const Eigen::Ref<const Eigen::MatrixXd>& Lo);

@@ -35,4 +35,16 @@ GramianFactorPart factorFromImpulseRuns(const std::vector<const Trajectory*>& ru
                                         const ImpulseGramianOptions& options = {},
                                         const std::string& what = "impulse runs");
 
+// The column scale of every run, sqrt(sample_weight) / (a · sqrt(runs of its channel)), after the
+// checks of factorFromImpulseRuns that need no states (channel, amplitude, expected channels); the
+// out-of-core BMD (rom/out_of_core.h) streams the states and applies them.
+std::vector<double> impulseRunScales(const std::vector<const Trajectory*>& runs,
+                                     const ImpulseGramianOptions& options, const std::string& what);
+
+// Decay ratio ‖last column‖ / max ‖column‖ of one run's scaled columns (norms given), recorded in
+// `part` with the "not_decayed" warning of factorFromImpulseRuns.
+void recordImpulseRunDecay(const Eigen::Ref<const Eigen::VectorXd>& column_norms, const Trajectory& run,
+                           const ImpulseGramianOptions& options, const std::string& what,
+                           GramianFactorPart& part);
+
 }  // namespace snaprom

@@ -2,7 +2,12 @@
 
 #include <algorithm>
 
+#include <cmath>
+#include <limits>
+
 #include "core/error.h"
+#include "linalg/exact_svd.h"
+#include "linalg/gaussian_sketch.h"
 
 namespace snaprom {
 
@@ -188,6 +193,93 @@ void StreamedSnapshotOperator::applyTransposePairs(const Eigen::Ref<const Eigen:
     }
   }
   ++passes_;
+}
+
+TriangularAccumulator::TriangularAccumulator(Eigen::Index cols, Eigen::Index buffer_rows)
+    : n_(cols), cap_(cols + std::max<Eigen::Index>(buffer_rows, 1)), W_(cap_, cols) {}
+
+void TriangularAccumulator::reduce() {
+  if (f_ == 0) return;
+  const Eigen::Index m = r_ + f_, k = std::min(m, n_);
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(W_.topRows(m));
+  W_.topRows(k) = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
+  r_ = k;
+  f_ = 0;
+}
+
+void TriangularAccumulator::add(const Eigen::Ref<const Eigen::MatrixXd>& rows) {
+  if (rows.cols() != n_)
+    throw InputError("TriangularAccumulator: rows have " + std::to_string(rows.cols()) +
+                     " columns, expected " + std::to_string(n_));
+  for (Eigen::Index i = 0; i < rows.rows();) {
+    if (r_ + f_ == cap_) reduce();
+    const Eigen::Index c = std::min(rows.rows() - i, cap_ - r_ - f_);
+    W_.middleRows(r_ + f_, c) = rows.middleRows(i, c);
+    f_ += c;
+    i += c;
+  }
+}
+
+Eigen::MatrixXd TriangularAccumulator::result() {
+  reduce();
+  Eigen::MatrixXd R = W_.topRows(r_);
+  W_.resize(0, 0);
+  return R;
+}
+
+Eigen::MatrixXd StreamedSnapshotOperator::transposeTriangularFactor(Eigen::Index buffer_rows) const {
+  TriangularAccumulator acc(rows_, std::max(buffer_rows, options_.chunk_columns));
+  forEachChunk([&](const auto& chunk, Eigen::Index, Eigen::Index) { acc.add(chunk.transpose()); });
+  ++passes_;
+  return acc.result();
+}
+
+void SubspaceIterationOptions::validate() const {
+  if (rank < 1) throw OptionError("rank", std::to_string(rank), "must be >= 1");
+  if (oversampling < 0) throw OptionError("oversampling", std::to_string(oversampling), "must be >= 0");
+  if (!(tolerance > 0 && tolerance < 1))
+    throw OptionError("svd_tolerance", std::to_string(tolerance), "must be in (0, 1)");
+  if (max_passes < 1) throw OptionError("max_passes", std::to_string(max_passes), "must be >= 1");
+}
+
+SubspaceIterationResult streamedSubspaceIteration(const StreamedSnapshotOperator& A,
+                                                  const SubspaceIterationOptions& o) {
+  o.validate();
+  const Eigen::Index m = A.rows(), N = A.cols();
+  if (o.rank > std::min(m, N))
+    throw InputError("subspace iteration: rank " + std::to_string(o.rank) +
+                     " exceeds min(n_x, N) = " + std::to_string(std::min(m, N)));
+  const Eigen::Index k = o.rank, l = std::min(k + o.oversampling, std::min(m, N));
+  SubspaceIterationResult res;
+  Eigen::MatrixXd Q = orthonormalBasis(gaussianMatrix(m, l, o.seed)), X, Z;
+  for (;;) {
+    A.applyTransposeNormal(Q, X, Z);  // X = AᵀQ (N × l), Z = A X (n_x × l): one read
+    ++res.passes;
+    // X = Ṽ Σ Ũᵀ  ⇔  B = QᵀA = Ũ Σ Ṽᵀ (Rayleigh–Ritz on span Q).
+    ExactSvdOptions so;
+    so.method = ExactSvdOptions::Method::kBdcSvd;
+    const SvdResult b = exactSvd(X, so);
+    res.S = b.S;
+    const Eigen::MatrixXd& Ut = b.V;  // l × l
+    double worst = 0;
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const double s = b.S(i);
+      if (!(s > 0)) {
+        worst = std::numeric_limits<double>::infinity();
+        break;
+      }
+      const Eigen::VectorXd r = Z * Ut.col(i) / s - s * (Q * Ut.col(i));
+      worst = std::max(worst, r.norm() / s);
+    }
+    res.residual = worst;
+    res.residual_history.push_back(worst);
+    if (worst <= o.tolerance || res.passes >= o.max_passes) {
+      res.converged = worst <= o.tolerance;
+      res.U = Q * Ut.leftCols(k);
+      return res;
+    }
+    Q = orthonormalBasis(Z);
+  }
 }
 
 SvdResult streamedRandomizedSvd(const StreamedSnapshotOperator& A, const RandomizedSvdOptions& options) {

@@ -16,6 +16,22 @@
 
 namespace snaprom {
 
+// R of the thin QR of a tall matrix given by blocks of rows (a streamed TSQR; Demmel, Grigori,
+// Hoemmen, Langou 2012): rows are gathered below the current R, `buffer_rows` at a time, and reduced
+// by a Householder QR. R is min(rows seen, n) × n, unique up to the signs of its rows; the singular
+// values and right singular vectors of R are those of the whole matrix. Memory ≈ 16 n (n + buffer).
+class TriangularAccumulator {
+ public:
+  TriangularAccumulator(Eigen::Index cols, Eigen::Index buffer_rows);
+  void add(const Eigen::Ref<const Eigen::MatrixXd>& rows);  // any number of rows, `cols` columns
+  Eigen::MatrixXd result();                                 // R (the accumulator is spent)
+
+ private:
+  void reduce();
+  Eigen::Index n_, cap_, r_ = 0, f_ = 0;
+  Eigen::MatrixXd W_;
+};
+
 struct StreamedOperatorOptions {
   // Snapshot columns held in memory at a time: memory ≈ 8 · n_x · chunk_columns bytes (256 columns
   // of n_x = 10^5 states = 200 MB). Larger chunks mean fewer, larger BLAS-3 products.
@@ -68,6 +84,13 @@ class StreamedSnapshotOperator final : public LinearOperator {
   // the X0 one (successor false: InputError otherwise). Counts one pass. Results are resized.
   void applyTransposePairs(const Eigen::Ref<const Eigen::MatrixXd>& U, Eigen::MatrixXd& X0tU,
                            Eigen::MatrixXd& X1tU) const;
+
+  // Triangular factor R of Aᵀ = Q R (min(N, n_x) × n_x, Q never formed) in one read: the columns of
+  // A are rows of Aᵀ, gathered `buffer_rows` at a time below the current R and reduced by a
+  // Householder QR (a streamed TSQR; Demmel, Grigori, Hoemmen, Langou 2012). The singular values and
+  // right singular vectors of R are those of Aᵀ, i.e. Σ and the left vectors (POD modes) of A, as
+  // in the in-memory IOROM (rom/iorom.cc). Memory ≈ 8 · n_x · 2 (n_x + buffer_rows) bytes.
+  Eigen::MatrixXd transposeTriangularFactor(Eigen::Index buffer_rows) const;
 
   const std::vector<StreamedBlock>& blocks() const { return blocks_; }
   // First column of each block, plus the total at the end.
@@ -126,5 +149,31 @@ class TransposedStreamedOperator final : public LinearOperator {
 // The approximation is A Q Qᵀ = U Σ Vᵀ with Q spanning the sketched row space, so Uᵀ A = Σ Vᵀ
 // holds only where the sketch is exact: projections Uᵀ X0 need a pass (applyTransposePairs).
 SvdResult streamedRandomizedSvd(const StreamedSnapshotOperator& A, const RandomizedSvdOptions& options);
+
+// Leading left singular vectors of a streamed A (n_x × N) to a tolerance: subspace iteration
+// (HMT 2011 Alg. 4.4 with Rayleigh–Ritz every step, Saad 2011 Sec. 5.2) on an l = k + p column block,
+// one read per step (applyTransposeNormal: X = AᵀQ, Z = A X). With B = QᵀA = Xᵀ = Ũ Σ Ṽᵀ the Ritz
+// triplets are u_i = Q ũ_i, σ_i, v_i = ṽ_i; Aᵀu_i = σ_i v_i holds exactly, and the other residual
+// r_i = A v_i − σ_i u_i = Z ũ_i / σ_i − σ_i Q ũ_i needs no further read. Stops when
+// max_{i ≤ k} ‖r_i‖ / σ_i ≤ tolerance (the a-posteriori estimate: sin∠(u_i, exact) ≲ ‖r_i‖ / gap)
+// or after max_passes reads (converged = false). Q ← orth(Z) for the next step.
+struct SubspaceIterationOptions {
+  Eigen::Index rank = 10;          // k
+  Eigen::Index oversampling = 10;  // p
+  double tolerance = 1e-10;
+  int max_passes = 100;
+  std::uint64_t seed = 20111212;
+  void validate() const;  // OptionError naming the field
+};
+struct SubspaceIterationResult {
+  Eigen::MatrixXd U;                     // n_x × k Ritz vectors
+  Eigen::VectorXd S;                     // all l Ritz values, decreasing
+  double residual = 0.0;                 // max_{i ≤ k} ‖r_i‖ / σ_i of the last step
+  std::vector<double> residual_history;  // per read
+  long passes = 0;
+  bool converged = false;
+};
+SubspaceIterationResult streamedSubspaceIteration(const StreamedSnapshotOperator& A,
+                                                  const SubspaceIterationOptions& options);
 
 }  // namespace snaprom

@@ -153,11 +153,9 @@ RomFit fitOrder(const RomData& data, const std::vector<GramianFactors>& gramians
 
 namespace internal {
 
-Eigen::MatrixXd bmdTestSpaceTranspose(const Eigen::Ref<const Eigen::MatrixXd>& Lo,
-                                      const Eigen::Ref<const Eigen::MatrixXd>& V, std::size_t j,
-                                      const BmdOptions& options, Warnings& warnings) {
-  const Eigen::Index nz = V.cols();
-  const Eigen::MatrixXd LoTV = Lo.transpose() * V;  // m_o × n_z
+Eigen::MatrixXd bmdTestSpaceCoefficients(const Eigen::Ref<const Eigen::MatrixXd>& LoTV, std::size_t j,
+                                         const BmdOptions& options, Warnings& warnings) {
+  const Eigen::Index nz = LoTV.cols();
   if (LoTV.rows() < nz)
     throw InputError("bmd: L_o of point " + std::to_string(j) + " has " + std::to_string(LoTV.rows()) +
                      " columns, fewer than n_z = " + std::to_string(nz));
@@ -175,8 +173,16 @@ Eigen::MatrixXd bmdTestSpaceTranspose(const Eigen::Ref<const Eigen::MatrixXd>& L
     os << "bmd: test space of point " << j << " is ill-conditioned (rcond of R = " << rcond << ")";
     warnings.push_back({"ill_conditioned_test_space", os.str()});
   }
-  // W = L_o Q R⁻ᵀ  ⇔  Wᵀ = R⁻¹ Qᵀ L_oᵀ
-  return R.triangularView<Eigen::Upper>().solve(Q.transpose() * Lo.transpose());
+  // W = L_o Q R⁻ᵀ: K = Q R⁻ᵀ ⇔ Kᵀ = R⁻¹ Qᵀ
+  return R.triangularView<Eigen::Upper>().solve(Q.transpose()).transpose();
+}
+
+Eigen::MatrixXd bmdTestSpaceTranspose(const Eigen::Ref<const Eigen::MatrixXd>& Lo,
+                                      const Eigen::Ref<const Eigen::MatrixXd>& V, std::size_t j,
+                                      const BmdOptions& options, Warnings& warnings) {
+  const Eigen::MatrixXd LoTV = Lo.transpose() * V;  // m_o × n_z
+  const Eigen::MatrixXd K = bmdTestSpaceCoefficients(LoTV, j, options, warnings);
+  return K.transpose() * Lo.transpose();  // Wᵀ = R⁻¹ Qᵀ L_oᵀ
 }
 
 }  // namespace internal

@@ -51,6 +51,11 @@ BmdProjection bmdProjection(const std::vector<GramianFactors>& gramians, int nz,
                             const BmdOptions& options = {});
 
 namespace internal {
+// Algorithm 1 lines 12–18 from LoTV = L_oᵀV (m_o × n_z): thin QR L_oᵀV = Q R, returns K = Q R⁻ᵀ
+// (m_o × n_z) with W = L_o K. Throws / warns as bmdTestSpaceTranspose; the out-of-core fit
+// streams L_oᵀV and L_o K over row blocks of L_o.
+Eigen::MatrixXd bmdTestSpaceCoefficients(const Eigen::Ref<const Eigen::MatrixXd>& LoTV, std::size_t j,
+                                         const BmdOptions& options, Warnings& warnings);
 // Algorithm 1 lines 12–18 at point j: thin QR L_oᵀV = Q R, returns Wᵀ = R⁻¹ Qᵀ L_oᵀ (W = L_o Q R⁻ᵀ,
 // WᵀV = I). The out-of-core fit passes L_o and V in a point's POD coordinates. Throws
 // NumericalError when R is singular (rcond ≤ test_space_rcond), warns when rcond < 1e-6.

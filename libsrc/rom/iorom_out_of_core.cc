@@ -1,4 +1,5 @@
-// Out-of-core IOROM (rom/out_of_core.h): randomized SVD of the streamed stacked X0 (q + 1 reads),
+// Out-of-core IOROM (rom/out_of_core.h): POD of the streamed stacked X0 by the exact route (streamed
+// TSQR, one read) or the iterated one (subspace iteration to svd_tolerance, one read per step),
 // projections QᵀX0 and QᵀX1 (one read), regressions of seed 003 eq. (21) per point.
 #include <algorithm>
 #include <limits>
@@ -7,7 +8,6 @@
 #include "core/error.h"
 #include "io/memory_usage.h"
 #include "io/streamed_operator.h"
-#include "linalg/randomized_svd.h"
 #include "rom/out_of_core.h"
 
 namespace snaprom {
@@ -68,15 +68,18 @@ RomSweep fitIoromOutOfCore(const DatasetReader& reader, const IoromOptions& opti
   const Eigen::Index N = offsets.back();
   const int rmax = *std::max_element(orders.begin(), orders.end());
   const Eigen::Index k = std::min<Eigen::Index>(rmax, std::min(nx, N));
-  const Eigen::Index l = std::min(k + ooc.oversampling, std::min(nx, N));
   const long sum_orders = std::accumulate(orders.begin(), orders.end(), 0L);
 
   RomSweep sweep;
   sweep.orders = orders;
-  // Randomized SVD: Ω, Z (N × l), the sketch, its QR and Q (≈ 3 n_x × l at once), U, V; the
-  // projections ΣVᵀ, QᵀX1 and its transpose (N × k each); U0, U1, Y0; the models' V (Σ n_z columns).
-  const std::size_t planned = 8 * static_cast<std::size_t>(nx * (4 * l + k + sum_orders) +
-                                                           N * (4 * l + 3 * k) + N * (2 * nu + ny) * 2);
+  // Common: the projections QᵀX0, QᵀX1 and their transposes (N × k each); U0, U1, Y0; the models'
+  // V (Σ n_z columns) and Q. The POD route adds its own working set (internal::exactPodBytes /
+  // iteratedPodBytes).
+  const std::size_t common =
+      8 * static_cast<std::size_t>(nx * (k + sum_orders) + N * 4 * k + N * (2 * nu + ny) * 2);
+  const bool exact = internal::chooseExactPod(ooc, nx, currentRssBytes(), common);
+  const std::size_t planned =
+      common + (exact ? internal::exactPodBytes(nx) : internal::iteratedPodBytes(nx, N, k, ooc.oversampling));
   OutOfCoreReport rep = internal::planReport(reader, ooc, planned, N);
 
   const internal::StreamedPoints sp = internal::streamedPoints(reader, ooc, rep.chunk_columns, sweep.timings);
@@ -84,43 +87,32 @@ RomSweep fitIoromOutOfCore(const DatasetReader& reader, const IoromOptions& opti
   so.chunk_columns = rep.chunk_columns;
   const StreamedSnapshotOperator X0(reader, sp.blocks, so);
 
-  RandomizedSvdOptions ro;
-  ro.rank = k;
-  ro.oversampling = ooc.oversampling;
-  ro.power_iterations = ooc.power_iterations;
-  ro.seed = ooc.seed;
-  SvdResult svd;
+  internal::StreamedPod pod;
   {
     ScopedTimer t(sweep.timings, "pod_basis");
-    svd = streamedRandomizedSvd(X0, ro);  // q + 1 reads of X0 (io/streamed_operator.h)
+    pod = internal::streamedPod(X0, k, exact, ooc);
   }
-  sweep.warnings.insert(sweep.warnings.end(), svd.warnings.begin(), svd.warnings.end());
-  const Eigen::VectorXd& s = svd.sketch_singular_values;
-  const double tol = static_cast<double>(std::max(nx, N)) * std::numeric_limits<double>::epsilon() * s(0);
-  int numrank = 0;
-  while (numrank < s.size() && s(numrank) > tol) ++numrank;
-  if (rmax > numrank)
+  internal::recordPod(pod, exact, rep, sweep.warnings, "iorom", ooc);
+  const Eigen::VectorXd& s = pod.S;
+  if (rmax > pod.numerical_rank)
     throw InputError("iorom: order n_z = " + std::to_string(rmax) + " exceeds the numerical rank " +
-                     std::to_string(numrank) + " of the stacked snapshot matrix X0 (n_x = " +
-                     std::to_string(nx) + ", randomized sketch of " + std::to_string(l) + " columns)");
+                     std::to_string(pod.numerical_rank) + " of the stacked snapshot matrix X0 (n_x = " +
+                     std::to_string(nx) + (exact ? ")" : ", " + std::to_string(s.size()) + " Ritz values)"));
   Eigen::MatrixXd Z0, Z1;
   {
     ScopedTimer t(sweep.timings, "projection");
-    svd.V.resize(0, 0);
-    // QᵀX0 and QᵀX1 in one pass (the SVD of X0ᵀ gives X0 P = UΣVᵀ, not QᵀX0 = ΣVᵀ unless the
-    // sketch is exact; io/streamed_operator.h).
+    // QᵀX0 and QᵀX1 in one pass.
     Eigen::MatrixXd Z0t, Z1t;
-    X0.applyTransposePairs(svd.U, Z0t, Z1t);
+    X0.applyTransposePairs(pod.U, Z0t, Z1t);
     Z0 = Z0t.transpose();
     Z1 = Z1t.transpose();
   }
   const Grid grid = internal::gridOf(reader);
   for (int nz : orders)
     sweep.fits.push_back(
-        internal::ioromFromProjections(grid, sp.sets, offsets, svd.U, Z0, Z1, s, options, nz));
+        internal::ioromFromProjections(grid, sp.sets, offsets, pod.U, Z0, Z1, s, options, nz));
   rep.samples_read = X0.samplesRead();
   rep.passes = rep.samples_read / N;
-  rep.sketch_singular_values.push_back(s);
   rep.peak_rss_bytes = peakRssBytes();
   if (report) *report = std::move(rep);
   return sweep;

@@ -1,14 +1,39 @@
 #include "rom/out_of_core.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "core/error.h"
 #include "io/memory_usage.h"
+#include "linalg/exact_svd.h"
 
 namespace snaprom {
 
+const char* toString(OutOfCoreSvdRoute r) {
+  switch (r) {
+    case OutOfCoreSvdRoute::exact:
+      return "exact";
+    case OutOfCoreSvdRoute::iterated:
+      return "iterated";
+    case OutOfCoreSvdRoute::automatic:
+      break;
+  }
+  return "automatic";
+}
+
+OutOfCoreSvdRoute outOfCoreSvdRouteFromString(const std::string& s) {
+  if (s == "automatic" || s == "auto") return OutOfCoreSvdRoute::automatic;
+  if (s == "exact") return OutOfCoreSvdRoute::exact;
+  if (s == "iterated") return OutOfCoreSvdRoute::iterated;
+  throw OptionError("svd-route", s, "expected automatic, exact or iterated");
+}
+
 void OutOfCoreOptions::validate() const {
+  if (!(svd_tolerance > 0 && svd_tolerance < 1))
+    throw OptionError("svd_tolerance", std::to_string(svd_tolerance), "must be in (0, 1)");
+  if (max_svd_passes < 1) throw OptionError("max_svd_passes", std::to_string(max_svd_passes), "must be >= 1");
   if (chunk_columns < 0)
     throw OptionError("chunk_columns", std::to_string(chunk_columns), "must be >= 0 (0: from memory_limit)");
   if (max_chunk_columns < 1)
@@ -26,6 +51,17 @@ std::string OutOfCoreReport::summary() const {
      << formatBytes(dataset_bytes) << "); working set ~" << formatBytes(planned_bytes) << " + baseline "
      << formatBytes(baseline_bytes) << "; peak RSS " << formatBytes(peak_rss_bytes);
   if (memory_limit > 0) os << " (limit " << formatBytes(memory_limit) << ")";
+  if (!svd_route.empty()) {
+    os << "; POD " << svd_route << ", " << svd_passes << " reads";
+    if (svd_route == "iterated")
+      os << ", residual estimate " << svd_residual << (svd_converged ? "" : " (NOT converged)");
+  }
+  if (!gramian_source.empty()) {
+    os << "; Gramians: " << gramian_source;
+    if (gramian_source == "runs") os << " (" << gramian_run_passes << " read of the Gramian runs)";
+    os << ", " << factor_passes << " row-block passes over the stored factors (" << row_block_rows
+       << " rows per block)";
+  }
   return os.str();
 }
 
@@ -45,7 +81,101 @@ Eigen::Index chooseChunkColumns(const OutOfCoreOptions& o, Eigen::Index nx, std:
   return std::max<Eigen::Index>(1, std::min<Eigen::Index>(static_cast<Eigen::Index>(cols), cap));
 }
 
+bool readerHasGramianRuns(const DatasetReader& reader) {
+  if (reader.info().points.empty()) return false;
+  for (const auto& p : reader.info().points) {
+    std::vector<std::pair<RunRole, bool>> roles;
+    for (const auto& r : p.runs) roles.emplace_back(r.role, r.has_x);
+    if (!pointHasGramianRuns(roles)) return false;
+  }
+  return true;
+}
+
 namespace internal {
+
+std::size_t exactPodBytes(Eigen::Index nx) {
+  // TSQR buffer (2 n_x × n_x) and its QR copy, R, the SVD of R (copies and V): ≈ 8 n_x².
+  return 64 * static_cast<std::size_t>(nx) * static_cast<std::size_t>(nx);
+}
+
+std::size_t iteratedPodBytes(Eigen::Index nx, Eigen::Index N, Eigen::Index k, Eigen::Index p) {
+  const auto l = static_cast<std::size_t>(k + p);
+  // Q, Z, orth(Z) and the Ritz product (n_x × l each); X and its SVD (N × l, twice).
+  return 8 * l * (4 * static_cast<std::size_t>(nx) + 3 * static_cast<std::size_t>(N));
+}
+
+bool chooseExactPod(const OutOfCoreOptions& ooc, Eigen::Index nx, std::size_t baseline, std::size_t other) {
+  const std::size_t exact = exactPodBytes(nx);
+  const std::size_t column = 8 * static_cast<std::size_t>(nx);
+  const bool fits = ooc.memory_limit > 0
+                        ? baseline + other + exact + ooc.reserve_bytes + column <= ooc.memory_limit
+                        : exact <= ooc.exact_svd_bytes;
+  if (ooc.svd_route == OutOfCoreSvdRoute::exact && !fits)
+    throw InputError("out-of-core: the exact POD route (streamed TSQR, n_x = " + std::to_string(nx) +
+                     ") needs ~" + formatBytes(exact) + " on top of the baseline RSS " +
+                     formatBytes(baseline) + " and the working set " + formatBytes(other) +
+                     (ooc.memory_limit > 0 ? ", above the memory limit " + formatBytes(ooc.memory_limit)
+                                           : ", above exact_svd_bytes " + formatBytes(ooc.exact_svd_bytes)) +
+                     "; use the iterated route (--svd-route iterated) or raise --memory-limit");
+  if (ooc.svd_route == OutOfCoreSvdRoute::exact) return true;
+  if (ooc.svd_route == OutOfCoreSvdRoute::iterated) return false;
+  return fits;
+}
+
+StreamedPod streamedPod(const StreamedSnapshotOperator& X0, Eigen::Index k, bool exact,
+                        const OutOfCoreOptions& ooc) {
+  StreamedPod pod;
+  const Eigen::Index nx = X0.rows(), N = X0.cols();
+  const long before = X0.passes();
+  if (exact) {
+    // The in-memory IOROM's arithmetic (rom/iorom.cc): R of X0ᵀ, then its SVD; POD modes = V of R.
+    const Eigen::MatrixXd R = X0.transposeTriangularFactor(nx);
+    ExactSvdOptions so;
+    so.method = ExactSvdOptions::Method::kLeading;
+    so.vectors = std::min<Eigen::Index>(k, std::min(R.rows(), nx));
+    so.compute_u = false;
+    so.compute_v = true;
+    SvdResult svd = exactSvd(R, so);
+    pod.U = std::move(svd.V);
+    pod.S = std::move(svd.S);
+  } else {
+    SubspaceIterationOptions so;
+    so.rank = k;
+    so.oversampling = ooc.oversampling;
+    so.tolerance = ooc.svd_tolerance;
+    so.max_passes = ooc.max_svd_passes;
+    so.seed = ooc.seed;
+    SubspaceIterationResult it = streamedSubspaceIteration(X0, so);
+    pod.U = std::move(it.U);
+    pod.S = std::move(it.S);
+    pod.residual = it.residual;
+    pod.converged = it.converged;
+  }
+  pod.passes = X0.passes() - before;
+  const double tol = static_cast<double>(std::max(nx, N)) * std::numeric_limits<double>::epsilon() *
+                     (pod.S.size() ? pod.S(0) : 0.0);
+  while (pod.numerical_rank < pod.S.size() && pod.S(pod.numerical_rank) > tol) ++pod.numerical_rank;
+  return pod;
+}
+
+void recordPod(const StreamedPod& pod, bool exact, OutOfCoreReport& rep, Warnings& warnings,
+               const std::string& what, const OutOfCoreOptions& ooc) {
+  rep.svd_route = exact ? "exact" : "iterated";
+  rep.svd_passes += pod.passes;
+  if (!exact) {
+    rep.svd_residual = std::max(rep.svd_residual, pod.residual);
+    if (!pod.converged) {
+      rep.svd_converged = false;
+      std::ostringstream os;
+      os << what << ": the iterated POD did not converge in " << pod.passes << " reads (residual estimate "
+         << pod.residual << " > svd_tolerance " << ooc.svd_tolerance
+         << "): the basis, and the predictions, differ from the exact POD's; raise the oversampling, "
+            "the memory limit (exact route) or max_svd_passes";
+      warnings.push_back({"pod_not_converged", os.str()});
+    }
+  }
+  rep.sketch_singular_values.push_back(pod.S);
+}
 
 // Pairs per point of the runs with the role, after `skip`.
 std::vector<Eigen::Index> pairsPerPoint(const DatasetReader& reader, const OutOfCoreOptions& ooc) {

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "gramian/dataset_gramians.h"
 #include "gramian/model_gramian.h"
 #include "io/dataset_reader.h"
 #include "io/streamed_operator.h"
@@ -25,6 +26,16 @@
 #include "rom/iorom.h"
 
 namespace snaprom {
+
+// How the out-of-core fits get a POD basis (IOROM's stacked basis, the identified-model Gramians'
+// per-point bases): `exact` = streamed TSQR of X0ᵀ and the SVD of its n_x × n_x factor, the
+// in-memory fit's arithmetic (one read; needs ≈ 64 n_x² bytes); `iterated` = subspace iteration to
+// svd_tolerance (streamedSubspaceIteration: one read per step, ≈ 8 n_x (4l) + 16 N l bytes);
+// `automatic` = exact when it fits under the memory limit (without a limit: when its working set is
+// at most exact_svd_bytes), else iterated.
+enum class OutOfCoreSvdRoute { automatic, exact, iterated };
+const char* toString(OutOfCoreSvdRoute r);
+OutOfCoreSvdRoute outOfCoreSvdRouteFromString(const std::string& s);  // automatic|exact|iterated
 
 struct OutOfCoreOptions {
   // Target for the peak resident memory of the whole process, in bytes (0: none). The chunk size
@@ -44,8 +55,19 @@ struct OutOfCoreOptions {
   std::uint64_t seed = 20111212;
   SnapshotOptions snapshot;  // trims, output lag, skip (usually snapshotOptionsFromAttributes)
   RunRole role = RunRole::training;
-  // Folder of the temporary file holding the per-point bases Q_j (BMD); empty = system temp dir.
+  // Folder of the temporary file holding the Gramian factors by row blocks (BMD); empty = system
+  // temp dir.
   std::string temp_dir;
+  // POD route (see OutOfCoreSvdRoute) and the iterated route's stopping rule: max over the leading
+  // k Ritz triplets of ‖A v_i − σ_i u_i‖ / σ_i. The default 1e-10 keeps the predictions within
+  // 1e-8 of the exact basis' on the test configurations (tests/rom/out_of_core_test.cc).
+  OutOfCoreSvdRoute svd_route = OutOfCoreSvdRoute::automatic;
+  double svd_tolerance = 1e-10;
+  int max_svd_passes = 100;
+  std::size_t exact_svd_bytes = std::size_t(2) << 30;
+  // Working set of the BMD row-block passes over the stored Gramian factors (rows × (m_c + m_o)
+  // doubles); 0 = the chunk's bytes.
+  std::size_t row_block_bytes = 0;
   void validate() const;  // OptionError naming field, value and rule
 };
 
@@ -60,7 +82,20 @@ struct OutOfCoreReport {
   long passes = 0;        // passes over the whole snapshot data (state samples read / columns, X0 and X1)
   long samples_read = 0;  // state samples read from the file
   std::size_t peak_rss_bytes = 0;                       // getrusage after the fit
-  std::vector<Eigen::VectorXd> sketch_singular_values;  // of every randomized SVD (basis first)
+  std::vector<Eigen::VectorXd> sketch_singular_values;  // of every POD (basis first)
+  // POD route: "exact" (streamed TSQR) or "iterated" (subspace iteration), "" when none was needed
+  // (BMD with run or model Gramians); reads it took over all PODs, and for the iterated route the
+  // largest a-posteriori residual estimate and whether every iteration met svd_tolerance.
+  std::string svd_route;
+  long svd_passes = 0;
+  double svd_residual = -1.0;
+  bool svd_converged = true;
+  // BMD: the Gramian source used and why (chooseGramianSource, the in-memory rule); reads of the
+  // Gramian runs (the runs source: one) and row-block passes over the stored factors.
+  std::string gramian_source, gramian_reason;
+  long gramian_run_passes = 0;
+  long factor_passes = 0;
+  Eigen::Index row_block_rows = 0;
   std::string summary() const;
 };
 
@@ -74,11 +109,20 @@ RomSweep fitIoromOutOfCore(const DatasetReader& reader, const IoromOptions& opti
                            const std::vector<int>& orders, const OutOfCoreOptions& ooc,
                            OutOfCoreReport* report = nullptr);
 
-// BMD with identified-model Gramians (order `gramian.order`, or max(n_z + 10, 40) when 0) at every
-// order. Throws as fitBmdSweep / gramianFactorsFromIdentifiedModel do.
+// BMD at every order with the Gramian source of `gramian.source`, resolved by chooseGramianSource
+// (the in-memory rule; readerHasGramianRuns): impulse + adjoint or initial-state runs, the stored
+// operators, or the identified model (order `gramian.identified.order`, max(n_z + 10, 40) when 0)
+// on an exact or iterated POD of each point. The factors are written by row blocks to a temporary
+// file; H_j = Σ_blocks L_c,bᵀ L_o,b, L_c Ũ, L_oᵀV and W_j = L_o Q R⁻ᵀ are accumulated block by block,
+// then W_jᵀX0_j, W_jᵀX1_j in one read of the training runs: the in-memory fit's arithmetic. Throws
+// as fitBmdSweep / gramiansForDataset do; InputError before any work when the plan exceeds the
+// memory limit.
 RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
-                         const IdentifiedGramianOptions& gramian, const std::vector<int>& orders,
+                         const DatasetGramianOptions& gramian, const std::vector<int>& orders,
                          const OutOfCoreOptions& ooc, OutOfCoreReport* report = nullptr);
+
+// chooseGramianSource's "every point has runs" from the file's structure (roles, has_x).
+bool readerHasGramianRuns(const DatasetReader& reader);
 
 namespace internal {
 // The snapshot set of every point without states (U0, U1, Y0 and the u / y trims as
@@ -102,6 +146,26 @@ StreamedPoints streamedPoints(const DatasetReader& reader, const OutOfCoreOption
                               Eigen::Index chunk_columns, Timings& timings);
 // Grid of the reader's points (parameter names when they match).
 Grid gridOf(const DatasetReader& reader);
+// The POD of one streamed X0 (leading k vectors) by the route `exact` (true) or iterated.
+struct StreamedPod {
+  Eigen::MatrixXd U;       // n_x × k
+  Eigen::VectorXd S;       // every singular value computed (exact: min(n_x, N); iterated: l Ritz values)
+  int numerical_rank = 0;  // count of S above max(n_x, N) · ε · S(0)
+  long passes = 0;
+  double residual = -1.0;  // iterated: a-posteriori estimate
+  bool converged = true;
+};
+StreamedPod streamedPod(const StreamedSnapshotOperator& X0, Eigen::Index k, bool exact,
+                        const OutOfCoreOptions& ooc);
+// Working set of the two routes for n_x states, N columns and k vectors.
+std::size_t exactPodBytes(Eigen::Index nx);
+std::size_t iteratedPodBytes(Eigen::Index nx, Eigen::Index N, Eigen::Index k, Eigen::Index p);
+// The route: ooc.svd_route, or for automatic exact when baseline + other + exactPodBytes fits under
+// the limit (exact_svd_bytes without one). InputError when `exact` was requested and does not fit.
+bool chooseExactPod(const OutOfCoreOptions& ooc, Eigen::Index nx, std::size_t baseline, std::size_t other);
+// Adds the POD's figures to the report (route, passes, worst residual, convergence).
+void recordPod(const StreamedPod& pod, bool exact, OutOfCoreReport& rep, Warnings& warnings,
+               const std::string& what, const OutOfCoreOptions& ooc);
 }  // namespace internal
 
 }  // namespace snaprom

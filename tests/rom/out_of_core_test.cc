@@ -1,18 +1,21 @@
-// Out-of-core IOROM and BMD (rom/out_of_core.h, issue 8 check "out-of-core and in-memory fits agree
-// to 1e-10"): a random stable order-8 LTI system with algebraic terms lifted into n_x = 300 by an
-// orthonormal T, two training runs per point at 3 grid points, written to a dataset file. The
-// in-memory fits (exact SVDs of the snapshot matrices) and the out-of-core fits (randomized SVD of
-// the streamed operators, chunks of 37 columns that cross run boundaries) must give the same models.
-// Rank(X0) = 8 ≤ sketch size, so the randomized range is exact to round-off and only the basis of
-// the reduced coordinates may differ: compared are basis-invariant quantities — Markov parameters
-// H F^k [G L], the feedthrough [D P], the lifted trims V z̄_j, the projector V W_jᵀ (V Vᵀ for IOROM)
-// on a probe and the Hankel singular values.
+// Out-of-core IOROM and BMD (rom/out_of_core.h; issues 8, 13, 20): a random stable order-8 LTI
+// system with algebraic terms lifted into n_x = 300 by an orthonormal T, at 3 grid points, with
+// two training runs, impulse runs (x_0 = x̄ + T R e_i a, SPEC §4.1), adjoint runs (p_0 = T Cᵀe_j,
+// p_{k+1} = T Aᵀ Tᵀ p_k), initial-state runs along T e_l and the stored lifted operators, written to
+// a dataset file. Two independent references:
+//   * the exact system: with the file's trims and n_z = 8 = rank, every fit (in memory, out of core
+//     by each POD route and each Gramian source) must reproduce its Markov parameters C A^k [B R] and
+//     [D P] (invariant under the reduced basis);
+//   * the in-memory fits (their own exact SVDs / Hankel factors): at n_z < 8 the out-of-core fits
+//     must give the same models (basis-invariant quantities: Markov parameters H F^k [G L], [D P],
+//     V z̄_j, the projector V W_jᵀ or V Vᵀ on a probe, the HSVs).
 #include "rom/out_of_core.h"
 
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 
 #include "core/error.h"
@@ -36,11 +39,21 @@ constexpr int kNx = 300, kN = 8, kNu = 2, kNy = 3;
 // through regressions with condition numbers ≲ 1e3 stays ≲ 1e-12; 1e-10 is the issue's bound.
 constexpr double kAgree = 1e-10;
 
+struct System {
+  Eigen::MatrixXd A, B, R, C, D, P;
+};
+
+// Which runs the file gets besides the training runs.
+struct Runs {
+  bool impulse = true, adjoint = true, initial_state = true, model = true;
+};
+
 struct Fixture {
   test::TempDir tmp;
   std::string path = (tmp / "lifted.h5").string();
   SnapshotOptions so;
-  Fixture() {
+  std::vector<System> systems;
+  explicit Fixture(Runs extra = {}, bool file_trims = false) {
     std::mt19937_64 g(test::testSeed(808));
     const Eigen::MatrixXd T = Eigen::HouseholderQR<Eigen::MatrixXd>(randn(kNx, kN, g)).householderQ() *
                               Eigen::MatrixXd::Identity(kNx, kN);
@@ -57,6 +70,71 @@ struct Fixture {
       p.id = "P" + std::to_string(j);
       p.rho = Eigen::VectorXd::Constant(1, 20.0 + 10.0 * j);
       p.trim = Trim{xbar, ubar, ybar};
+      systems.push_back({A, B, R, C, D, P});
+      const Eigen::Index nt = 200;  // ρ(A) ≤ 0.9: 0.9^200 ≈ 7e-10, the runs have decayed
+      for (int i = 0; i < kNu && extra.impulse; ++i) {
+        const double a = 0.5 + i;
+        Trajectory t;
+        t.name = "impulse_" + std::to_string(i);
+        t.role = RunRole::impulse;
+        t.channel = i;
+        t.amplitude = a;
+        t.u = ubar.replicate(1, nt);
+        t.u(i, 0) += a;
+        t.y = ybar.replicate(1, nt);
+        t.x.resize(kNx, nt);
+        Eigen::VectorXd xi = R.col(i) * a;
+        for (Eigen::Index k = 0; k < nt; ++k) {
+          t.x.col(k) = xbar + T * xi;
+          xi = A * xi + (k == 0 ? Eigen::VectorXd(B.col(i) * a) : Eigen::VectorXd::Zero(kN));
+        }
+        p.runs.push_back(std::move(t));
+      }
+      for (int i = 0; i < kNy && extra.adjoint; ++i) {
+        Trajectory t;
+        t.name = "adjoint_" + std::to_string(i);
+        t.role = RunRole::adjoint;
+        t.channel = i;
+        t.amplitude = 1.0;
+        t.x.resize(kNx, nt);
+        Eigen::VectorXd pi = C.row(i).transpose();
+        for (Eigen::Index k = 0; k < nt; ++k) {
+          t.x.col(k) = T * pi;
+          pi = A.transpose() * pi;
+        }
+        t.u = Eigen::MatrixXd::Zero(kNu, nt);
+        t.y = Eigen::MatrixXd::Zero(kNy, nt);
+        p.runs.push_back(std::move(t));
+      }
+      for (int l = 0; l < kN && extra.initial_state; ++l) {
+        const double c = 2.0;
+        Trajectory t;
+        t.name = "initial_" + std::to_string(l);
+        t.role = RunRole::initial_state;
+        t.channel = l;
+        t.amplitude = c;
+        t.x.resize(kNx, nt);
+        t.y.resize(kNy, nt);
+        t.u = ubar.replicate(1, nt);
+        Eigen::VectorXd xi = Eigen::VectorXd::Unit(kN, l) * c;
+        for (Eigen::Index k = 0; k < nt; ++k) {
+          t.x.col(k) = xbar + T * xi;
+          t.y.col(k) = ybar + C * xi;
+          xi = A * xi;
+        }
+        p.runs.push_back(std::move(t));
+      }
+      if (extra.model) {
+        LinearModel m;
+        m.A = T * A * T.transpose();
+        m.B = T * B;
+        m.R = T * R;
+        m.C = C * T.transpose();
+        m.D = D;
+        m.P = P;
+        m.dt = d.dt;
+        p.model = m;
+      }
       for (int r = 0; r < 2; ++r) {
         const Eigen::Index n = 120 + 23 * r + 5 * j;
         const Eigen::MatrixXd u = randn(kNu, n + 1, g).colwise() + ubar;
@@ -77,20 +155,66 @@ struct Fixture {
       d.points.push_back(std::move(p));
     }
     writeDataset(d, path);
-    // The seed authors' conventions (state mean, output first sample) exercise every trim path.
-    so.state_trim = TrimSource::mean;
+    // The seed authors' conventions (state mean, output first sample) exercise every trim path; the
+    // file's trims make n_z = 8 exact.
+    so.state_trim = file_trims ? TrimSource::file : TrimSource::mean;
     so.input_trim = TrimSource::file;
-    so.output_trim = TrimSource::first;
+    so.output_trim = file_trims ? TrimSource::file : TrimSource::first;
   }
   RomData inMemory() const { return RomData::fromDataset(readDataset(path), so); }
+  Dataset dataset() const { return readDataset(path); }
   OutOfCoreOptions ooc(Eigen::Index chunk = 37) const {
     OutOfCoreOptions o;
     o.snapshot = so;
     o.chunk_columns = chunk;
     o.temp_dir = tmp.path().string();
+    o.row_block_bytes = 8 * 13 * 2000;  // ≈ 13-row blocks of the factors: many blocks, uneven last one
     return o;
   }
 };
+
+// In-memory BMD with the dataset's Gramians from `source` (gramian/dataset_gramians.h).
+RomSweep inMemoryBmd(const Fixture& f, GramianSource source, const BmdOptions& o,
+                     const std::vector<int>& orders, std::string* used = nullptr) {
+  const Dataset ds = f.dataset();
+  const RomData data = RomData::fromDataset(ds, f.so);
+  DatasetGramianOptions go;
+  go.source = source;
+  go.identified.order = kN;
+  const DatasetGramians g = gramiansForDataset(ds, data.points, go);
+  if (used) *used = toString(g.used);
+  return fitBmdSweep(data, g.points, o, orders);
+}
+
+DatasetGramianOptions oocGramians(GramianSource source) {
+  DatasetGramianOptions go;
+  go.source = source;
+  go.identified.order = kN;
+  return go;
+}
+
+// Largest relative deviation of a fit's Markov parameters H F^k [G L] (k < 40) and [D P] from the
+// exact system's C A^k [B R], [D P] at every point.
+double exactDifference(const LpvModel& m, const std::vector<System>& sys) {
+  double worst = 0;
+  for (std::size_t j = 0; j < sys.size(); ++j) {
+    const LocalModel& p = m.points[j];
+    const System& s = sys[j];
+    Eigen::MatrixXd Fk = Eigen::MatrixXd::Identity(p.nz(), p.nz()), Ak = Eigen::MatrixXd::Identity(kN, kN);
+    Eigen::MatrixXd GL(p.nz(), 2 * kNu), BR(kN, 2 * kNu);
+    GL << p.G, p.L;
+    BR << s.B, s.R;
+    const double scale = (s.C * BR).norm();
+    for (int k = 0; k < 40; ++k) {
+      worst = std::max(worst, (p.H * Fk * GL - s.C * Ak * BR).norm() / scale);
+      Fk = p.F * Fk;
+      Ak = s.A * Ak;
+    }
+    worst = std::max(worst, (p.D - s.D).norm() / s.D.norm());
+    worst = std::max(worst, (p.P - s.P).norm() / s.P.norm());
+  }
+  return worst;
+}
 
 // Largest relative difference of basis-invariant quantities of two fits of one order.
 double invariantDifference(const LpvModel& a, const LpvModel& b, bool oblique) {
@@ -127,99 +251,153 @@ double invariantDifference(const LpvModel& a, const LpvModel& b, bool oblique) {
   return worst;
 }
 
+// Both POD routes against the in-memory fit. Exact route: one read for the streamed TSQR of X0ᵀ,
+// one for QᵀX0 and QᵀX1 together (c + 1 samples for every chunk of c = 36 pairs, chunks of 37
+// columns). Iterated route: rank(X0) = 8 ≤ l, so the subspace is exact after the first step and
+// the second confirms it (the residual estimate needs Z of the current Q).
 TEST(OutOfCore, IoromEqualsInMemory) {
   Fixture f;
   IoromOptions o;
   const std::vector<int> orders{4, 6, 8};
   const RomSweep mem = fitIoromSweep(f.inMemory(), o, orders);
   const Eigen::Index N = (120 + 143) * 3 - 2 * 3 + 2 * (0 + 5 + 10);
-  // Reads of X0 by the randomized SVD of X0ᵀ (io/streamed_operator.h, q = 2): with p = 0 the
-  // sketch (l = 8) has the rank of X0 and the q + 1 fused steps Y = X0ᵀW, Z = X0 Y read the file
-  // once each (2q + 2 reads on X0 itself); with p = 10 (l = 18 > rank 8) Z is singular, so
-  // randomizedSvd stops fusing after the first step (power_steps_unfused): 1 + 2 + 1 reads, + 1 for
-  // Bᵀ. Plus one pass for QᵀX0 and QᵀX1 together, which reads the c + 1 samples of every chunk of
-  // c = 36 pairs (chunks of 37 columns).
   Eigen::Index projection_reads = 0;
   for (int j = 0; j < 3; ++j)
     for (int r = 0; r < 2; ++r) {
       const Eigen::Index np = 119 + 23 * r + 5 * j;
       projection_reads += np + (np + 35) / 36;
     }
-  for (const auto& [oversampling, svd_passes] : {std::pair<Eigen::Index, long>{0, 3}, {10, 5}}) {
-    SCOPED_TRACE("oversampling " + std::to_string(oversampling));
+  for (OutOfCoreSvdRoute route : {OutOfCoreSvdRoute::exact, OutOfCoreSvdRoute::iterated}) {
+    SCOPED_TRACE(toString(route));
     OutOfCoreReport rep;
     OutOfCoreOptions oo = f.ooc();
-    oo.oversampling = oversampling;
+    oo.svd_route = route;
     const RomSweep ooc = fitIoromOutOfCore(DatasetReader(f.path), o, orders, oo, &rep);
     ASSERT_EQ(ooc.fits.size(), orders.size());
     for (std::size_t i = 0; i < orders.size(); ++i) {
       const double d = invariantDifference(ooc.fits[i].model, mem.fits[i].model, false);
-      std::printf("iorom n_z = %d, p = %ld: out-of-core vs in-memory %.2e\n", orders[i],
-                  static_cast<long>(oversampling), d);
+      std::printf("iorom n_z = %d, %s route: out-of-core vs in-memory %.2e\n", orders[i], toString(route), d);
       EXPECT_LT(d, kAgree) << "n_z = " << orders[i];
       EXPECT_EQ(ooc.fits[i].result.spectral_radius.size(), 3u);
     }
-    EXPECT_EQ(rep.passes, svd_passes + 1);
-    EXPECT_EQ(rep.samples_read, svd_passes * N + projection_reads);
+    EXPECT_EQ(rep.svd_route, toString(route));
+    EXPECT_TRUE(rep.svd_converged);
+    const long svd_reads = route == OutOfCoreSvdRoute::exact ? 1 : rep.svd_passes;
+    if (route == OutOfCoreSvdRoute::iterated) {
+      EXPECT_LE(rep.svd_passes, 3);
+      EXPECT_LE(rep.svd_residual, oo.svd_tolerance);
+    }
+    EXPECT_EQ(rep.passes, svd_reads + 1);
+    EXPECT_EQ(rep.samples_read, svd_reads * N + projection_reads);
     EXPECT_EQ(rep.chunk_columns, 37);
     std::printf("%s\n", rep.summary().c_str());
   }
 }
 
-// With a sketch smaller than the rank (l = 4 < 8) the randomized basis Q is not X0's POD basis, but
-// the fit must still be the regression of seed 003 eq. (21) on the projected data QᵀX0_j, QᵀX1_j
-// (not on the SVD's Σ Vᵀ, which equals QᵀX0 only for an exact sketch): the in-memory regression
-// with the out-of-core model's Q gives the same local models. Same projections up to chunked
-// summation order, through regressions of condition ≲ 1e3: kAgree.
-TEST(OutOfCore, IoromRegressesOnTheProjectedData) {
-  Fixture f;
-  IoromOptions o;
-  OutOfCoreOptions oo = f.ooc();
-  oo.oversampling = 0;
-  const RomSweep ooc = fitIoromOutOfCore(DatasetReader(f.path), o, {4}, oo);
-  const LpvModel& m = ooc.fits[0].model;
-  const RomData data = f.inMemory();
-  ASSERT_EQ(m.points.size(), data.points.size());
-  for (std::size_t j = 0; j < data.points.size(); ++j) {
-    const SnapshotSet& s = data.points[j];
-    RomResult part;
-    const LocalModel ref = internal::regressLocalModel(m.V.transpose() * s.X0, m.V.transpose() * s.X1, s,
-                                                       o.algebraic, o.regression_rtol, "P", part);
-    const LocalModel& lm = m.points[j];
-    EXPECT_TRUE(test::matricesNear(lm.F, ref.F, kAgree, "F"));
-    EXPECT_TRUE(test::matricesNear(lm.G, ref.G, kAgree, "G"));
-    EXPECT_TRUE(test::matricesNear(lm.H, ref.H, kAgree, "H"));
-    EXPECT_TRUE(test::matricesNear(lm.D, ref.D, kAgree, "D"));
+// Independent reference: with the file's trims, n_z = 8 = rank(X0) recovers the exact system, by
+// both POD routes (IOROM) and every Gramian source (BMD), in memory and out of core. Round-off of
+// regressions with condition ≲ 1e3 on exact data: 1e-9.
+TEST(OutOfCore, ExactSystemRecovered) {
+  Fixture f({}, true);
+  const DatasetReader r(f.path);
+  constexpr double kExact = 1e-9;
+  EXPECT_LT(exactDifference(fitIoromSweep(f.inMemory(), IoromOptions{}, {8}).fits[0].model, f.systems),
+            kExact);
+  for (OutOfCoreSvdRoute route : {OutOfCoreSvdRoute::exact, OutOfCoreSvdRoute::iterated}) {
+    OutOfCoreOptions oo = f.ooc();
+    oo.svd_route = route;
+    const double d = exactDifference(fitIoromOutOfCore(r, IoromOptions{}, {8}, oo).fits[0].model, f.systems);
+    std::printf("iorom n_z = 8 (%s) vs exact system: %.2e\n", toString(route), d);
+    EXPECT_LT(d, kExact) << toString(route);
+  }
+  for (GramianSource src : {GramianSource::runs, GramianSource::model, GramianSource::identified}) {
+    const double dm = exactDifference(inMemoryBmd(f, src, BmdOptions{}, {8}).fits[0].model, f.systems);
+    const double dooc = exactDifference(
+        fitBmdOutOfCore(r, BmdOptions{}, oocGramians(src), {8}, f.ooc()).fits[0].model, f.systems);
+    std::printf("bmd n_z = 8, %s Gramians vs exact system: in memory %.2e, out of core %.2e\n", toString(src),
+                dm, dooc);
+    EXPECT_LT(dm, kExact) << toString(src);
+    EXPECT_LT(dooc, kExact) << toString(src);
   }
 }
 
-TEST(OutOfCore, BmdEqualsInMemory) {
+// Every source, with and without HSV weighting, and with the in-memory compression of wide run
+// factors (streamed TSQR) and the exact POD allowed (exact_svd_bytes default) or not (1 byte: raw
+// m_c × m_o Hankel matrices, iterated POD for the identified models).
+TEST(OutOfCore, BmdEqualsInMemoryWithEveryGramianSource) {
   Fixture f;
-  BmdOptions o;
-  IdentifiedGramianOptions go;
-  go.order = kN;  // r_g = rank of X0_j
-  const std::vector<int> orders{4, 6};
-  const RomData data = f.inMemory();
-  std::vector<GramianFactors> gram;
-  for (const auto& s : data.points) gram.push_back(gramianFactorsFromIdentifiedModel(s, go));
-  for (bool weighting : {false, true}) {
-    o.hsv_weighting = weighting;
-    const RomSweep mem = fitBmdSweep(data, gram, o, orders);
-    OutOfCoreReport rep;
-    const RomSweep ooc = fitBmdOutOfCore(DatasetReader(f.path), o, go, orders, f.ooc(), &rep);
-    ASSERT_EQ(ooc.fits.size(), orders.size());
-    for (std::size_t i = 0; i < orders.size(); ++i) {
-      const double d = invariantDifference(ooc.fits[i].model, mem.fits[i].model, true);
-      std::printf("bmd n_z = %d%s: out-of-core vs in-memory %.2e\n", orders[i],
-                  weighting ? " (hsv weighting)" : "", d);
-      EXPECT_LT(d, kAgree) << "n_z = " << orders[i];
-      for (const auto& lm : ooc.fits[i].model.points)
-        EXPECT_LT(lm.diagnostics.at("biorthogonality_error"), 1e-12);
+  const DatasetReader r(f.path);
+  const std::vector<int> orders{3, 4, 6};
+  for (GramianSource src : {GramianSource::runs, GramianSource::model, GramianSource::identified}) {
+    for (bool weighting : {false, true}) {
+      BmdOptions o;
+      o.hsv_weighting = weighting;
+      const RomSweep mem = inMemoryBmd(f, src, o, orders);
+      for (std::size_t budget : {OutOfCoreOptions{}.exact_svd_bytes, std::size_t(1)}) {
+        SCOPED_TRACE(std::string(toString(src)) + (weighting ? " weighted" : "") + " budget " +
+                     std::to_string(budget));
+        OutOfCoreOptions oo = f.ooc();
+        oo.exact_svd_bytes = budget;
+        OutOfCoreReport rep;
+        const RomSweep ooc = fitBmdOutOfCore(r, o, oocGramians(src), orders, oo, &rep);
+        ASSERT_EQ(ooc.fits.size(), orders.size());
+        EXPECT_EQ(rep.gramian_source, toString(src));
+        for (std::size_t i = 0; i < orders.size(); ++i) {
+          const double d = invariantDifference(ooc.fits[i].model, mem.fits[i].model, true);
+          std::printf("bmd n_z = %d, %s Gramians%s%s: out-of-core vs in-memory %.2e\n", orders[i],
+                      toString(src), weighting ? " (hsv weighting)" : "",
+                      budget == 1 ? " (no compression / iterated POD)" : "", d);
+          EXPECT_LT(d, kAgree) << "n_z = " << orders[i];
+          for (const auto& lm : ooc.fits[i].model.points)
+            EXPECT_LT(lm.diagnostics.at("biorthogonality_error"), 1e-12);
+        }
+        // H_j, L_c Ũ, L_oᵀV, L_o K: four row-block passes per point; the training runs once.
+        EXPECT_EQ(rep.factor_passes, 4 * 3);
+        EXPECT_GT(rep.row_block_rows, 1);
+        if (src != GramianSource::identified) {
+          EXPECT_LT(rep.row_block_rows, kNx);  // identified: 2 × 8 columns, one block fits
+        }
+        if (src == GramianSource::runs) {
+          EXPECT_EQ(rep.gramian_run_passes, 1);
+        }
+        if (src != GramianSource::identified) {
+          EXPECT_EQ(rep.passes, 1);
+        } else {
+          EXPECT_EQ(rep.svd_route, budget == 1 ? "iterated" : "exact");
+        }
+      }
     }
-    // Per point (each 1/3 of the data): r_g + p = 18 > rank 8, so 5 reads of X0_j as in the IOROM
-    // test with p = 10, + 1 for Q_jᵀX0_j and Q_jᵀX1_j.
-    EXPECT_EQ(rep.passes, 6);
   }
+}
+
+// The source rule is one function (chooseGramianSource): impulse runs without adjoint or initial-state
+// runs, and training runs only, give identified-model Gramians in memory and out of core alike;
+// impulse + initial-state runs give the runs (initial-state observability factor) in both.
+TEST(OutOfCore, SameGramianSourceInAndOutOfCore) {
+  struct Case {
+    Runs runs;
+    GramianSource expected;
+  };
+  for (const Case& c : {Case{{true, false, false, false}, GramianSource::identified},
+                        Case{{false, false, false, false}, GramianSource::identified},
+                        Case{{true, false, true, false}, GramianSource::runs}}) {
+    Fixture f(c.runs);
+    std::string used;
+    const RomSweep mem = inMemoryBmd(f, GramianSource::automatic, BmdOptions{}, {4}, &used);
+    OutOfCoreReport rep;
+    const RomSweep ooc = fitBmdOutOfCore(DatasetReader(f.path), BmdOptions{},
+                                         oocGramians(GramianSource::automatic), {4}, f.ooc(), &rep);
+    EXPECT_EQ(used, toString(c.expected));
+    EXPECT_EQ(rep.gramian_source, used);
+    EXPECT_LT(invariantDifference(ooc.fits[0].model, mem.fits[0].model, true), kAgree);
+  }
+  Fixture f({true, false, false, false});
+  EXPECT_THROW(
+      fitBmdOutOfCore(DatasetReader(f.path), BmdOptions{}, oocGramians(GramianSource::runs), {4}, f.ooc()),
+      InputError);
+  EXPECT_THROW(
+      fitBmdOutOfCore(DatasetReader(f.path), BmdOptions{}, oocGramians(GramianSource::model), {4}, f.ooc()),
+      InputError);
 }
 
 // The chunk size only changes the order of the floating-point sums.
@@ -238,12 +416,13 @@ TEST(OutOfCore, ThreadCountDoesNotMatter) {
   Fixture f;
   const DatasetReader r(f.path);
   BmdOptions o;
-  IdentifiedGramianOptions go;
-  go.order = kN;
+  IdentifiedGramianOptions ig;
+  ig.order = kN;
+  const DatasetGramianOptions go = oocGramians(GramianSource::identified);
   const int saved = omp_get_max_threads();
   const RomData data = f.inMemory();
   std::vector<GramianFactors> gram;
-  for (const auto& s : data.points) gram.push_back(gramianFactorsFromIdentifiedModel(s, go));
+  for (const auto& s : data.points) gram.push_back(gramianFactorsFromIdentifiedModel(s, ig));
   omp_set_num_threads(1);
   const RomSweep a = fitBmdOutOfCore(r, o, go, {6}, f.ooc());
   const RomSweep ia = fitIoromOutOfCore(r, IoromOptions{}, {6}, f.ooc());
@@ -281,6 +460,68 @@ TEST(OutOfCore, MemoryLimitChoosesChunkOrRefuses) {
   o.memory_limit = 1024;  // below the process's own RSS
   EXPECT_THROW(fitIoromOutOfCore(r, IoromOptions{}, {6}, o), InputError);
   EXPECT_THROW(fitIoromOutOfCore(r, IoromOptions{}, {9}, f.ooc()), InputError);  // rank(X0) = 8
+  // The exact route requested under a limit below its ≈ 64 n_x² bytes (5.8 MB): refused before work.
+  OutOfCoreOptions ex = f.ooc(0);
+  ex.svd_route = OutOfCoreSvdRoute::exact;
+  ex.memory_limit = currentRssBytes() + (std::size_t(3) << 20);
+  EXPECT_THROW(fitIoromOutOfCore(r, IoromOptions{}, {6}, ex), InputError);
+  // An iterated POD stopped before it converged is a warning, and the report says so.
+  OutOfCoreOptions it = f.ooc();
+  it.svd_route = OutOfCoreSvdRoute::iterated;
+  it.oversampling = 0;
+  it.max_svd_passes = 1;
+  OutOfCoreReport rep2;
+  const RomSweep s = fitIoromOutOfCore(r, IoromOptions{}, {4}, it, &rep2);
+  EXPECT_FALSE(rep2.svd_converged);
+  EXPECT_GT(rep2.svd_residual, it.svd_tolerance);
+  bool warned = false;
+  for (const auto& w : s.warnings) warned |= w.code == "pod_not_converged";
+  EXPECT_TRUE(warned);
+}
+
+// Independent reference for both POD routes: numpy's SVD of the stacked X0 read from the file by
+// h5py (/usr/bin/python3): columns x_k − x̄_j, k = 0 … T−2 of every training run, x̄_j the mean of
+// point j's X0 columns (the fixture's state trim). σ_1 … σ_8 (rank 8) must agree to 1e-12 · σ_1
+// (two backward-stable SVDs of the same 300 × 780 matrix; the iterated route stops at 1e-10 relative
+// residual, which bounds its Ritz values' error by ‖r‖² / gap ≪ 1e-12).
+TEST(OutOfCore, PodSingularValuesMatchNumpy) {
+  if (std::system("/usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null") != 0)
+    GTEST_SKIP() << "/usr/bin/python3 with numpy and h5py not available";
+  Fixture f;
+  const std::string out = (f.tmp / "sv.txt").string();
+  const std::string script = (f.tmp / "sv.py").string();
+  std::FILE* py = std::fopen(script.c_str(), "w");
+  ASSERT_NE(py, nullptr);
+  std::fputs(
+      "import sys, h5py, numpy as np\n"
+      "f = h5py.File(sys.argv[1], 'r')\n"
+      "cols = []\n"
+      "for pid in f['points']:\n"
+      "    runs = f['points'][pid]['runs']\n"
+      "    X = np.hstack([runs[r]['x'][:-1, :].T for r in runs if runs[r].attrs.get('role', b'') in "
+      "('training', b'training')])\n"
+      "    cols.append(X - X.mean(axis=1, keepdims=True))\n"
+      "s = np.linalg.svd(np.hstack(cols), compute_uv=False)\n"
+      "np.savetxt(sys.argv[2], s[:8], fmt='%.17e')\n",
+      py);
+  std::fclose(py);
+  ASSERT_EQ(std::system(("/usr/bin/python3 '" + script + "' '" + f.path + "' '" + out + "'").c_str()), 0);
+  Eigen::VectorXd ref(8);
+  std::FILE* in = std::fopen(out.c_str(), "r");
+  ASSERT_NE(in, nullptr);
+  for (int i = 0; i < 8; ++i) ASSERT_EQ(std::fscanf(in, "%lf", &ref(i)), 1);
+  std::fclose(in);
+  for (OutOfCoreSvdRoute route : {OutOfCoreSvdRoute::exact, OutOfCoreSvdRoute::iterated}) {
+    OutOfCoreOptions oo = f.ooc();
+    oo.svd_route = route;
+    OutOfCoreReport rep;
+    fitIoromOutOfCore(DatasetReader(f.path), IoromOptions{}, {8}, oo, &rep);
+    ASSERT_EQ(rep.sketch_singular_values.size(), 1u);
+    const Eigen::VectorXd s = rep.sketch_singular_values[0].head(8);
+    const double d = (s - ref).cwiseAbs().maxCoeff() / ref(0);
+    std::printf("POD singular values (%s route) vs numpy: %.2e relative to sigma_1\n", toString(route), d);
+    EXPECT_LT(d, 1e-12) << toString(route);
+  }
 }
 
 TEST(OutOfCore, ParseByteSize) {
