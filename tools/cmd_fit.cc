@@ -39,6 +39,8 @@ struct Args {
   bool out_of_core = false;
   long chunk_columns = 0;
   int gramian_order = 40;
+  double svd_tolerance = 1e-10;
+  std::string svd_route = "automatic";
   std::string truncation_rule = "order_plus_offset";
   int truncation = 0, truncation_offset = 10;
 };
@@ -144,7 +146,17 @@ Runner setup(CLI::App& sub, Context& ctx) {
                  "peak memory target (e.g. 200M, 2G): iorom/bmd stream the runs from the file in chunks "
                  "(randomized SVD) when the in-memory fit would exceed it; peak RSS is reported");
   sub.add_flag("--out-of-core", a->out_of_core,
-               "iorom/bmd: always stream the runs from the file (bmd: identified-model Gramians)");
+               "iorom/bmd: always stream the runs from the file (same Gramian source rule as in memory)");
+  sub.add_option(
+         "--svd-tolerance", a->svd_tolerance,
+         "out of core, iterated POD route: stop when the a-posteriori subspace-angle estimate "
+         "|[A v_i - s_i u_i]|_F / (s_k - s_k+1) is below this (default 1e-10: predictions within 1e-8 "
+         "of the exact POD's)")
+      ->check(CLI::Range(1e-15, 0.5));
+  sub.add_option("--svd-route", a->svd_route,
+                 "out of core POD: automatic (exact streamed TSQR when it fits under the limit, else "
+                 "iterated), exact, iterated")
+      ->check(CLI::IsMember({"automatic", "exact", "iterated"}));
   sub.add_option("--gramian-order", a->gramian_order,
                  "bmd with identified-model Gramians: order r_g of the IOROM identified at each point "
                  "(authors: 40; 0 = max(n_z + 10, 40))")
@@ -191,9 +203,6 @@ Runner setup(CLI::App& sub, Context& ctx) {
     if (stream && !can_stream)
       throw OptionError("out-of-core", a->method, "only iorom and bmd have an out-of-core path");
     if (stream && a->method == "bmd") {
-      if (a->gramian != "automatic" && a->gramian != "identified")
-        throw OptionError("gramian", a->gramian,
-                          "the out-of-core bmd fit uses identified-model Gramians (automatic or identified)");
       if (orders.empty() && a->order == 0)
         throw OptionError("order", "0", "the out-of-core bmd fit needs --order N or --orders A:B");
     }
@@ -213,6 +222,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
     ooc.chunk_columns = a->chunk_columns;
     ooc.snapshot = so;
     ooc.role = role;
+    ooc.svd_tolerance = a->svd_tolerance;
+    ooc.svd_route = outOfCoreSvdRouteFromString(a->svd_route);
     OutOfCoreReport ooc_report;
     auto prog = ctx.progress();
 
@@ -248,19 +259,20 @@ Runner setup(CLI::App& sub, Context& ctx) {
         for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
       }
     } else if (a->method == "bmd" && stream) {
-      IdentifiedGramianOptions go;
-      go.order = a->gramian_order;
-      go.nz_hint = *std::max_element(want.begin(), want.end());
-      ctx.info("gramians: identified (out of core: IOROM of order " + std::to_string(go.order) +
-               " identified at each point from its streamed POD)");
-      opts["gramian"] = "identified";
-      opts["gramian_reason"] = "out-of-core fit";
+      DatasetGramianOptions go;
+      go.source = gramianSourceFromString(a->gramian);
+      go.identified.order = a->gramian_order;
+      go.identified.nz_hint = *std::max_element(want.begin(), want.end());
       opts["hsv_weighting"] = a->hsv_weighting;
       BmdOptions o;
       o.order = want.front();
       o.algebraic = algebraic;
       o.hsv_weighting = a->hsv_weighting;
       RomSweep s = fitBmdOutOfCore(reader, o, go, want, ooc, &ooc_report);
+      ctx.info("gramians: " + ooc_report.gramian_source + " (" + ooc_report.gramian_reason +
+               "; out of core)");
+      opts["gramian"] = ooc_report.gramian_source;
+      opts["gramian_reason"] = ooc_report.gramian_reason;
       shared = s.warnings;
       for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
     } else if (a->method == "bmd") {
@@ -365,7 +377,25 @@ Runner setup(CLI::App& sub, Context& ctx) {
       nlohmann::json mem = {{"path", stream ? "out_of_core" : "in_memory"},
                             {"memory_limit_bytes", limit},
                             {"peak_rss_bytes", ooc_report.peak_rss_bytes}};
+      if (opts.contains("gramian")) {
+        mem["gramian_source"] = opts["gramian"];
+        mem["gramian_reason"] = opts["gramian_reason"];
+      }
       if (stream) {
+        mem["pod_route"] = ooc_report.svd_route;
+        if (!ooc_report.svd_route.empty()) {
+          mem["pod_passes"] = ooc_report.svd_passes;
+          mem["pod_converged"] = ooc_report.svd_converged;
+          if (ooc_report.svd_route == "iterated") {
+            mem["pod_residual_estimate"] = ooc_report.svd_residual;
+            mem["svd_tolerance"] = a->svd_tolerance;
+          }
+        }
+        if (!ooc_report.gramian_source.empty()) {
+          mem["gramian_run_passes"] = ooc_report.gramian_run_passes;
+          mem["factor_passes"] = ooc_report.factor_passes;
+          mem["row_block_rows"] = ooc_report.row_block_rows;
+        }
         mem["chunk_columns"] = ooc_report.chunk_columns;
         mem["dataset_state_bytes"] = ooc_report.dataset_bytes;
         mem["passes"] = ooc_report.passes;
@@ -378,11 +408,14 @@ Runner setup(CLI::App& sub, Context& ctx) {
       for (const auto& r : rows)
         std::printf("%-5d %-14.4e %-14.6f %-9d %-12.4g %-8zu %s\n", r.nz, r.residual, r.radius, r.unstable,
                     r.jump, r.warnings, r.file.c_str());
+      if (opts.contains("gramian"))
+        std::printf("Gramians: %s (%s)\n", opts["gramian"].get<std::string>().c_str(),
+                    opts["gramian_reason"].get<std::string>().c_str());
       if (stream)
-        std::printf("%s\n", ooc_report.summary().c_str());
-      else if (limit > 0)
-        std::printf("in memory: peak RSS %s (limit %s)\n", formatBytes(ooc_report.peak_rss_bytes).c_str(),
-                    formatBytes(limit).c_str());
+        std::printf("route: out of core; %s\n", ooc_report.summary().c_str());
+      else
+        std::printf("route: in memory; peak RSS %s%s\n", formatBytes(ooc_report.peak_rss_bytes).c_str(),
+                    limit > 0 ? (" (limit " + formatBytes(limit) + ")").c_str() : "");
     }
     return 0;
   };

@@ -261,19 +261,28 @@ SubspaceIterationResult streamedSubspaceIteration(const StreamedSnapshotOperator
     const SvdResult b = exactSvd(X, so);
     res.S = b.S;
     const Eigen::MatrixXd& Ut = b.V;  // l × l
-    double worst = 0;
-    for (Eigen::Index i = 0; i < k; ++i) {
+    // Residuals R_k = [r_1 … r_k] of the leading Ritz triplets; the span of u_1 … u_k is then within
+    // sin Θ ≲ ‖R_k‖_F / (σ_k − σ_{k+1}) of the exact one (Wedin 1972; σ_{k+1} from the Ritz values,
+    // l > k) — what the fits depend on, since they use the span, not the single vectors.
+    double rnorm = 0;
+    bool ok = true;
+    for (Eigen::Index i = 0; i < k && ok; ++i) {
       const double s = b.S(i);
       if (!(s > 0)) {
-        worst = std::numeric_limits<double>::infinity();
+        ok = false;
         break;
       }
-      const Eigen::VectorXd r = Z * Ut.col(i) / s - s * (Q * Ut.col(i));
-      worst = std::max(worst, r.norm() / s);
+      rnorm += (Z * Ut.col(i) / s - s * (Q * Ut.col(i))).squaredNorm();
     }
+    const double gap = b.S(k - 1) - (k < l ? b.S(k) : 0.0);
+    const double worst = ok && gap > 0 ? std::sqrt(rnorm) / gap : std::numeric_limits<double>::infinity();
     res.residual = worst;
     res.residual_history.push_back(worst);
-    if (worst <= o.tolerance || res.passes >= o.max_passes) {
+    // Stagnation (round-off floor ‖R‖ ≈ u σ_1 reached above the tolerance): less than 10 % gain
+    // over the last 10 steps.
+    const std::size_t h = res.residual_history.size();
+    const bool stagnated = h > 10 && !(worst < 0.9 * res.residual_history[h - 11]);
+    if (worst <= o.tolerance || res.passes >= o.max_passes || stagnated) {
       res.converged = worst <= o.tolerance;
       res.U = Q * Ut.leftCols(k);
       return res;

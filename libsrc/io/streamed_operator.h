@@ -154,9 +154,11 @@ SvdResult streamedRandomizedSvd(const StreamedSnapshotOperator& A, const Randomi
 // (HMT 2011 Alg. 4.4 with Rayleigh–Ritz every step, Saad 2011 Sec. 5.2) on an l = k + p column block,
 // one read per step (applyTransposeNormal: X = AᵀQ, Z = A X). With B = QᵀA = Xᵀ = Ũ Σ Ṽᵀ the Ritz
 // triplets are u_i = Q ũ_i, σ_i, v_i = ṽ_i; Aᵀu_i = σ_i v_i holds exactly, and the other residual
-// r_i = A v_i − σ_i u_i = Z ũ_i / σ_i − σ_i Q ũ_i needs no further read. Stops when
-// max_{i ≤ k} ‖r_i‖ / σ_i ≤ tolerance (the a-posteriori estimate: sin∠(u_i, exact) ≲ ‖r_i‖ / gap)
-// or after max_passes reads (converged = false). Q ← orth(Z) for the next step.
+// r_i = A v_i − σ_i u_i = Z ũ_i / σ_i − σ_i Q ũ_i needs no further read. The a-posteriori estimate
+// of the angle between span(u_1 … u_k) and the exact leading subspace is ‖[r_1 … r_k]‖_F / (σ_k −
+// σ_{k+1}) (Wedin 1972, Ritz σ_{k+1}); stops when it is ≤ tolerance, after max_passes reads, or when
+// it stagnates (no halving over 5 reads: the round-off floor); converged = estimate ≤ tolerance.
+// Q ← orth(Z) for the next step.
 struct SubspaceIterationOptions {
   Eigen::Index rank = 10;          // k
   Eigen::Index oversampling = 10;  // p

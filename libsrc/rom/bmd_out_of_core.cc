@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/serial_blas.h"
 #include "gramian/dense_numerics.h"
 #include "io/memory_usage.h"
 #include "io/streamed_operator.h"
@@ -379,6 +380,11 @@ RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
         pw.insert(pw.end(), o.warnings.begin(), o.warnings.end());
       } else {
         GramianFactors g;
+        // One BLAS thread, as the in-memory fit computes every point's Gramians (parallelFor in
+        // gramian/dataset_gramians.cc): the Bartels–Stewart solution of a Stein equation with ρ(A)
+        // near 1 differs by ≈ 1e-10 between BLAS thread counts (measured on the typical section),
+        // which the basis of a near-degenerate HSV pair amplifies.
+        SerialBlas serial;
         if (src == GramianSource::model) {
           const LinearModel lm = reader.readModel(p);
           ModelGramianOptions mopt = gramian.model;

@@ -99,7 +99,7 @@ std::size_t exactPodBytes(Eigen::Index nx) {
 }
 
 std::size_t iteratedPodBytes(Eigen::Index nx, Eigen::Index N, Eigen::Index k, Eigen::Index p) {
-  const auto l = static_cast<std::size_t>(k + p);
+  const auto l = static_cast<std::size_t>(k + std::max(p, k));  // streamedPod's block
   // Q, Z, orth(Z) and the Ritz product (n_x × l each); X and its SVD (N × l, twice).
   return 8 * l * (4 * static_cast<std::size_t>(nx) + 3 * static_cast<std::size_t>(N));
 }
@@ -141,7 +141,9 @@ StreamedPod streamedPod(const StreamedSnapshotOperator& X0, Eigen::Index k, bool
   } else {
     SubspaceIterationOptions so;
     so.rank = k;
-    so.oversampling = ooc.oversampling;
+    // Each step shrinks the angle by ≈ σ_{l+1}/σ_k (squared for the fused pair of products): a block
+    // of twice the rank converges in a few steps where l = k + 10 may need hundreds.
+    so.oversampling = std::max<Eigen::Index>(ooc.oversampling, k);
     so.tolerance = ooc.svd_tolerance;
     so.max_passes = ooc.max_svd_passes;
     so.seed = ooc.seed;

@@ -58,9 +58,10 @@ struct OutOfCoreOptions {
   // Folder of the temporary file holding the Gramian factors by row blocks (BMD); empty = system
   // temp dir.
   std::string temp_dir;
-  // POD route (see OutOfCoreSvdRoute) and the iterated route's stopping rule: max over the leading
-  // k Ritz triplets of ‖A v_i − σ_i u_i‖ / σ_i. The default 1e-10 keeps the predictions within
-  // 1e-8 of the exact basis' on the test configurations (tests/rom/out_of_core_test.cc).
+  // POD route (see OutOfCoreSvdRoute) and the iterated route's stopping rule: the a-posteriori
+  // estimate ‖[r_1 … r_k]‖_F / (σ_k − σ_{k+1}) of the angle between the Ritz subspace and the exact
+  // POD subspace (streamedSubspaceIteration). The default 1e-10 keeps the predictions within 1e-8
+  // of the exact basis' on the test configurations (tests/tools/fit_out_of_core_plant_*).
   OutOfCoreSvdRoute svd_route = OutOfCoreSvdRoute::automatic;
   double svd_tolerance = 1e-10;
   int max_svd_passes = 100;

@@ -1,8 +1,8 @@
-// `snaprom fit --memory-limit` (issue 8 check "a fit on a dataset larger than the memory limit
-// completes under that limit, peak RSS reported"): a dataset whose states take 3× the limit is
-// fitted out of core (IOROM and BMD), the process's getrusage peak RSS reported in --json stays
-// below the limit, and the models reproduce the exact system's Markov parameters (the data are an
-// order-8 algebraic LTI system lifted into n_x = 6000, so n_z = 8 is exact).
+// `snaprom fit --memory-limit` (issues 8 and 13; issue 8 check "a fit on a dataset larger than the memory
+// limit completes under that limit, peak RSS reported"): a dataset whose states take 3× the limit is fitted
+// out of core (IOROM and BMD), the process's getrusage peak RSS reported in --json stays below the limit, and
+// the models reproduce the exact system's Markov parameters (the data are an order-8 algebraic LTI system
+// lifted into n_x = 6000, so n_z = 8 is exact).
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -65,6 +65,42 @@ class FitOutOfCore : public ::testing::Test {
         xi = s.A * xi + s.B * u.col(k) + s.R * u.col(k + 1);
       }
       p.runs.push_back(std::move(t));
+      // Impulse runs x_0 = T R e_i, x_1 = T (A R + B) e_i, … and adjoint runs p_0 = T Cᵀ e_i,
+      // p_{k+1} = T Aᵀ Tᵀ p_k (SPEC §4.1–4.2), 120 samples (ρ(A) < 0.82: decayed to < 1e-10).
+      constexpr Eigen::Index kGramianSamples = 120;
+      for (int i = 0; i < kNu; ++i) {
+        Trajectory imp;
+        imp.name = "impulse_" + std::to_string(i);
+        imp.role = RunRole::impulse;
+        imp.channel = i;
+        imp.amplitude = 1.0;
+        imp.x.resize(kNx, kGramianSamples);
+        imp.u = Eigen::MatrixXd::Zero(kNu, kGramianSamples);
+        imp.u(i, 0) = 1.0;
+        imp.y = Eigen::MatrixXd::Zero(kNy, kGramianSamples);
+        Eigen::VectorXd z = s.R.col(i);
+        for (Eigen::Index k = 0; k < kGramianSamples; ++k) {
+          imp.x.col(k) = T * z;
+          z = s.A * z + (k == 0 ? Eigen::VectorXd(s.B.col(i)) : Eigen::VectorXd::Zero(kN));
+        }
+        p.runs.push_back(std::move(imp));
+      }
+      for (int i = 0; i < kNy; ++i) {
+        Trajectory adj;
+        adj.name = "adjoint_" + std::to_string(i);
+        adj.role = RunRole::adjoint;
+        adj.channel = i;
+        adj.amplitude = 1.0;
+        adj.x.resize(kNx, kGramianSamples);
+        adj.u = Eigen::MatrixXd::Zero(kNu, kGramianSamples);
+        adj.y = Eigen::MatrixXd::Zero(kNy, kGramianSamples);
+        Eigen::VectorXd z = s.C.row(i).transpose();
+        for (Eigen::Index k = 0; k < kGramianSamples; ++k) {
+          adj.x.col(k) = T * z;
+          z = s.A.transpose() * z;
+        }
+        p.runs.push_back(std::move(adj));
+      }
       d.points.push_back(std::move(p));
       systems.push_back(s);
     }
@@ -112,6 +148,8 @@ class FitOutOfCore : public ::testing::Test {
         method.c_str(), states / 1e6, kLimit / 1e6, peak / 1e6,
         mem.at("baseline_rss_bytes").get<double>() / 1e6, mem.at("chunk_columns").get<int>());
     EXPECT_EQ(mem.at("path"), "out_of_core");
+    if (method == "bmd")
+      std::printf("    Gramians: %s\n", mem.at("gramian_source").get<std::string>().c_str());
     EXPECT_GE(states, 3 * kLimit);
     EXPECT_LT(peak, kLimit);
     EXPECT_GT(peak, 0u);
@@ -133,6 +171,11 @@ TEST_F(FitOutOfCore, BmdUnderMemoryLimit) {
   fitUnderLimit("bmd", "--gramian identified --gramian-order 8");
 }
 
+// Issue 13: the run Gramians (the default source here, as in memory) under the same limit.
+TEST_F(FitOutOfCore, BmdRunGramiansUnderMemoryLimit) {
+  fitUnderLimit("bmd", "");
+}
+
 TEST_F(FitOutOfCore, RefusesWhatItCannotStream) {
   const std::string out = (*tmp / "m.h5").string();
   auto r = test::runCli("fit --method dmdc --order 4 --memory-limit 64M '" + data + "' -o '" + out + "'");
@@ -144,8 +187,14 @@ TEST_F(FitOutOfCore, RefusesWhatItCannotStream) {
   r = test::runCli("fit --method iorom --order 4 --memory-limit 1M '" + data + "' -o '" + out + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("raise --memory-limit"), std::string::npos) << r.err;
-  r = test::runCli("fit --method bmd --order 4 --out-of-core --gramian runs '" + data + "' -o '" + out + "'");
+  r = test::runCli("fit --method bmd --order 4 --out-of-core --gramian model '" + data + "' -o '" + out +
+                   "'");
   EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no stored operators"), std::string::npos) << r.err;
+  r = test::runCli("fit --method iorom --order 4 --memory-limit 64M --svd-route exact '" + data + "' -o '" +
+                   out + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("exact POD route"), std::string::npos) << r.err;
 }
 
 }  // namespace
