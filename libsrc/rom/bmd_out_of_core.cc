@@ -57,12 +57,14 @@ class FactorStore {
     next_ += static_cast<std::size_t>(nx_) * static_cast<std::size_t>(cols);
     return e;
   }
-  // Columns [col, col + C.cols()) of the matrix (C is n_x × c).
+  // Columns [col, col + C.cols()) of the matrix (C is n_x × c). Each column's piece of a block is
+  // contiguous on both sides (column-major C, column-major blocks): written straight from C, no copy.
   void writeColumns(const Entry& e, Eigen::Index col, const Eigen::Ref<const Eigen::MatrixXd>& C) {
     for (Eigen::Index r0 = 0; r0 < nx_; r0 += rb_) {
       const Eigen::Index nr = std::min(rb_, nx_ - r0);
-      buf_ = C.middleRows(r0, nr);
-      io(true, e.base + static_cast<std::size_t>(r0 * e.cols + col * nr), buf_.data(), buf_.size());
+      for (Eigen::Index i = 0; i < C.cols(); ++i)
+        io(true, e.base + static_cast<std::size_t>(r0 * e.cols + (col + i) * nr),
+           const_cast<double*>(&C.coeffRef(r0, i)), nr);
     }
   }
   void readRows(const Entry& e, Eigen::Index r0, Eigen::Index nr, Eigen::MatrixXd& out) {
@@ -99,7 +101,6 @@ class FactorStore {
   std::size_t next_ = 0;
   std::string path_;
   int fd_ = -1;
-  Eigen::MatrixXd buf_;
 };
 
 // Visits the row blocks of one or two stored factors of the same n_x: f(r0, nr, A_b, B_b).
@@ -285,7 +286,9 @@ RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
   OutOfCoreReport rep = internal::planReport(reader, ooc, planned, npmax);
   rep.gramian_source = toString(src);
   rep.gramian_reason = choice.reason;
-  const std::size_t rb_bytes = ooc.row_block_bytes > 0 ? ooc.row_block_bytes : rep.chunk_bytes;
+  // Half the chunk's budget: a row-block pass holds the blocks of L_c and L_o and BLAS packing buffers
+  // of the same order (measured: the whole budget overshot a 64 MiB limit by 4 MB).
+  const std::size_t rb_bytes = ooc.row_block_bytes > 0 ? ooc.row_block_bytes : rep.chunk_bytes / 2;
   const Eigen::Index rb = std::clamp<Eigen::Index>(
       static_cast<Eigen::Index>(rb_bytes /
                                 (8 * static_cast<std::size_t>(std::max<Eigen::Index>(mcmax + momax, 1)))),
