@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "core/serial_blas.h"
 #include "signals/chirp.h"
 #include "signals/impulse_sequence.h"
@@ -271,6 +272,17 @@ void DatasetGeneratorOptions::validate() const {
   if (mean_chord < 0.0)
     throw OptionError("mean_chord", num(mean_chord), "must be >= 0 (0 = the plant's chord)");
   const PlantFamily f = family(*this);  // validates the plant configuration (panels, dt, …)
+  {
+    // Every run is held in memory as [n_x + n_u + n_y, samples + 1] doubles until the file is written.
+    const double runs = 2.0 + initial_state_directions + double(f.outputs.size()) + double(f.inputs.size());
+    const double rows = double(f.nx) + double(f.inputs.size()) + double(f.outputs.size());
+    const double cols = double(std::max(samples, gramian_samples)) + 1.0;
+    checkMemoryEstimate(double(std::max<std::size_t>(speeds.size(), 1)) * runs * doubleArrayBytes(rows, cols),
+                        "plant generate",
+                        num(double(std::max<std::size_t>(speeds.size(), 1))) + " speeds x " + num(runs) +
+                            " runs of [" + num(rows) + " x " + num(cols) +
+                            "] doubles (samples = " + std::to_string(samples) + ")");
+  }
   if (training_signal == "impulse") {
     if (impulse_spacing < 1)
       throw OptionError("impulse_spacing", std::to_string(impulse_spacing), "must be >= 1");
@@ -338,9 +350,10 @@ DatasetGeneratorOptions DatasetGeneratorOptions::fromJson(const nlohmann::json& 
       o.sweep_signals = get<std::vector<std::string>>(v, k);
     else if (k == "mean_chord")
       o.mean_chord = get<double>(v, k);
-    else if (k == "seed")
-      o.seed = get<std::uint64_t>(v, k);
-    else if (k == "allow_unstable")
+    else if (k == "seed") {
+      if (!v.is_number_unsigned()) throw OptionError("seed", v.dump(), "must be an integer >= 0");
+      o.seed = v.get<std::uint64_t>();
+    } else if (k == "allow_unstable")
       o.allow_unstable = get<bool>(v, k);
     else if (k == "description" || k == "comment")
       continue;

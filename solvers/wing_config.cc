@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 
 namespace snaprom {
 
@@ -34,6 +35,15 @@ void WingConfig::validate() const {
   atLeast("chord_panels", chord_panels, 1);
   atLeast("span_panels", span_panels, 1);
   atLeast("wake_rows", wake_rows, far_last ? 2 : 1);
+  // The aerodynamic operators are dense n_x × n_x (a handful of them, 4 counted): refuse sizes this
+  // machine cannot hold before building the lattice.
+  {
+    const double nx = 6.0 * modes + 2.0 * span_panels * (double(chord_panels) + double(wake_rows)) + 3.0;
+    checkMemoryEstimate(4.0 * doubleArrayBytes(nx, nx), "wing configuration",
+                        "n_x = " + str(nx) + " states from chord_panels = " + std::to_string(chord_panels) +
+                            ", span_panels = " + std::to_string(span_panels) + ", wake_rows = " +
+                            std::to_string(wake_rows) + "; four dense n_x x n_x operators");
+  }
   if (!(shed_offset >= 0.0 && shed_offset < 1.0))
     throw OptionError("shed_offset", str(shed_offset), "must lie in [0, 1)");
   positive("far_length", far_length);
@@ -73,12 +83,13 @@ double WingConfig::sampleTime(double speed) const {
   return cfl_one ? chord / (chord_panels * speed) : dt;
 }
 
-#define SNAPROM_WING_FIELDS(X)                                                                          \
-  X(chord)                                                                                              \
-  X(semi_span) X(chord_panels) X(span_panels) X(wake_rows) X(cosine_spacing) X(shed_offset) X(far_last) \
-      X(far_length) X(modes) X(ritz_bending) X(ritz_torsion) X(quadrature_points) X(EI) X(GJ) X(mass)   \
-          X(pitch_inertia) X(x_ea) X(x_cg) X(damping_ratio) X(density) X(dt) X(cfl_one) X(alpha0_deg)   \
-              X(hinge) X(morph_inner) X(morph_outer) X(x_ref)
+#define SNAPROM_WING_FIELDS(X)                                                                               \
+  X(chord)                                                                                                   \
+  X(semi_span)                                                                                               \
+  X(chord_panels) X(span_panels) X(wake_rows) X(cosine_spacing) X(shed_offset) X(far_last) X(far_length)     \
+      X(modes) X(ritz_bending) X(ritz_torsion) X(quadrature_points) X(EI) X(GJ) X(mass) X(pitch_inertia)     \
+          X(x_ea) X(x_cg) X(damping_ratio) X(density) X(dt) X(cfl_one) X(alpha0_deg) X(hinge) X(morph_inner) \
+              X(morph_outer) X(x_ref)
 
 nlohmann::json WingConfig::toJson() const {
   nlohmann::json j;

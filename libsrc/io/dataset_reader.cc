@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "io/h5.h"
 
 namespace snaprom {
@@ -325,6 +326,8 @@ Eigen::MatrixXd DatasetReader::readSamples(const RunInfo& run, char signal, Eige
                          : signal == 'u' ? info_.nu
                          : signal == 'y' ? info_.ny
                                          : info_.nrho;
+  checkMemoryEstimate(doubleArrayBytes(double(n), double(count)), path_ + ": " + run.path + "/" + signal,
+                      std::to_string(count) + " samples x " + std::to_string(n) + " of doubles");
   Eigen::MatrixXd out(n, count);
   readSamples(run, signal, first, count, out);
   return out;

@@ -7,6 +7,8 @@
 #include <mutex>
 
 #include "core/error.h"
+#include "core/file_checks.h"
+#include "core/memory_budget.h"
 
 namespace snaprom::h5 {
 
@@ -283,6 +285,9 @@ Eigen::MatrixXd DataSet::read(Layout layout) const {
     r = static_cast<Eigen::Index>(d[0]);
     c = static_cast<Eigen::Index>(d[1]);
   }
+  // A declared shape is checked against the machine's memory before allocating (issue 20).
+  checkMemoryEstimate(doubleArrayBytes(double(r), double(c)), file_ + ": " + path_,
+                      "declared shape " + std::to_string(r) + " x " + std::to_string(c) + " of doubles");
   // File shape [r, c] in row-major order.
   if (layout == Layout::time_major) {
     Eigen::MatrixXd M(c, r);
@@ -567,8 +572,8 @@ File File::open(const std::string& path) {
   silenceErrors();
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw FileError(path, "", "no such file");
   if (fs::is_directory(path, ec)) throw FileError(path, "", "is a folder, expected an HDF5 file");
+  checkInputFile(path);
   if (H5Fis_hdf5(path.c_str()) <= 0) {
     H5Eclear2(H5E_DEFAULT);
     throw FileError(path, "", "not an HDF5 file (no HDF5 signature)");

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/file_checks.h"
 #include "io/dataset_file.h"
 #include "io/mat_file.h"
 #include "io/snapshot_conventions.h"
@@ -105,7 +106,7 @@ Signal readSource(const json& src, Ctx& ctx, const std::string& key) {
                "'" + orientation +
                    "': expected \"rows\" (one row per sample) or \"columns\" (one column per sample)");
   }
-  if (!fs::exists(file)) ctx.fail(key + ".file", "'" + file + "': no such file");
+  if (!fs::is_regular_file(file)) ctx.fail(key + ".file", "'" + file + "': " + missingFileReason(file));
   ctx.addSource(file);
   Signal s;
   s.files = file;
@@ -429,8 +430,9 @@ ImportResult importWithMapping(const json& m, const std::string& base_dir, const
 }
 
 ImportResult importMappingFile(const std::string& mapping_path, const Progress& progress) {
+  checkInputFile(mapping_path);
   std::ifstream in(mapping_path);
-  if (!in) throw FileError(mapping_path, "", fs::exists(mapping_path) ? "cannot open" : "no such file");
+  if (!in) throw FileError(mapping_path, "", missingFileReason(mapping_path));
   json m;
   try {
     in >> m;

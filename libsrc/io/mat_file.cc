@@ -2,12 +2,15 @@
 
 #include <matio.h>
 
+#include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <map>
 #include <mutex>
 
 #include "core/error.h"
+#include "core/file_checks.h"
 #include "io/h5.h"
 
 namespace snaprom {
@@ -149,6 +152,48 @@ std::vector<std::string> fieldNames(matvar_t* v) {
   return out;
 }
 
+// Level-5 MAT-file layout (MathWorks "MAT-File Format", ch. 1): a 128-byte header whose bytes 126-127
+// are the endian indicator "IM"/"MI", then top-level data elements, each an 8-byte tag (type, byte
+// count) followed by that many bytes (miMATRIX padded to 8). matio does not report a short read of the
+// data, so a file cut short would import as zeros: every element must lie inside the file.
+void checkV5Layout(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return;  // Mat_Open reported the file readable; nothing more to check here
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> guard(f, std::fclose);
+  if (std::fseek(f, 0, SEEK_END) != 0) return;
+  const long size = std::ftell(f);
+  unsigned char head[128];
+  if (size < 128 || std::fseek(f, 0, SEEK_SET) != 0 || std::fread(head, 1, 128, f) != 128) return;
+  const bool swap = head[126] == 'M' && head[127] == 'I';
+  if (!swap && !(head[126] == 'I' && head[127] == 'M')) return;  // not level 5 (v4 / v7.3: not checked here)
+  const std::uint16_t version =
+      swap ? std::uint16_t(head[124] << 8 | head[125]) : std::uint16_t(head[125] << 8 | head[124]);
+  if (version != 0x0100) return;  // v7.3 files have an HDF5 body after the same header
+  auto word = [&](const unsigned char* b) {
+    return swap ? std::uint32_t(b[0]) << 24 | std::uint32_t(b[1]) << 16 | std::uint32_t(b[2]) << 8 | b[3]
+                : std::uint32_t(b[3]) << 24 | std::uint32_t(b[2]) << 16 | std::uint32_t(b[1]) << 8 | b[0];
+  };
+  long pos = 128;
+  for (int k = 1; pos < size; ++k) {
+    unsigned char tag[8];
+    if (size - pos < 8 || std::fseek(f, pos, SEEK_SET) != 0 || std::fread(tag, 1, 8, f) != 8)
+      throw FileError(path, "",
+                      "truncated .mat file: element " + std::to_string(k) + " at byte " +
+                          std::to_string(pos) + " has an incomplete tag (file size " + std::to_string(size) +
+                          " bytes)");
+    const std::uint32_t type = word(tag), bytes = word(tag + 4);
+    long end = pos + 8 + static_cast<long>(bytes);
+    if (type == 14 /* miMATRIX */ && bytes % 8) end += 8 - bytes % 8;
+    if (static_cast<long>(bytes) > size - pos - 8)
+      throw FileError(path, "",
+                      "truncated .mat file: element " + std::to_string(k) + " at byte " +
+                          std::to_string(pos) + " declares " + std::to_string(bytes) +
+                          " bytes but the file ends after " + std::to_string(size - pos - 8) +
+                          " (file cut short or corrupted)");
+    pos = end;
+  }
+}
+
 }  // namespace
 
 struct MatFile::Impl {
@@ -164,10 +209,10 @@ struct MatFile::Impl {
 
 MatFile::MatFile(const std::string& path) : path_(path), impl_(std::make_unique<Impl>()) {
   initMatio();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw FileError(path, "", "no such file");
+  checkInputFile(path);
   impl_->mat = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
   if (!impl_->mat) throw FileError(path, "", "not a MATLAB .mat file (v4, v5 or v7.3)" + lastMatioMessage());
+  checkV5Layout(path);
 }
 
 MatFile::~MatFile() = default;

@@ -55,6 +55,8 @@ std::size_t parseByteSize(const std::string& text, const std::string& what) {
   else
     throw bad();
   if (!(v > 0) || !std::isfinite(v) || v * mult < 1) throw bad();
+  if (v * mult >= 9.2e18)  // llround would overflow (and no machine has 8 EiB)
+    throw OptionError(what, text, "larger than any addressable size (8 EiB)");
   return static_cast<std::size_t>(std::llround(v * mult));
 }
 

@@ -1,5 +1,6 @@
 #include "io/text_arrays.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <cstdlib>
@@ -9,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/file_checks.h"
 
 namespace snaprom {
 
@@ -61,11 +63,13 @@ bool parseNumber(const std::string& s, double& v) {
 
 CsvTable readCsv(const std::string& path, const CsvOptions& options) {
   options.validate();
+  checkInputFile(path);
   std::ifstream in(path);
-  if (!in) throw FileError(path, "", std::filesystem::exists(path) ? "cannot open" : "no such file");
+  if (!in) throw FileError(path, "", missingFileReason(path));
   std::vector<std::pair<std::size_t, std::string>> lines;
   std::string line;
   for (std::size_t no = 1; std::getline(in, line); ++no) {
+    if (no == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.erase(0, 3);  // UTF-8 byte-order mark
     const std::string t = trim(line);
     if (t.empty() || t[0] == '#') continue;
     lines.emplace_back(no, t);
@@ -133,14 +137,17 @@ std::string headerValue(const std::string& h, const std::string& key, const std:
   while (p < h.size() && h[p] == ' ') ++p;
   if (p < h.size() && h[p] == '(') {
     const auto e = h.find(')', p);
+    if (e == std::string::npos) throw FileError(path, "", "NPY header: unterminated tuple for '" + key + "'");
     return h.substr(p, e - p + 1);
   }
   if (p < h.size() && h[p] == '\'') {
     const auto e = h.find('\'', p + 1);
+    if (e == std::string::npos)
+      throw FileError(path, "", "NPY header: unterminated string for '" + key + "'");
     return h.substr(p + 1, e - p - 1);
   }
   auto e = h.find_first_of(",}", p);
-  return trim(h.substr(p, e - p));
+  return trim(h.substr(std::min(p, h.size()), e == std::string::npos ? std::string::npos : e - p));
 }
 
 template <typename T>
@@ -155,8 +162,9 @@ void convert(const std::vector<char>& raw, std::size_t n, double* out) {
 }  // namespace
 
 Eigen::MatrixXd readNpy(const std::string& path) {
+  checkInputFile(path);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path, "", std::filesystem::exists(path) ? "cannot open" : "no such file");
+  if (!in) throw FileError(path, "", missingFileReason(path));
   char magic[8] = {};
   if (!in.read(magic, 8) || std::memcmp(magic, "\x93NUMPY", 6) != 0)
     throw FileError(path, "", "not a NumPy .npy file (no \\x93NUMPY magic)");
@@ -178,6 +186,8 @@ Eigen::MatrixXd readNpy(const std::string& path) {
   const std::string descr = headerValue(header, "descr", path);
   const std::string fortran = headerValue(header, "fortran_order", path);
   const std::string shape = headerValue(header, "shape", path);
+  if (shape.size() < 2 || shape.front() != '(' || shape.back() != ')')
+    throw FileError(path, "", "NPY header: shape '" + shape + "' is not a tuple");
   std::vector<std::size_t> dims;
   {
     std::string s = shape.substr(1, shape.size() - 2);
@@ -185,7 +195,10 @@ Eigen::MatrixXd readNpy(const std::string& path) {
     std::string tok;
     while (std::getline(is, tok, ',')) {
       tok = trim(tok);
-      if (!tok.empty()) dims.push_back(std::stoull(tok));
+      if (tok.empty()) continue;
+      if (tok.find_first_not_of("0123456789") != std::string::npos || tok.size() > 18)
+        throw FileError(path, "", "NPY header: shape " + shape + ": '" + tok + "' is not a dimension");
+      dims.push_back(std::stoull(tok));
     }
   }
   if (dims.size() > 2)
@@ -205,6 +218,18 @@ Eigen::MatrixXd readNpy(const std::string& path) {
                         "' not supported (little-endian f8, f4, i8, i4, u1; big-endian and complex are not)");
   const Eigen::Index rows = dims.empty() ? 1 : static_cast<Eigen::Index>(dims[0]);
   const Eigen::Index cols = dims.size() < 2 ? 1 : static_cast<Eigen::Index>(dims[1]);
+  // Declared size against what the file holds, before allocating (a header may declare (1e11, 4)).
+  const double declared = double(rows) * double(cols) * double(size);
+  const std::streamoff data_start = in.tellg();
+  in.seekg(0, std::ios::end);
+  const double available = double(in.tellg() - data_start);
+  in.seekg(data_start);
+  if (declared > available)
+    throw FileError(path, "",
+                    "truncated data: shape " + shape + " of '" + descr + "' needs " +
+                        std::to_string(static_cast<unsigned long long>(declared)) +
+                        " bytes, the file holds " + std::to_string(static_cast<long long>(available)) +
+                        " after the header");
   const std::size_t n = static_cast<std::size_t>(rows * cols);
   std::vector<char> raw(n * size);
   if (n > 0 && !in.read(raw.data(), static_cast<std::streamsize>(raw.size())))

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/temp_files.h"
 
 namespace snaprom::report {
 
@@ -73,6 +74,7 @@ std::string formatNumber(double v, int digits) {
 
 void writeFileAtomic(const fs::path& path, const std::string& content) {
   const fs::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
+  const TempFileGuard guard(tmp.string());  // removed on SIGINT / SIGTERM too
   {
     std::ofstream out(tmp, std::ios::binary);
     if (!out) throw FileError(path.string(), "", "cannot create file (does the folder exist?)");

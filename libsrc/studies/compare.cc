@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "io/snapshot_conventions.h"
 #include "report/svg_plot.h"
 #include "studies/error_metrics.h"
@@ -51,6 +52,7 @@ std::vector<int> CompareOptions::parseOrders(const std::string& spec) {
       const int a = toInt(parts[0]), b = toInt(parts.back()), st = parts.size() == 3 ? toInt(parts[1]) : 1;
       if (st <= 0 || b < a)
         throw OptionError("orders", spec, "ranges must be A:B with A <= B and a positive step");
+      checkOrderRangeCount(a, b, st, "orders", spec);
       for (int v = a; v <= b; v += st) out.push_back(v);
     } else {
       throw OptionError("orders", spec, "expected N, A:B, A:STEP:B or a comma-separated list of integers");
