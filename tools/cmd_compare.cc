@@ -10,6 +10,7 @@
 #include "command.h"
 #include "compare_args.h"
 #include "core/error.h"
+#include "io/atomic_file.h"
 #include "io/dataset_file.h"
 #include "studies/compare.h"
 
@@ -67,6 +68,8 @@ CompareOptions compareOptionsFrom(const CompareArgs& a) {
   std::string s;
   while (std::getline(ss, s, ','))
     if (!s.empty()) o.studies.push_back(s);
+  if (o.studies.empty())
+    throw OptionError("study", "\"" + a.studies + "\"", "give at least one of S1, S2, S3, S4, LOSO");
   o.detail_order = a.detail_order;
   o.primary_output = a.output;
   o.gramians.source = gramianSourceFromString(a.gramian);
@@ -89,8 +92,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
     const auto t0 = std::chrono::steady_clock::now();
     const CompareOptions o = compareOptionsFrom(*a);
     const std::filesystem::path out(a->out);
-    if (!out.parent_path().empty() && !std::filesystem::is_directory(out.parent_path()))
-      throw FileError(a->out, "", "parent folder does not exist");
+    checkOutputFolder(a->out);
     ctx.info("reading " + a->dataset);
     const Dataset d = readDataset(a->dataset);
     const CompareResult r =

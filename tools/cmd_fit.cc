@@ -3,6 +3,7 @@
 // With --orders A:B the factorizations are shared and one file per order is written:
 // M.h5 → M_nz01.h5 … M_nz30.h5 (each a complete model file), plus a summary table.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -10,6 +11,7 @@
 
 #include "command.h"
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "dmdc_cli_options.h"
 #include "gramian/dataset_gramians.h"
 #include "io/atomic_file.h"
@@ -71,6 +73,7 @@ std::vector<int> parseOrders(const std::string& s) {
       if (p.size() < 2 || p.size() > 3) bad("wrong number of fields");
       const int step = p.size() == 3 ? p[2] : 1;
       if (step < 1 || p[0] < 1 || p[1] < p[0]) bad("need 1 <= A <= B and STEP >= 1");
+      checkOrderRangeCount(p[0], p[1], step, "orders", s);
       for (int k = p[0]; k <= p[1]; k += step) out.push_back(k);
     } else {
       std::stringstream ss(s);
@@ -173,6 +176,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
 
     const std::size_t limit = a->memory_limit.empty() ? 0 : parseByteSize(a->memory_limit, "memory-limit");
     const DatasetReader reader(a->input);
+    checkOrdersWithinStates(orders.empty() ? std::vector<int>{a->order} : orders, reader.info().nx, a->input,
+                            orders.empty() ? "order" : "orders");
     const SnapshotOptions so = snapshotOptionsFromAttributes(reader.info().attributes, nullptr);
     const bool can_stream = a->method == "iorom" || a->method == "bmd";
     bool stream = a->out_of_core;
@@ -322,7 +327,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
       oj["order"] = r.order;
       m.options_json = oj.dump();
       annotate(m, r);
-      for (double v : r.regression_residual) row.residual = std::max(row.residual, v);
+      for (double v : r.regression_residual)
+        row.residual = (std::isnan(v) || v > row.residual) ? v : row.residual;  // a NaN stays visible
       for (double v : r.spectral_radius) {
         row.radius = std::max(row.radius, v);
         row.unstable += v > 1.0 + 1e-9;
@@ -345,11 +351,13 @@ Runner setup(CLI::App& sub, Context& ctx) {
           ctx.warn("n_z = " + std::to_string(r.order) + ": " + w.message);
       rows.push_back(row);
     };
+    OutputTransaction sweep;  // the model files appear together or not at all
     for (auto& [m, r] : lpvFits) finish(m, r, nullptr);
     for (auto& f : bankFits) {
       ModelFileContent c = bankContent(f, !a->no_basis);
       finish(f.model, f.result, &c);
     }
+    sweep.commit();
 
     ooc_report.peak_rss_bytes = peakRssBytes();  // after the model files are written
     if (ctx.json) {

@@ -99,6 +99,7 @@ int runSingle(const Args& a, Context& ctx) {
                         " inputs, the wing has n_x = " + std::to_string(plant.nx()) +
                         ", n_u = " + std::to_string(plant.nu()) +
                         (bank && rows == 0 ? " (bank stored without bases: refit without --no-basis)" : ""));
+  checkMpcSize(a.scenario.horizon, a.scenario.duration, plant.dt(), plant.nx(), plant.nu(), plant.ny());
   const MpcCase c = makeMpcCase(a.scenario, plant);
   ctx.info("closed loop with " + method + " (n_z = " + std::to_string(nz) +
            (bank ? ", bank of " + std::to_string(b.members.size()) + " members" : "") + ")");
@@ -272,6 +273,7 @@ int runStudy(const Args& a, Context& ctx) {
   stages.next();
   reportProgress(stages.stage("wing"), "assembling the closed-loop plant", 0, 1);
   InterpolatedWing plant(wing);
+  checkMpcSize(a.scenario.horizon, a.scenario.duration, plant.dt(), plant.nx(), plant.nu(), plant.ny());
   const MpcStudyResult r = runMpcStudy(d, plant, o, stages.stage("fits and closed loops"), name);
   stages.next();
   reportProgress(stages.stage("report"), "writing", 0, 1);
@@ -344,7 +346,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("--duration", a->scenario.duration, "scenario length in s (default 6)");
   sub.add_option("--turbulence-sigma", a->scenario.turbulence_sigma,
                  "Dryden RMS gust velocity in m/s (default 0.1)");
-  sub.add_option("--seed", a->scenario.seed, "turbulence seed");
+  sub.add_option("--seed", a->scenario.seed, "turbulence seed")->check(CLI::NonNegativeNumber);
   sub.add_option("--plant-config", a->plant_config, "wing configuration JSON (default: REF)");
   sub.add_flag("--no-exact", a->no_exact, "skip the reference MPC with the plant's exact operators");
   sub.add_flag("--known-schedule", a->scenario.known_schedule,
@@ -364,6 +366,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("--cases", a->cases, "study: comma-separated cases (default lift,bending)");
   return [a, &ctx]() {
     a->scenario.validate();
+    checkOutputFolder(a->output);
+    checkMpcSize(a->scenario.horizon, a->scenario.duration, 0.0, 0, 1, 0);
     return a->study ? runStudy(*a, ctx) : runSingle(*a, ctx);
   };
 }

@@ -14,6 +14,7 @@
 
 #include "command.h"
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "io/atomic_file.h"
 #include "io/dataset_file.h"
 #include "lpv/model_file.h"
@@ -40,7 +41,11 @@ std::pair<double, double> parsePair(const std::string& s, const std::string& fie
   const auto c = s.find(':');
   try {
     if (c == std::string::npos) throw std::invalid_argument("no colon");
-    return {std::stod(s.substr(0, c)), std::stod(s.substr(c + 1))};
+    std::size_t na = 0, nb = 0;
+    const std::string sa = s.substr(0, c), sb = s.substr(c + 1);
+    const double x = std::stod(sa, &na), y = std::stod(sb, &nb);
+    if (na != sa.size() || nb != sb.size()) throw std::invalid_argument("trailing characters");
+    return {x, y};
   } catch (const std::logic_error&) {
     throw OptionError(field, s, "expected A:B (two numbers)");
   }
@@ -64,8 +69,10 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("--keep", a->keep, "modal: kept subset indices, comma separated (overrides --band)");
   sub.add_option("--tol", a->tol, "modal: matching tolerance of seed 000 eq. (24)");
   sub.add_flag("--residualize", a->residualize, "modal: residualize the truncated subsets (eq. 32)");
-  sub.add_option("--delta", a->delta, "align: AGSSD error bound δ (0 = keep every grid point)");
-  sub.add_option("--modes", a->modes, "align: keep the N modes of largest composite modal cost (0 = all)");
+  sub.add_option("--delta", a->delta, "align: AGSSD error bound δ (0 = keep every grid point)")
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--modes", a->modes, "align: keep the N modes of largest composite modal cost (0 = all)")
+      ->check(CLI::NonNegativeNumber);
   sub.add_option("--distance", a->distance, "align: h2 or hinf (σ-shifted)")
       ->check(CLI::IsMember({"h2", "hinf"}));
   sub.add_option("--sigma", a->sigma, "align: σ of the shifted norms (negative = automatic)");
@@ -80,6 +87,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
   return [a, &ctx]() {
     if (a->method.empty()) throw OptionError("method", "\"\"", "--method oblique|modal|align is required");
     checkOutputPath(a->output, {a->input});
+    if (!a->report.empty())
+      checkReduceReportOptions(a->report, a->wmin, a->wmax);  // before any file is written
     ctx.info("reading " + a->input);
     ReadOptions ro;
     ro.sweeps = false;
@@ -95,6 +104,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
       ids.push_back(p.id);
     }
     if (full.empty()) throw FileError(a->input, "points", "no grid points");
+    if (!a->report.empty()) checkListedIds("bode-points", a->bode_points, ids, a->input);
+    checkOrdersWithinStates({a->order}, static_cast<long>(full[0].nx()), a->input, "order");
     const Grid grid = ds.grid();
     nlohmann::json info = {{"method", a->method},
                            {"dataset", a->input},
@@ -112,12 +123,12 @@ Runner setup(CLI::App& sub, Context& ctx) {
       o.hsv_weighting = !a->no_hsv_weighting;
       if (!a->input_filter.empty()) {
         const auto [n, w] = parsePair(a->input_filter, "input-filter");
-        o.input_filter_order = static_cast<int>(n);
+        o.input_filter_order = integerOption("input-filter", a->input_filter, n);
         o.input_filter_cutoff = w;
       }
       if (!a->output_filter.empty()) {
         const auto [n, w] = parsePair(a->output_filter, "output-filter");
-        o.output_filter_order = static_cast<int>(n);
+        o.output_filter_order = integerOption("output-filter", a->output_filter, n);
         o.output_filter_cutoff = w;
       }
       const ObliqueProjectionResult r = obliqueProjection(full, grid, o);

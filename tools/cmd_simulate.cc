@@ -91,6 +91,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       throw FileError(a->input, run.path,
                       "rho has " + std::to_string(rho.rows()) +
                           " entries, model n_rho = " + std::to_string(m.grid.dimension()));
+    checkSameSampleTime(m.dt, a->model, reader.info().dt, a->input);
     const OutOfGrid policy = a->out_of_grid.empty() ? m.out_of_grid : outOfGridFromString(a->out_of_grid);
     const bool bank = isBankMethod(m.method) && !content.bank.empty();
     Eigen::MatrixXd y, x, z;
@@ -129,6 +130,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       warnings = r.warnings;
       outside = r.outside_samples;
     }
+    checkFinitePrediction(y, rho, a->model, run.path);  // before the warnings: one error line
     for (const auto& w : warnings) ctx.warn(w.message);
 
     // Errors against the recorded outputs.

@@ -5,6 +5,7 @@
 // runs the command. Global flags (--config, --print-config, --json, --threads, --quiet) live in
 // Context; errors thrown as snaprom::InputError exit with code 2 and a one-line cause.
 #include <CLI/CLI.hpp>
+#include <Eigen/Dense>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -60,6 +61,27 @@ T configValue(const Context& ctx, const std::string& key, const T& fallback) {
 // does this before running a command); effectiveConfig() is what --print-config prints.
 void applyConfig(CLI::App& sub, const nlohmann::json& config);
 nlohmann::json effectiveConfig(const CLI::App& sub, const nlohmann::json& config);
+
+// Checks shared by the commands (tools/cli_checks.cc, issue 20): each throws OptionError / FileError
+// before anything is computed or written.
+// `reduce --report DIR`: DIR a folder or a new path, 0 < wmin < wmax.
+void checkReduceReportOptions(const std::string& dir, double wmin, double wmax);
+// Every id of the comma-separated `list` (option `field`) is one of `ids` (of `file`).
+void checkListedIds(const std::string& field, const std::string& list, const std::vector<std::string>& ids,
+                    const std::string& file);
+// `value` parsed from `text` (option `field`) is an integer; returns it.
+int integerOption(const std::string& field, const std::string& text, double value);
+// Memory of a closed-loop MPC run: the condensed QP is dense in the horizon ([N n_u]^2, a few copies),
+// the logged trajectories are [n_x + n_u + n_y, duration / dt] per loop. dt <= 0 (before the plant is
+// built): a lower bound with dt <= 1 s.
+void checkMpcSize(int horizon, double duration, double dt, long nx, long nu, long ny);
+
+// A discrete-time model (dt > 0) run on data of another sample time: its operators do not hold there.
+void checkSameSampleTime(double model_dt, const std::string& model, double data_dt, const std::string& data);
+// A prediction with NaN / Inf (e.g. extrapolated far outside the grid) is refused, naming the first bad
+// sample and its ρ, instead of being written.
+void checkFinitePrediction(const Eigen::MatrixXd& y, const Eigen::MatrixXd& rho, const std::string& model,
+                           const std::string& run);
 
 // Prints a JSON document to stdout (pretty, one trailing newline).
 void printJson(const nlohmann::json& j);

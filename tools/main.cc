@@ -3,11 +3,14 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <new>
 
 #include "command.h"
 #include "core/error.h"
+#include "core/temp_files.h"
 
 #ifndef SNAPROM_VERSION
 #define SNAPROM_VERSION "0.0.0"
@@ -76,6 +79,43 @@ std::string optionKey(const CLI::Option* o) {
   return n;
 }
 
+// CLI11's message without its 300-digit range bounds ("[0 - 1.79769e+308]" of NonNegativeNumber).
+std::string cliReason(const CLI::Error& e) {
+  std::string m = e.what();
+  const std::string key = "not in range ";
+  const auto r = m.find(key);
+  const auto to = r == std::string::npos ? r : m.find(" to ", r + key.size());
+  if (to == std::string::npos) return m;
+  const auto hi_end = m.find_first_of(" ]", to + 4);
+  const std::string hi = m.substr(to + 4, hi_end == std::string::npos ? std::string::npos : hi_end - to - 4);
+  if (hi.size() < 30) return m;
+  std::string lo = m.substr(r + key.size(), to - r - key.size());
+  if (lo.find('.') != std::string::npos) {
+    while (!lo.empty() && lo.back() == '0') lo.pop_back();
+    if (!lo.empty() && lo.back() == '.') lo.pop_back();
+  }
+  m.replace(r, (hi_end == std::string::npos ? m.size() : hi_end) - r, "must be a number >= " + lo);
+  return m;
+}
+
+// The first positional argument of the command that names an existing file (its main input), "" if none.
+std::string mainInputFile(const CLI::App& sub) {
+  for (const CLI::Option* o : sub.get_options()) {
+    if (!o->get_lnames().empty() || !o->get_snames().empty() || o->count() == 0) continue;
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(o->results().front(), ec)) return o->results().front();
+  }
+  return "";
+}
+
+// Library messages about a dataset path ("points/P001: no trim/x in the file") do not know the file
+// name; the CLI adds it.
+std::string withInputFile(const std::string& message, const std::string& file) {
+  if (file.empty() || message.find(file) != std::string::npos) return message;
+  if (message.rfind("points/", 0) == 0 || message.rfind("sweeps/", 0) == 0) return file + ": " + message;
+  return message;
+}
+
 std::string scalarString(const nlohmann::json& v) {
   if (v.is_string()) return v.get<std::string>();
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
@@ -91,12 +131,19 @@ void applyConfig(CLI::App& sub, const nlohmann::json& config) {
     const std::string key = optionKey(o);
     if (key.empty() || key == "help" || o->count() > 0 || !config.contains(key)) continue;
     const auto& v = config.at(key);
-    if (v.is_array()) {
-      for (const auto& e : v) o->add_result(scalarString(e));
-    } else {
-      o->add_result(scalarString(v));
+    if (v.is_null() || v.is_object())
+      throw snaprom::OptionError("configuration key '" + key + "'", v.dump(),
+                                 "expected a value of --" + key + " (a number, string or list)");
+    try {
+      if (v.is_array()) {
+        for (const auto& e : v) o->add_result(scalarString(e));
+      } else {
+        o->add_result(scalarString(v));
+      }
+      o->run_callback();
+    } catch (const CLI::Error& e) {
+      throw snaprom::OptionError("configuration key '" + key + "'", v.dump(), cliReason(e));
     }
-    o->run_callback();
   }
 }
 
@@ -141,11 +188,17 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::cerr << "snaprom: error: " << cliReason(e) << " (see --help)\n";
+    return 2;
   }
+  snaprom::installTempFileCleanup();
+  std::string input_file;
   try {
     if (!ctx.config_file.empty()) {
+      std::error_code ec;
+      if (std::filesystem::is_directory(ctx.config_file, ec))
+        throw snaprom::FileError(ctx.config_file, "", "is a folder, expected a JSON configuration file");
       std::ifstream in(ctx.config_file);
       if (!in) throw snaprom::FileError(ctx.config_file, "", "cannot open configuration file");
       try {
@@ -159,7 +212,12 @@ int main(int argc, char** argv) {
     if (ctx.threads > 0) omp_set_num_threads(ctx.threads);
     for (auto& [sub, run] : runners) {
       if (!sub->parsed()) continue;
-      applyConfig(*sub, ctx.config);
+      input_file = mainInputFile(*sub);
+      try {
+        applyConfig(*sub, ctx.config);
+      } catch (const snaprom::OptionError& e) {
+        throw snaprom::FileError(ctx.config_file, "", e.what());
+      }
       if (ctx.print_config) {
         printJson(effectiveConfig(*sub, ctx.config));
         return 0;
@@ -167,10 +225,20 @@ int main(int argc, char** argv) {
       return run();
     }
   } catch (const snaprom::InputError& e) {
-    std::cerr << "snaprom: error: " << e.what() << "\n";
+    std::cerr << "snaprom: error: " << withInputFile(e.what(), input_file) << "\n";
     return 2;
   } catch (const nlohmann::json::exception& e) {
     std::cerr << "snaprom: error: configuration: " << e.what() << "\n";
+    return 2;
+  } catch (const CLI::Error& e) {
+    std::cerr << "snaprom: error: " << cliReason(e) << "\n";
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "snaprom: error: out of memory: the inputs or options ask for more memory than this machine "
+                 "has (check the sizes, orders and lengths requested)\n";
+    return 2;
+  } catch (const std::length_error& e) {
+    std::cerr << "snaprom: error: a requested size is too large (" << e.what() << ")\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "snaprom: internal error: " << e.what() << "\n";
