@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# Runs every libFuzzer harness of fuzz/ for SECONDS each (default 30; CI uses 30, longer runs on demand:
+# scripts/fuzz.sh 3600). Needs a clang build with -DSNAPROM_FUZZ=ON -DSNAPROM_SANITIZE=ON (scripts/test.sh
+# makes one in build-asan; SNAPROM_FUZZ_BUILD_DIR overrides). Inputs that crash, leak, time out (> 10 s)
+# or exceed 2 GB are written to fuzz/findings/<harness>/ and fail the run. New interesting inputs go to
+# a scratch corpus, not to the committed seed corpus fuzz/corpus/<harness>/.
+# Prints per harness: executions, seconds, executions per second, findings.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$here"
+seconds=${1:-30}
+build=${SNAPROM_FUZZ_BUILD_DIR:-build-asan}
+if [ ! -f "$build/CMakeCache.txt" ]; then
+  CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSNAPROM_SANITIZE=ON \
+    -DSNAPROM_FUZZ=ON -DSNAPROM_BUILD_BENCH=OFF >&2
+fi
+cmake --build "$build" -j "${SNAPROM_JOBS:-$(nproc)}" --target fuzz_mat fuzz_csv fuzz_npy fuzz_dataset fuzz_model >&2
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export LSAN_OPTIONS="suppressions=$here/fuzz/lsan.supp:print_suppressions=0"
+status=0
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+# A crash, leak or out-of-memory whose first frame outside the sanitizer, libFuzzer and libc lies in
+# libhdf5 or libmatio is a bug of the system library on a corrupted file (HDF5 1.10 decoding a damaged
+# attribute message, matio sizing a buffer from a damaged tag), not of snaprom: it is kept in
+# fuzz/findings/third_party/ and reported, and fuzzing goes on for the rest of the time. Every other
+# finding fails the run.
+thirdParty() {  # $1 harness, $2 artifact: 0 when the faulting (or allocating) frame is in libhdf5/libmatio
+  local frame
+  frame=$(ASAN_OPTIONS="$ASAN_OPTIONS:fast_unwind_on_malloc=0" "$here/$build/fuzz/fuzz_$1" "$2" 2>&1 |
+          grep -E '^ +#[0-9]+ ' |
+          grep -vE 'fuzzer::|__asan|__sanitizer|__interceptor|__lsan| in (malloc|calloc|realloc|operator new)|libc\.so|mem(cpy|move|set)|strlen' |
+          head -1)
+  [[ "$frame" == *libhdf5* || "$frame" == *libmatio* ]]
+}
+for h in mat csv npy dataset model; do
+  mkdir -p "$work/$h" "fuzz/findings/$h" fuzz/findings/third_party
+  log="$work/$h.log"
+  start=$(date +%s)
+  runs=0 rc=0 third=0
+  while :; do
+    left=$(( seconds - ($(date +%s) - start) ))
+    [ "$left" -le 0 ] && break
+    set +e
+    (cd "$work" && TMPDIR="$work" "$here/$build/fuzz/fuzz_$h" -max_total_time="$left" -timeout=10 \
+        -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$here/fuzz/findings/$h/" \
+        -dict="$here/fuzz/$h.dict" "$work/$h" "$here/fuzz/corpus/$h") >"$log" 2>&1
+    rc=$?
+    set -e
+    n=$(grep -Eo 'stat::number_of_executed_units: *[0-9]+' "$log" | grep -Eo '[0-9]+$' || echo 0)
+    runs=$(( runs + n ))
+    [ $rc -eq 0 ] && break
+    moved=0
+    for f in "fuzz/findings/$h"/crash-* "fuzz/findings/$h"/leak-* "fuzz/findings/$h"/oom-*; do
+      [ -e "$f" ] || continue
+      if thirdParty "$h" "$f"; then
+        mv "$f" fuzz/findings/third_party/"$h-$(basename "$f")"
+        third=$(( third + 1 ))
+        moved=1
+      fi
+    done
+    [ $moved -eq 1 ] || break  # a finding in snaprom: stop and fail
+    rc=0
+  done
+  elapsed=$(( $(date +%s) - start ))
+  findings=$(find "fuzz/findings/$h" -type f | wc -l)
+  echo "fuzz $h: $runs executions in $elapsed s ($(( runs / (elapsed > 0 ? elapsed : 1) )) /s), exit $rc, findings $findings, third-party (libhdf5/libmatio) findings $third"
+  if [ $rc -ne 0 ] || [ "$findings" -ne 0 ]; then
+    status=1
+    tail -40 "$log" >&2
+  fi
+done
+exit $status
