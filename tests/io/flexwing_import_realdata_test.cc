@@ -111,7 +111,9 @@ TEST(FlexwingImport, PresetGivesTheAuthorsPairs) {
     EXPECT_TRUE(test::matricesNear(W, X0.transpose() * Z, 1e-12, "streamed X0^T * Z"));
   }
 
-  if (std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") != 0) return;
+  // h5py is part of scripts/bootstrap.sh: its absence is a broken setup, not a reason to pass silently.
+  ASSERT_EQ(std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1"), 0)
+      << "/usr/bin/python3 cannot import h5py (scripts/bootstrap.sh installs python3-h5py)";
   const std::string py =
       "import h5py,sys\nf=h5py.File(sys.argv[1],'r')\n"
       "print(sorted(set(f['points/%s/runs/train/x'%p].shape for p in f['points'])),"

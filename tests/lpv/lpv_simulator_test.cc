@@ -131,21 +131,5 @@ TEST(LpvSimulator, OutOfGridPolicies) {
   EXPECT_THROW(simulate(m, rho, u, Eigen::VectorXd::Zero(3)), InputError);
 }
 
-TEST(LpvSimulator, TimePerStep) {
-  // Measured, not asserted (SPEC §12: benchmarks measure, tests check).
-  for (int nz : {14, 30}) {
-    const auto sys = test::makeAffineSystem(nz, 6, 3, 3);
-    LpvModel m = test::gridModel(sys, {20, 25, 30, 35, 40, 45, 50});
-    const int T1 = 2000;
-    const Eigen::MatrixXd rho = Eigen::RowVectorXd::LinSpaced(T1, 20, 50);
-    const auto r = simulate(m, rho, inputs(6, T1, 4), Eigen::VectorXd::Zero(nz));
-    m.interpolation = Interpolation::monotone_cubic;
-    const auto rc = simulate(m, rho, inputs(6, T1, 4), Eigen::VectorXd::Zero(nz));
-    std::cout << "[ timing   ] n_z = " << nz << ", n_u = 6, n_y = 3, ramp: " << r.seconds_per_step * 1e6
-              << " µs/step (linear), " << rc.seconds_per_step * 1e6 << " µs/step (pchip)\n";
-    EXPECT_GT(r.seconds_per_step, 0.0);
-  }
-}
-
 }  // namespace
 }  // namespace snaprom

@@ -24,6 +24,22 @@ struct Wing {
   Grid grid;
 };
 
+// Vinnicombe's chordal distance written out here (not the library's norms.cc):
+//   κ(P₁, P₂)(ω) = σ_max[(I + P₂P₂*)^{-1/2} (P₂ − P₁) (I + P₁*P₁)^{-1/2}],
+// inverse square roots of the Hermitian factors by their eigendecomposition.
+Eigen::MatrixXcd inverseSqrt(const Eigen::MatrixXcd& M) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> es(M);
+  return es.eigenvectors() * es.eigenvalues().cwiseSqrt().cwiseInverse().asDiagonal() *
+         es.eigenvectors().adjoint();
+}
+double chordal(const Eigen::MatrixXcd& P1, const Eigen::MatrixXcd& P2) {
+  const Eigen::MatrixXcd Iy = Eigen::MatrixXcd::Identity(P1.rows(), P1.rows()),
+                         Iu = Eigen::MatrixXcd::Identity(P1.cols(), P1.cols());
+  const Eigen::MatrixXcd K =
+      inverseSqrt(Iy + P2 * P2.adjoint()) * (P2 - P1) * inverseSqrt(Iu + P1.adjoint() * P1);
+  return Eigen::JacobiSVD<Eigen::MatrixXcd>(K).singularValues()(0);
+}
+
 Wing loadWing(const std::filesystem::path& dir) {
   Wing w;
   for (int v : {18, 23, 28, 33}) w.points.push_back(test::maewing2(dir, v));
@@ -51,8 +67,30 @@ TEST(Maewing2Realdata, ModalMatchingPairsEveryMode) {
   }
   EXPECT_EQ(total, 21);
   EXPECT_LT(r.max_biorthogonality_error, 1e-8);
-  // Kept subsets: the exact spectral truncation at each grid point (basis invariant): compare with
-  // Σ_kept c b/(s − λ) + D at a few frequencies away from the zero pole.
+  // Kept subsets: the exact spectral truncation at each grid point (basis invariant). Reference from the
+  // full model's own eigendecomposition A = X Λ X⁻¹ (not from the matching): residues R_i = C x_i y_iᵀ B,
+  //   G_r(s) = Σ_{|λ_i| < 100} R_i / (s − λ_i) + D + Σ_{|λ_i| ≥ 100} R_i / (−λ_i)   (eq. 32 residualized),
+  // at frequencies away from the zero pole. 1e-6 relative: the eigenvector matrix of the 21-state wing is
+  // well conditioned (cond ≈ 1e3), round-off stays < 1e-9.
+  for (std::size_t k = 0; k < 4; ++k) {
+    const StateSpace& g = w.points[k];
+    const Eigen::EigenSolver<Eigen::MatrixXd> es(g.A);
+    const Eigen::MatrixXcd X = es.eigenvectors(), Y = X.inverse();
+    const Eigen::VectorXcd lam = es.eigenvalues();
+    const FrequencyResponse fr(fromLocalModel(r.reduced.points[k], 0.0));
+    for (double om : {0.3, 2.0, 9.0, 30.0, 60.0}) {
+      const std::complex<double> s(0.0, om);
+      Eigen::MatrixXcd ref = g.D.cast<std::complex<double>>();
+      for (Eigen::Index i = 0; i < lam.size(); ++i) {
+        const Eigen::MatrixXcd R =
+            (g.C.cast<std::complex<double>>() * X.col(i)) * (Y.row(i) * g.B.cast<std::complex<double>>());
+        ref +=
+            std::abs(lam(i)) < 100.0 ? Eigen::MatrixXcd(R / (s - lam(i))) : Eigen::MatrixXcd(R / (-lam(i)));
+      }
+      const Eigen::MatrixXcd got = fr.at(om);
+      EXPECT_LT((got - ref).norm(), 1e-6 * ref.norm()) << "point " << k << ", ω = " << om;
+    }
+  }
   const ReductionCheck chk = checkReduction(w.points, w.grid, r.reduced, logspace(0.1, 60, 60));
   std::cout << chk.summary() << "\n  ν-gap grid:";
   for (Eigen::Index k = 0; k < 4; ++k) std::cout << " " << chk.max_nu_gap_grid(k);
@@ -191,16 +229,35 @@ TEST(Maewing2Realdata, ReducedModelsInterpolateContinuously) {
   struct Case {
     const char* name;
     const LpvModel* model;
-    double grid_bound;  // max ν-gap at the grid points (measured + margin, see below)
+    double grid_bound;  // claim on the max ν-gap at the grid points; 0: none (values checked below)
   };
-  // Measured (scaled IO): modal matching 13 states κ_grid ≤ 0.041, κ_mid ≤ 0.035, entry jumps ≤ 0.050;
-  // oblique n_z = 12 κ_grid 0.48–0.86 (balanced truncation of a 13-input, 52-output system to 12
-  // states keeps little of every channel), κ_mid 0.52–0.76; full entry jumps ≤ 0.0125.
+  // Modal matching keeps every mode below 100 rad/s and residualizes the rest: at the grid points it is
+  // the exact spectral truncation (ModalMatchingPairsEveryMode), a small ν-gap by construction (measured
+  // 0.041 scaled; the claim 0.1 is what "nearly exact" means here). The oblique projection to 12 states
+  // has no a-priori bound on κ (balanced truncation of a 13-input, 52-output system keeps little of every
+  // channel, κ_grid 0.48–0.86 measured): its values are checked against the reference below instead.
   for (const Case& c :
-       {Case{"modal matching", &mm.reduced, 0.1}, Case{"oblique n_z = 12", &op.reduced, 0.95}}) {
+       {Case{"modal matching", &mm.reduced, 0.1}, Case{"oblique n_z = 12", &op.reduced, 0.0}}) {
     const ReductionCheck chk = checkReduction(w.points, w.grid, *c.model, omega);
     std::cout << c.name << ": " << chk.summary() << "\n";
-    EXPECT_LT(chk.max_nu_gap_grid.maxCoeff(), c.grid_bound) << c.name;
+    if (c.grid_bound > 0) {
+      EXPECT_LT(chk.max_nu_gap_grid.maxCoeff(), c.grid_bound) << c.name;
+    }
+    // The grid ν-gaps against the chordal distance computed here, and against the bound every chordal
+    // distance obeys, κ(ω) ≤ σ_max(P₂ − P₁)(jω) (both outer factors have norm ≤ 1): the reported values are
+    // those of the two transfer functions, not numbers that merely lie below a margin.
+    for (std::size_t k = 0; k < 4; ++k) {
+      const FrequencyResponse ff(w.points[k]), fr(fromLocalModel(c.model->points[k], 0.0));
+      double ref = 0, bound = 0;
+      for (Eigen::Index q = 0; q < omega.size(); ++q) {
+        const Eigen::MatrixXcd P1 = ff.at(omega(q)), P2 = fr.at(omega(q));
+        ref = std::max(ref, chordal(P1, P2));
+        bound = std::max(bound, Eigen::JacobiSVD<Eigen::MatrixXcd>(P2 - P1).singularValues()(0));
+      }
+      // 1e-8: two implementations of the same formula on matrices of norm ≤ 1.
+      EXPECT_NEAR(chk.max_nu_gap_grid(static_cast<Eigen::Index>(k)), ref, 1e-8) << c.name << " point " << k;
+      EXPECT_LE(ref, bound + 1e-12) << c.name << " point " << k;
+    }
     for (Eigen::Index k = 0; k < 3; ++k) {
       // Midpoint ν-gap within the neighbours' worst + 0.05 (interpolation adds little error).
       const double nb = std::max(chk.max_nu_gap_grid(k), chk.max_nu_gap_grid(k + 1));

@@ -2,6 +2,9 @@
 // cross-check values (computed_reference_values.txt).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <fstream>
+
 #include "core/error.h"
 #include "mor/norms.h"
 #include "mor_test_data.h"
@@ -44,12 +47,25 @@ TEST(NormsRealdata, NiconetHinfAndH2CrossCheck) {
     EXPECT_NEAR(r.value / c.hinf, 1.0, 1e-3) << c.file << ": " << r.summary();
     EXPECT_GE(r.value, c.hinf * (1 - 1e-6)) << c.file << ": a sweep can only under-estimate";
     EXPECT_NEAR(r.peak_frequency / c.wpeak, 1.0, 1e-3) << c.file;
-    // H2 from the Gramian equals the frequency-domain integral (trapezoid on a fine log grid is too
-    // crude for CD player's resonances, so compare with the Parseval identity on the impulse response
-    // implicitly: H2² = tr(B X_o Bᵀ) from the observability Gramian).
+    // H2 against SciPy (independent code: scipy.io.loadmat + solve_continuous_lyapunov, LAPACK trsyl):
+    // H2² = tr(C P Cᵀ) with A P + P Aᵀ + B Bᵀ = 0. 1e-7 relative: two Bartels–Stewart solvers on
+    // these well-separated spectra agree to ~1e-10; the margin covers CD player's 1e6 dynamic range.
     const double h2 = h2Norm(g);
-    StateSpace dual{g.A.transpose(), g.C.transpose(), g.B.transpose(), g.D.transpose(), 0.0};
-    EXPECT_NEAR(h2Norm(dual) / h2, 1.0, 1e-8) << c.file;
+    test::TempDir tmp;
+    std::ofstream(tmp / "h2.py") << R"(import sys, numpy as np, scipy.io, scipy.linalg, scipy.sparse
+m = scipy.io.loadmat(sys.argv[1])
+def get(k):
+    v = m[k]
+    return (v.toarray() if scipy.sparse.issparse(v) else np.asarray(v)).astype(float)
+A, B, C = get('A'), get('B'), get('C')
+P = scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T)
+print(repr(float(np.sqrt(np.trace(C @ P @ C.T)))))
+)";
+    const std::string cmd = "/usr/bin/python3 '" + (tmp / "h2.py").string() + "' '" +
+                            (dir / c.file).string() + "' > '" + (tmp / "h2.txt").string() + "'";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    const double h2_scipy = std::stod(test::readText(tmp / "h2.txt"));
+    EXPECT_NEAR(h2 / h2_scipy, 1.0, 1e-7) << c.file << ": snaprom " << h2 << ", scipy " << h2_scipy;
   }
 }
 

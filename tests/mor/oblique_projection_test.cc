@@ -130,8 +130,21 @@ TEST(ObliqueProjection, MultiPointBiorthogonalAndGivenFactors) {
   EXPECT_LT(r.max_biorthogonality_error, 1e-10);
   EXPECT_TRUE(test::matricesNearAbs(r.V.transpose() * r.V, Eigen::MatrixXd::Identity(5, 5), 1e-12, "VᵀV"));
   // Frozen-point stability with Lyapunov Gramians and one point: guaranteed (seed 002 eq. 27); on the grid
-  // it is reported.
-  for (const auto& p : r.points) EXPECT_GE(p.n_unstable_reduced, 0);
+  // it is reported. The report is checked against the reduced matrices themselves (complex Schur form,
+  // not the real EigenSolver the library uses): count of Re λ ≥ −margin and the largest Re λ.
+  ASSERT_EQ(r.points.size(), 4u);
+  for (std::size_t k = 0; k < r.points.size(); ++k) {
+    const Eigen::ComplexEigenSolver<Eigen::MatrixXd> ces(r.reduced.points[k].F, false);
+    Eigen::Index unstable = 0;
+    double max_real = -INFINITY;
+    for (Eigen::Index i = 0; i < ces.eigenvalues().size(); ++i) {
+      max_real = std::max(max_real, ces.eigenvalues()(i).real());
+      unstable += ces.eigenvalues()(i).real() >= -o.stability_margin;
+    }
+    EXPECT_EQ(r.points[k].n_unstable_reduced, unstable) << "point " << k;
+    // 1e-10: two eigenvalue algorithms on a well-conditioned 5 × 5 matrix agree to round-off.
+    EXPECT_NEAR(r.points[k].max_real_reduced, max_real, 1e-10) << "point " << k;
+  }
   // The same factors given explicitly (empirical-factor path) reproduce the result.
   GramianFactors f;
   for (const auto& s : pts) {

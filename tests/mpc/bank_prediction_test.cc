@@ -57,6 +57,33 @@ TEST(BankPrediction, EqualsParallelMembersWithInterpolatedOutputs) {
     }
     if (mode == 0) bank.freeze(rho.col(0));
     EXPECT_TRUE(test::matricesNear(y, yref, 1e-12, mode == 0 ? "bank frozen" : "bank schedule"));
+    // Independent of BankPredictor: each member's own equations (lpv/local_model.h)
+    //   z_{k+1} = F z_k + G ũ_k + L ũ_{k+1},  ŷ_k = H z_k + D ũ_k + P ũ_{k+1} + ȳ,  ũ = u − ū_j,
+    // from the same stacked initial state, and the outputs blended with hand-computed linear weights
+    // in V on the grid 20, 30, 40, 50 (w = distance to the other neighbour / 10).
+    auto weight = [&](int j, double r) {
+      const double v = vals[static_cast<std::size_t>(j)];
+      return std::abs(r - v) < 10.0 ? 1.0 - std::abs(r - v) / 10.0 : 0.0;
+    };
+    std::vector<Eigen::VectorXd> zj(4);
+    for (int j = 0; j < 4; ++j) zj[j] = z0.segment(4 * j, 4);
+    Eigen::VectorXd yind = Eigen::VectorXd::Zero(N * 2);
+    for (int k = 0; k < N; ++k) {
+      const double r = rho(0, mode == 0 ? 0 : k + 1);
+      for (int j = 0; j < 4; ++j) {
+        const LocalModel& p = members[static_cast<std::size_t>(j)];
+        const Eigen::VectorXd u0 = u.col(k) - p.ubar, u1 = u.col(k + 1) - p.ubar, u2 = u.col(k + 2) - p.ubar;
+        Eigen::VectorXd zn = p.F * zj[j] + p.G * u0;
+        if (p.L.size()) zn += p.L * u1;
+        zj[j] = zn;
+        Eigen::VectorXd yj = p.H * zj[j] + p.D * u1 + p.ybar;
+        if (p.P.size()) yj += p.P * u2;
+        for (int i = 0; i < 2; ++i) yind(k * 2 + i) += weight(j, r) * yj(i);
+      }
+    }
+    // 1e-12: the same arithmetic in another order (members summed by hand, Θ V + free response).
+    EXPECT_TRUE(test::matricesNear(y, yind, 1e-12,
+                                   mode == 0 ? "bank frozen vs members" : "bank schedule vs members"));
   }
 }
 

@@ -94,8 +94,7 @@ TEST(FlexWingLoso, AllMethodsOrders1To30) {
   std::printf(
       "FlexWing 6 speeds, n_z = 1..30: aDMDc %.2f s, IOROM %.2f s, BMD %.2f s wall (+ Gramians %.2f s); "
       "all three sweeps %.2f s CPU\n",
-      t_admdc, t_iorom, t_bmd, t_gram, cpu);
-  EXPECT_LT(cpu, 30.0);
+      t_admdc, t_iorom, t_bmd, t_gram, cpu);  // measured, not asserted: timing belongs in bench/
   for (const auto& f : sb.fits)
     for (const auto& p : f.model.points) {
       EXPECT_LT(p.diagnostics.at("biorthogonality_error"), 1e-8);

@@ -166,13 +166,19 @@ TEST(Compare, ExactLpvSystemIsPredictedToRoundOffByIoromAndBmd) {
   }
   // S1: 4 points have sine runs → 3 picked; S2: 2 sweeps; S3: 2 grid sizes. Two exact methods each.
   EXPECT_EQ(checked, 2 * (3 + 2 + 2));
-  // aDMDc with r = n_z + 10 exceeds the rank 10 of Ω for these exactly low-rank data: it must be
-  // reported as skipped, not crash the study.
-  bool admdc_reported =
-      std::any_of(r.skipped.begin(), r.skipped.end(),
-                  [](const std::string& x) { return x.find("admdc") != std::string::npos; }) ||
-      !r.curvesOf("S2").empty();
-  EXPECT_TRUE(admdc_reported);
+  // aDMDc with r = n_z + 10 exceeds the rank 10 of Ω for these exactly low-rank data: it must either be
+  // reported as skipped or run to finite errors — never vanish silently or produce NaN curves.
+  const bool admdc_skipped = std::any_of(r.skipped.begin(), r.skipped.end(), [](const std::string& x) {
+    return x.find("admdc") != std::string::npos;
+  });
+  bool admdc_ran = false, admdc_finite = true;
+  for (const auto& c : r.curves) {
+    if (c.method != "admdc") continue;
+    admdc_ran = true;
+    for (const auto& e : c.errors) admdc_finite = admdc_finite && e.allFinite();
+  }
+  EXPECT_TRUE(admdc_skipped || admdc_ran) << "aDMDc neither ran nor was reported as skipped";
+  EXPECT_TRUE(admdc_finite) << "aDMDc curves hold NaN / Inf";
   EXPECT_FALSE(r.findings.empty());
   EXPECT_EQ(r.poles.size(), 2u + (r.fit_seconds.count("admdc") ? 1u : 0u));
 }

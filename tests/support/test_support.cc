@@ -24,11 +24,17 @@ fs::path dataDir() {
   return {};
 }
 
+// SNAPROM_DATA_REQUIRED=1 (scripts/test.sh under CI=true): missing reference data is a failure of the
+// realdata test that asked for it (SNAPROM_REQUIRE_DATA then skips, but a test with a failure is
+// reported as failed, not skipped).
 fs::path dataPath(const std::string& sub) {
   const fs::path d = dataDir();
-  if (d.empty()) return {};
-  const fs::path p = d / sub;
-  return fs::exists(p) ? p : fs::path();
+  const fs::path p = d.empty() ? fs::path() : d / sub;
+  if (!p.empty() && fs::exists(p)) return p;
+  if (const char* e = std::getenv("SNAPROM_DATA_REQUIRED"); e && std::string(e) == "1")
+    ADD_FAILURE() << "reference data '" << sub << "' not found under ../shared/data or $SNAPROM_DATA_DIR, "
+                  << "and SNAPROM_DATA_REQUIRED=1 (CI): realdata tests must run, not skip";
+  return {};
 }
 
 namespace {

@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdlib>
+#include <fstream>
+#include <map>
 #include <random>
 #include <sstream>
 
@@ -105,7 +107,7 @@ std::vector<std::vector<std::string>> readCsv(const std::filesystem::path& p) {
 }
 
 // The report of `reduce --report`: every file present, the tables' CSV rows are the Markdown rows, the
-// ν-gap in the table is the one recomputed here from the written model file (nuGapPerFrequency on the
+// ν-gap in the table is the one recomputed here from the written model file (numpy from the two files, on the
 // same frequency grid), the figures are non-trivial SVGs holding every pole, and the HTML renders in
 // headless Chromium with every figure inline. A reduction to the full order gives κ ≈ 0 (the
 // transfer function is reproduced), a truncation to 3 of 6 states does not: the test cannot pass on a
@@ -140,19 +142,50 @@ TEST(ReduceCli, ReportTablesFiguresAndBrowserRender) {
         EXPECT_NE(md.find(mdrow), std::string::npos) << mdrow;
       }
     }
-    // The table's max ν-gap per point is the ν-gap of the written model, recomputed independently.
-    const LpvModel m = readModelFile((tmp / ("m" + std::to_string(order) + ".h5")).string());
+    // The table's max ν-gap per point is the ν-gap of the written model, recomputed independently with
+    // numpy from the two files (h5py): the chordal distance of Vinnicombe (seed 000 eq. 33)
+    //   κ(ω) = σ_max[(I + P₂P₂*)^{-1/2} (P₂ − P₁) (I + P₁*P₁)^{-1/2}],  P(jω) = C (jωI − A)⁻¹ B + D,
+    // maximised over the same 200 log-spaced frequencies 0.1 … 100 rad/s.
+    const std::string mfile = "m" + std::to_string(order) + ".h5";
+    std::ofstream(tmp / "nugap.py") << R"(import sys, h5py, numpy as np
+d = h5py.File(sys.argv[1], 'r'); m = h5py.File(sys.argv[2], 'r')
+def resp(A, B, C, D, w): return C @ np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, B) + D
+def isqrt(M):
+    s, U = np.linalg.eigh(M); return U @ np.diag(s ** -0.5) @ U.conj().T
+for p in sorted(d['points']):
+    g, r = d['points'][p]['model'], m['points'][p]
+    A, B, C, D = (np.array(g[k]) for k in 'ABCD')
+    F, G, H, Dr = (np.array(r[k]) for k in ('F', 'G', 'H', 'D'))
+    k = 0.0
+    for w in np.geomspace(0.1, 100, 200):
+        P1, P2 = resp(A, B, C, D, w), resp(F, G, H, Dr, w)
+        I = np.eye(P1.shape[0])
+        k = max(k, np.linalg.svd(isqrt(I + P2 @ P2.conj().T) @ (P2 - P1) @ isqrt(I + P1.conj().T @ P1), compute_uv=False)[0])
+    print(p, repr(k))
+)";
+    ASSERT_EQ(std::system(("cd '" + tmp.path().string() + "' && /usr/bin/python3 nugap.py d.h5 " + mfile +
+                           " > nugap.txt")
+                              .c_str()),
+              0);
+    std::map<std::string, double> reference;
+    {
+      std::istringstream in(test::readText(tmp / "nugap.txt"));
+      std::string id;
+      double v;
+      while (in >> id >> v) reference[id] = v;
+    }
+    ASSERT_EQ(reference.size(), 3u) << test::readText(tmp / "nugap.txt");
     const auto rows = readCsv(dir / "points.csv");
     ASSERT_EQ(rows.size(), 4u);
     ASSERT_EQ(rows[0][5], "max ν-gap");
-    const Eigen::VectorXd w = logspace(0.1, 100, 200);
     double worst = 0;
     for (int k = 0; k < 3; ++k) {
-      const NuGapResult ng =
-          nuGapPerFrequency(fromLinearModel(*d.points[k].model, 0.0), fromLocalModel(m.points[k], 0.0), w);
-      worst = std::max(worst, ng.max);
+      const double ref = reference.at(d.points[k].id);
+      worst = std::max(worst, ref);
       EXPECT_EQ(rows[k + 1][0], d.points[k].id);
-      EXPECT_NEAR(std::stod(rows[k + 1][5]), ng.max, 1e-3 * ng.max + 1e-12) << "point " << k;  // 4 digits
+      // The table prints 4 significant digits: 1e-3 relative; 1e-10 absolute for the full-order case,
+      // where both sides are round-off (~1e-14) of a zero distance.
+      EXPECT_NEAR(std::stod(rows[k + 1][5]), ref, 1e-3 * ref + 1e-10) << "point " << k;
       EXPECT_EQ(rows[k + 1][4], "yes");  // oblique projection of a stable grid: stable frozen models
     }
     const auto j = nlohmann::json::parse(r.out);

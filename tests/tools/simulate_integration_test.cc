@@ -39,6 +39,13 @@ TEST_F(SimulateCli, ValidationRunAndSweepToRoundOff) {
     EXPECT_EQ(shape[1], 2u);
     EXPECT_EQ(x.rows(), 5);
     EXPECT_EQ(static_cast<hsize_t>(x.cols()), shape[0]);
+    // The lifted states V z + x̄ are the recorded states of the run (exact model, states in span V):
+    // compared entry by entry with the dataset's own x, read back from the file.
+    const Eigen::MatrixXd xr = h5::File::open(data).root().dataset(run + "/x").read(h5::Layout::time_major);
+    ASSERT_EQ(xr.rows(), x.rows());
+    ASSERT_EQ(xr.cols(), x.cols());
+    // 1e-8 relative: the regression's round-off (~1e-10, see kExactPercent) amplified along the run.
+    EXPECT_TRUE(test::matricesNear(x, xr, 1e-8, run + " lifted states vs recorded"));
     std::filesystem::remove(out);
   }
 }
