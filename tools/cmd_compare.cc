@@ -11,6 +11,7 @@
 #include "compare_args.h"
 #include "core/error.h"
 #include "core/order_spec.h"
+#include "io/atomic_file.h"
 #include "io/dataset_file.h"
 #include "report/report_writer.h"
 #include "studies/compare.h"
@@ -69,6 +70,8 @@ CompareOptions compareOptionsFrom(const CompareArgs& a) {
   std::string s;
   while (std::getline(ss, s, ','))
     if (!s.empty()) o.studies.push_back(s);
+  if (o.studies.empty())
+    throw OptionError("study", "\"" + a.studies + "\"", "give at least one of S1, S2, S3, S4, LOSO");
   o.detail_order = a.detail_order;
   o.primary_output = a.output;
   o.gramians.source = gramianSourceFromString(a.gramian);
@@ -91,6 +94,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
     const auto t0 = std::chrono::steady_clock::now();
     const CompareOptions o = compareOptionsFrom(*a);
     const std::filesystem::path out(a->out);
+    checkOutputFolder(a->out);  // a folder or a new path (no special files)
     report::checkFolderPath(out);
     ctx.info("reading " + a->dataset);
     const Dataset d = readDataset(a->dataset);

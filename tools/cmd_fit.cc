@@ -3,6 +3,7 @@
 // With --orders A:B the factorizations are shared and one file per order is written:
 // M.h5 → M_nz01.h5 … M_nz30.h5 (each a complete model file), plus a summary table.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -10,6 +11,7 @@
 
 #include "command.h"
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "core/order_spec.h"
 #include "dmdc_cli_options.h"
 #include "gramian/dataset_gramians.h"
@@ -155,6 +157,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
 
     const std::size_t limit = a->memory_limit.empty() ? 0 : parseByteSize(a->memory_limit, "memory-limit");
     const DatasetReader reader(a->input);
+    checkOrdersWithinStates(orders.empty() ? std::vector<int>{a->order} : orders, reader.info().nx, a->input,
+                            orders.empty() ? "order" : "orders");
     const SnapshotOptions so = snapshotOptionsFromAttributes(reader.info().attributes, nullptr);
     const bool can_stream = a->method == "iorom" || a->method == "bmd";
     bool stream = a->out_of_core;
@@ -304,7 +308,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
       oj["order"] = r.order;
       m.options_json = oj.dump();
       annotate(m, r);
-      for (double v : r.regression_residual) row.residual = std::max(row.residual, v);
+      for (double v : r.regression_residual)
+        row.residual = (std::isnan(v) || v > row.residual) ? v : row.residual;  // a NaN stays visible
       for (double v : r.spectral_radius) {
         row.radius = std::max(row.radius, v);
         row.unstable += v > 1.0 + 1e-9;
@@ -327,11 +332,13 @@ Runner setup(CLI::App& sub, Context& ctx) {
           ctx.warn("n_z = " + std::to_string(r.order) + ": " + w.message);
       rows.push_back(row);
     };
+    OutputTransaction sweep;  // the model files appear together or not at all
     for (auto& [m, r] : lpvFits) finish(m, r, nullptr);
     for (auto& f : bankFits) {
       ModelFileContent c = bankContent(f, !a->no_basis);
       finish(f.model, f.result, &c);
     }
+    sweep.commit();
 
     ooc_report.peak_rss_bytes = peakRssBytes();  // after the model files are written
     if (ctx.json) {

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "io/snapshot_conventions.h"
 #include "report/svg_plot.h"
 #include "studies/error_metrics.h"
