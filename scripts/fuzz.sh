@@ -18,6 +18,10 @@ cmake --build "$build" -j "${SNAPROM_JOBS:-$(nproc)}" --target fuzz_mat fuzz_csv
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$here/fuzz/lsan.supp:print_suppressions=0"
+# Under CI a fixed libFuzzer seed, so a CI run explores what the same run explored here; on demand
+# (scripts/fuzz.sh 3600) a random one. SNAPROM_FUZZ_SEED overrides.
+seed=${SNAPROM_FUZZ_SEED:-0}
+[ "${CI:-}" = "true" ] && [ -z "${SNAPROM_FUZZ_SEED:-}" ] && seed=1
 status=0
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -43,7 +47,7 @@ for h in mat csv npy dataset model; do
     left=$(( seconds - ($(date +%s) - start) ))
     [ "$left" -le 0 ] && break
     set +e
-    (cd "$work" && TMPDIR="$work" "$here/$build/fuzz/fuzz_$h" -max_total_time="$left" -timeout=10 \
+    (cd "$work" && TMPDIR="$work" "$here/$build/fuzz/fuzz_$h" -seed="$seed" -max_total_time="$left" -timeout=10 \
         -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$here/fuzz/findings/$h/" \
         -dict="$here/fuzz/$h.dict" "$work/$h" "$here/fuzz/corpus/$h") >"$log" 2>&1
     rc=$?
