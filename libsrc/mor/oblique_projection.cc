@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/parallel_for.h"
 #include "linalg/lyapunov.h"
 #include "mor/butterworth.h"
 
@@ -121,7 +122,8 @@ PointFactors gramianFactors(const StateSpace& g, const ObliqueProjectionOptions&
 }  // namespace
 
 ObliqueProjectionResult obliqueProjection(const std::vector<StateSpace>& points0, const Grid& grid,
-                                          const ObliqueProjectionOptions& opt, const GramianFactors* given) {
+                                          const ObliqueProjectionOptions& opt,
+                                          const ObliqueGramianFactors* given) {
   opt.validate();
   ObliqueProjectionResult res;
   const std::size_t ng = points0.size();
@@ -159,8 +161,9 @@ ObliqueProjectionResult obliqueProjection(const std::vector<StateSpace>& points0
   res.points.resize(ng);
   {
     ScopedTimer t(res.timings, "gramians");
-#pragma omp parallel for schedule(dynamic)
-    for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(ng); ++k) {
+    // Exceptions (InputError, NumericalError of the Lyapunov solvers) leave the OpenMP region through
+    // core/parallel_for.h with their types.
+    parallelFor(ng, [&](std::size_t k) {
       if (given) {
         F[k].Lc = given->Lc[k];
         F[k].Lo = given->Lo[k];
@@ -169,7 +172,7 @@ ObliqueProjectionResult obliqueProjection(const std::vector<StateSpace>& points0
       } else {
         F[k] = gramianFactors(pts[k], opt);
       }
-    }
+    });
   }
   std::vector<Eigen::MatrixXd> Uk(ng);
   {

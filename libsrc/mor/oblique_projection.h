@@ -50,7 +50,7 @@ struct ObliqueProjectionOptions {
 
 // Optional user-supplied Gramian factors per point (e.g. empirical impulse/adjoint snapshots,
 // seed 002 eq. 7): W_c ≈ L_c L_cᵀ, W_o ≈ L_o L_oᵀ, n_x rows each. No stable/unstable split is done.
-struct GramianFactors {
+struct ObliqueGramianFactors {
   std::vector<Eigen::MatrixXd> Lc, Lo;
 };
 
@@ -83,7 +83,7 @@ struct ObliqueProjectionResult {
 // `points` in grid order, same sizes and dt (0 = continuous). Throws InputError for bad sizes/options.
 ObliqueProjectionResult obliqueProjection(const std::vector<StateSpace>& points, const Grid& grid,
                                           const ObliqueProjectionOptions& options = {},
-                                          const GramianFactors* factors = nullptr);
+                                          const ObliqueGramianFactors* factors = nullptr);
 
 // Square-root balanced truncation of one LTI system (the one-point case), convenience wrapper.
 ObliqueProjectionResult balancedTruncation(const StateSpace& g, const ObliqueProjectionOptions& options = {});

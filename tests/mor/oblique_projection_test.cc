@@ -133,7 +133,7 @@ TEST(ObliqueProjection, MultiPointBiorthogonalAndGivenFactors) {
   // it is reported.
   for (const auto& p : r.points) EXPECT_GE(p.n_unstable_reduced, 0);
   // The same factors given explicitly (empirical-factor path) reproduce the result.
-  GramianFactors f;
+  ObliqueGramianFactors f;
   for (const auto& s : pts) {
     f.Lc.push_back(psdFactor(solveContinuousLyapunov(s.A, s.B * s.B.transpose())));
     f.Lo.push_back(psdFactor(solveContinuousLyapunov(s.A.transpose(), s.C.transpose() * s.C)));
