@@ -10,6 +10,8 @@ namespace snaprom {
 
 void AgssdOptions::validate() const {
   if (!(delta > 0)) throw OptionError("agssd.delta", std::to_string(delta), "must be > 0");
+  if (!(feedthrough_band >= 0) || !std::isfinite(feedthrough_band))
+    throw OptionError("agssd.feedthrough_band", std::to_string(feedthrough_band), "must be finite and ≥ 0");
 }
 
 std::string AgssdResult::summary() const {
@@ -23,8 +25,10 @@ std::string AgssdResult::summary() const {
 }
 
 double gridModelDistance(const StateSpace& a, const StateSpace& b, ModalDistance d, double sigma,
-                         bool ignore_feedthrough) {
+                         bool ignore_feedthrough, double feedthrough_band) {
   StateSpace e = shifted(difference(a, b), sigma);
+  if (feedthrough_band > 0 && e.continuous() && d == ModalDistance::h2)
+    return h2NormBandLimited(e, feedthrough_band);
   if (ignore_feedthrough && e.continuous() && d == ModalDistance::h2) e.D.setZero();
   if (d == ModalDistance::h2) return h2Norm(e);
   return hinfNorm(e).value;
@@ -50,7 +54,7 @@ AgssdResult agssd(const std::vector<StateSpace>& G, const Grid& grid, double sig
                        std::to_string(G[0].nx()) + "/" + std::to_string(G[0].nu()) + "/" +
                        std::to_string(G[0].ny()) + "/" + std::to_string(G[0].dt));
   const bool cont = G[0].continuous();
-  if (cont && opt.distance == ModalDistance::h2 && opt.ignore_feedthrough) {
+  if (cont && opt.distance == ModalDistance::h2 && opt.ignore_feedthrough && !(opt.feedthrough_band > 0)) {
     for (Eigen::Index i = 1; i < p; ++i)
       if ((G[i].D - G[0].D).norm() > 0) {
         r.warnings.push_back(
@@ -60,7 +64,7 @@ AgssdResult agssd(const std::vector<StateSpace>& G, const Grid& grid, double sig
   }
   auto dist = [&](const StateSpace& a, const StateSpace& b) {
     ++r.distance_evaluations;
-    return gridModelDistance(a, b, opt.distance, sigma, opt.ignore_feedthrough);
+    return gridModelDistance(a, b, opt.distance, sigma, opt.ignore_feedthrough, opt.feedthrough_band);
   };
   auto interp = [&](Eigen::Index a, Eigen::Index b, Eigen::Index j) {
     const double t = (grid.value(j) - grid.value(a)) / (grid.value(b) - grid.value(a));

@@ -25,6 +25,9 @@ struct AgssdOptions {
   AgssdCriterion criterion = AgssdCriterion::endpoint;
   // Continuous H2 is infinite for D₁ ≠ D₂: compare the strictly proper parts (with a warning).
   bool ignore_feedthrough = true;
+  // > 0: continuous H2 distances over the band |ω| ≤ feedthrough_band rad/s including D
+  // (h2NormBandLimited), finite when D varies over the grid; replaces ignore_feedthrough.
+  double feedthrough_band = 0.0;
   void validate() const;
 };
 
@@ -50,6 +53,6 @@ AgssdResult agssd(const std::vector<StateSpace>& models, const Grid& grid, doubl
 
 // σ-shifted distance between two aligned grid models (the whole models, not per mode).
 double gridModelDistance(const StateSpace& a, const StateSpace& b, ModalDistance d, double sigma,
-                         bool ignore_feedthrough);
+                         bool ignore_feedthrough, double feedthrough_band = 0.0);
 
 }  // namespace snaprom

@@ -11,6 +11,8 @@ namespace snaprom {
 
 void CmcaOptions::validate() const {
   if (!(margin >= 0)) throw OptionError("cmca.margin", std::to_string(margin), "must be ≥ 0");
+  if (omit_unstable && sigma > 0)
+    throw OptionError("cmca.sigma", std::to_string(sigma), "omit_unstable uses the unshifted costs (σ = 0)");
   if (intensity.size() > 0 && intensity.rows() != intensity.cols())
     throw OptionError("cmca.intensity",
                       std::to_string(intensity.rows()) + " × " + std::to_string(intensity.cols()),
@@ -19,7 +21,8 @@ void CmcaOptions::validate() const {
 
 std::string CmcaResult::summary() const {
   std::ostringstream s;
-  s << "CMCA (σ = " << sigma << "): ranking";
+  s << "CMCA (seed 001 eqs. 16–22, σ = " << sigma
+    << (omitted_unstable ? ", unstable modes omitted as in Table 2" : "") << "): ranking";
   for (std::size_t q = 0; q < ranking.size() && q < 12; ++q)
     s << " " << ranking[q] << (unstable[ranking[q]] ? "*" : "") << "(" << composite(ranking[q]) << ")";
   if (ranking.size() > 12) s << " …";
@@ -59,7 +62,8 @@ CmcaResult cmca(const ModalAlignmentResult& al, const std::vector<StateSpace>& p
         anyUnstable = true;
       }
     }
-  r.sigma = opt.sigma >= 0 ? opt.sigma : (anyUnstable ? al.sigma : 0.0);
+  r.sigma = opt.omit_unstable ? 0.0 : opt.sigma >= 0 ? opt.sigma : (anyUnstable ? al.sigma : 0.0);
+  r.omitted_unstable = opt.omit_unstable && anyUnstable;
   for (std::size_t i = 0; i < p; ++i) {
     StateSpace g = pts[i];
     if (!opt.disturbance_input.empty()) {
@@ -82,6 +86,7 @@ CmcaResult cmca(const ModalAlignmentResult& al, const std::vector<StateSpace>& p
     std::vector<Eigen::Index> idx, owner;
     for (std::size_t j = 0; j < m; ++j) {
       const Mode& mo = al.mode(i, j);
+      if (opt.omit_unstable && r.unstable[j]) continue;  // Table 2: left out of the costs
       idx.push_back(mo.first);
       owner.push_back(static_cast<Eigen::Index>(j));
       if (mo.isPair()) {
@@ -89,6 +94,7 @@ CmcaResult cmca(const ModalAlignmentResult& al, const std::vector<StateSpace>& p
         owner.push_back(static_cast<Eigen::Index>(j));
       }
     }
+    if (idx.empty()) continue;
     const PoleResidue pr = shifted(poleResidue(g, md, idx, false), r.sigma);
     for (Eigen::Index a = 0; a < pr.lambda.size(); ++a)
       if (cont ? !(pr.lambda(a).real() < 0) : !(std::abs(pr.lambda(a)) < 1))

@@ -23,6 +23,10 @@ struct CmcaOptions {
   Eigen::MatrixXd intensity;
   // Stability margin used to flag modes as unstable/marginal (continuous: Re λ ≥ −margin).
   double margin = 1e-8;
+  // Seed 001 Table 2: unshifted costs (σ = 0) of the modal subsystem without the modes that are
+  // unstable or marginal at some grid point; those get cost 0 and stay retained (`select`). With
+  // false the costs of all modes are σ-shifted when needed (Table 3).
+  bool omit_unstable = false;
   void validate() const;
 };
 
@@ -32,6 +36,7 @@ struct CmcaResult {
   std::vector<Eigen::Index> ranking;  // aligned mode indices by decreasing |M_j|, unstable modes first
   std::vector<bool> unstable;         // mode j unstable or marginal at some grid point (retain)
   double sigma = 0.0;
+  bool omitted_unstable = false;  // Table 2 variant: unstable modes left out of the costs
   Warnings warnings;
   std::string summary() const;
   // The first `count` modes of the ranking (unstable ones always included).

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/parallel_for.h"
 
 #ifdef EIGEN_USE_LAPACKE
 // Eigen bundles the LAPACKE declarations (Eigen/src/misc/lapacke.h) when EIGEN_USE_LAPACKE is set.
@@ -154,9 +155,12 @@ std::vector<ModalDecomposition> modalDecompositions(const std::vector<StateSpace
                                                     const ModalDecompositionOptions& opt) {
   std::vector<ModalDecomposition> md(pts.size());
   const bool serial = lapackEigenAvailable() && opt.backend != EigenBackend::eigen;
-#pragma omp parallel for schedule(dynamic) if (!serial)
-  for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(pts.size()); ++k)
-    md[k] = modalDecomposition(pts[k].A, opt);
+  const auto one = [&](std::size_t k) { md[k] = modalDecomposition(pts[k].A, opt); };
+  if (serial) {
+    for (std::size_t k = 0; k < pts.size(); ++k) one(k);
+  } else {
+    parallelFor(pts.size(), one);  // exceptions leave the OpenMP region through core/parallel_for.h
+  }
   return md;
 }
 
@@ -279,6 +283,39 @@ double h2Norm(const PoleResidue& p) {
       sum += Gc(a, b) * Gb(a, b) / den;
     }
   return std::sqrt(std::max(0.0, sum.real() + (cont ? 0.0 : dn)));
+}
+
+double h2NormBandLimited(const PoleResidue& p, double band) {
+  if (p.dt != 0.0) throw InputError("band-limited H2: continuous-time systems only");
+  if (!(band > 0) || !std::isfinite(band))
+    throw OptionError("band", std::to_string(band), "must be finite and > 0 rad/s");
+  const Eigen::Index k = p.lambda.size();
+  for (Eigen::Index a = 0; a < k; ++a)
+    if (!(p.lambda(a).real() < 0)) return std::numeric_limits<double>::infinity();
+  const cd j(0.0, 1.0);
+  // J(λ) = ∫_{−W}^{W} dω/(jω − λ) = −j (Log(jW − λ) − Log(−jW − λ)); Re(±jW − λ) > 0 for stable λ,
+  // so the principal logarithm is continuous along the path.
+  Eigen::VectorXcd J(k);
+  for (Eigen::Index a = 0; a < k; ++a)
+    J(a) = -j * (std::log(j * band - p.lambda(a)) - std::log(-j * band - p.lambda(a)));
+  const Eigen::MatrixXcd Gc = p.c.adjoint() * p.c;                // c_aᴴ c_b
+  const Eigen::MatrixXcd Gb = p.b.conjugate() * p.b.transpose();  // b_aᴴ b_b
+  cd sum = 0;
+  for (Eigen::Index b = 0; b < k; ++b)
+    for (Eigen::Index a = 0; a < k; ++a)  // ∫ conj(1/(jω − λ_a)) / (jω − λ_b) dω by partial fractions
+      sum += Gc(a, b) * Gb(a, b) * (std::conj(J(a)) + J(b)) / (-std::conj(p.lambda(a)) - p.lambda(b));
+  if (p.D.size() && p.D.squaredNorm() > 0) {
+    for (Eigen::Index b = 0; b < k; ++b) {
+      const cd tr = p.c.col(b).transpose() * p.D.cast<cd>() * p.b.row(b).transpose();  // tr(Dᵀ c_b b_bᵀ)
+      sum += 2.0 * (tr * J(b)).real();
+    }
+    sum += 2.0 * band * p.D.squaredNorm();
+  }
+  return std::sqrt(std::max(0.0, sum.real() / (2 * M_PI)));
+}
+
+double h2NormBandLimited(const StateSpace& g, double band) {
+  return h2NormBandLimited(poleResidue(g, modalDecomposition(g.A)), band);
 }
 
 Eigen::VectorXd modalCosts(const PoleResidue& p) {

@@ -92,6 +92,12 @@ PoleResidue shifted(const PoleResidue& p, double sigma);
 PoleResidue difference(const PoleResidue& p1, const PoleResidue& p2);
 // Exact H2 norm from the formulas above; +∞ when a pole is not stable or (continuous) D ≠ 0.
 double h2Norm(const PoleResidue& p);
+// Band-limited H2 norm of a stable continuous system including D, finite also for D ≠ 0:
+// ‖G‖²_{H2,W} = (1/2π) ∫_{−W}^{W} ‖G(jω)‖²_F dω (Gawronski's frequency-limited Gramians), in closed form
+// from the pole–residue terms (partial fractions and complex logarithms; → h2Norm as W → ∞ for D = 0).
+// +∞ when a pole is not stable; throws InputError for discrete systems or W ≤ 0.
+double h2NormBandLimited(const PoleResidue& p, double band);
+double h2NormBandLimited(const StateSpace& g, double band);  // via the eigendecomposition of A
 // Per-pole modal cost contributions v_a = Re Σ_b P_ab (c_bᴴ c_a) with P the modal controllability
 // Gramian (seed 001 eq. 19 in complex modal coordinates; Σ_a v_a = ‖G‖²_H2 without D).
 Eigen::VectorXd modalCosts(const PoleResidue& p);

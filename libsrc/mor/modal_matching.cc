@@ -87,6 +87,25 @@ double oneNorm(const Eigen::MatrixXcd& M) {
   return M.cwiseAbs().colwise().sum().maxCoeff();
 }
 
+// ‖Π_I Π_J Π_I‖₁ / ‖Π_I‖₁ for a subset I at point k and a group J of eigenvalues at k+1: Π_I Π_J Π_I
+// = V_I (W_Iᵀ V_J)(V_Iᵀ W_J)ᵀ W_Iᵀ from the rows of the two cross products.
+double subsetMetric(const ModalDecomposition& mk, const std::vector<Eigen::Index>& I,
+                    const Eigen::MatrixXcd& WtV, const Eigen::MatrixXcd& VtW,
+                    const std::vector<Eigen::Index>& J) {
+  const Eigen::Index n = mk.V.rows(), r = static_cast<Eigen::Index>(I.size()),
+                     q = static_cast<Eigen::Index>(J.size());
+  Eigen::MatrixXcd VI(n, r), WI(n, r), a(r, q), b(r, q);
+  for (Eigen::Index c = 0; c < r; ++c) {
+    VI.col(c) = mk.V.col(I[c]);
+    WI.col(c) = mk.W.col(I[c]);
+    for (Eigen::Index e = 0; e < q; ++e) {
+      a(c, e) = WtV(I[c], J[e]);
+      b(c, e) = VtW(I[c], J[e]);
+    }
+  }
+  return oneNorm(VI * (a * b.transpose()) * WI.transpose()) / oneNorm(VI * WI.transpose());
+}
+
 // Real basis / test basis of the projector Σ_{i∈idx} v_i w_iᵀ (idx closed under conjugation).
 void realBases(const ModalDecomposition& md, const std::vector<Eigen::Index>& idx, Eigen::MatrixXd& V,
                Eigen::MatrixXd& W) {
@@ -244,11 +263,21 @@ ModalMatchingResult modalMatching(const std::vector<StateSpace>& points0, const 
         for (Eigen::Index b = a + 1; b < n; ++b)
           if (repeated(k + 1, a, b)) uf.unite(ns + a, ns + b);
       Eigen::Index nspecial_entries = 0;
-      for (Eigen::Index s = 0; s < ns; ++s)
+      for (Eigen::Index s = 0; s < ns; ++s) {
+        Eigen::Index row_special = 0;
+        std::vector<Eigen::Index> J;
         for (Eigen::Index j = 0; j < n; ++j) {
-          if (M(s, j) >= opt.tol) uf.unite(s, ns + j);
-          if (M(s, j) >= opt.tol && std::abs(M(s, j) - 1.0) >= opt.tol) ++nspecial_entries;
+          if (M(s, j) >= opt.tol) uf.unite(s, ns + j), J.push_back(j);
+          if (M(s, j) >= opt.tol && std::abs(M(s, j) - 1.0) >= opt.tol) ++row_special;
         }
+        // A merged subset I (rank r > 1) spreads its metric over its r continuations j (each M_Ij < 1
+        // even for well-separated eigenvalues): it matches when the group J of its continuations does,
+        // ‖Π_I Π_J Π_I‖₁ / ‖Π_I‖₁ ≈ 1 with |J| = r (eq. 23 for subsets), so it is no sign of a coarse grid.
+        if (row_special > 0 && S[s].members[k].size() > 1 && J.size() == S[s].members[k].size() &&
+            std::abs(subsetMetric(md[k], S[s].members[k], WtV, VtW, J) - 1.0) < opt.tol)
+          row_special = 0;
+        nspecial_entries += row_special;
+      }
       if (nspecial_entries > std::max<Eigen::Index>(2, n / 2))
         res.warnings.push_back({"coarse_grid", "step " + std::to_string(k) + " → " + std::to_string(k + 1) +
                                                    ": " + std::to_string(nspecial_entries) +

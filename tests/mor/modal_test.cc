@@ -339,6 +339,9 @@ TEST(ModalMatching, SpecialTrajectoriesAreMergedWithConsistentBases) {
         }
   }
   EXPECT_LT(r.max_biorthogonality_error, 1e-9);
+  // After the crossing subset is merged at ρ = 0.5 its two real eigenvalues separate again: the subset
+  // metric ‖Π_I Π_J Π_I‖₁/‖Π_I‖₁ ≈ 1 says the steps match, so no "refine the grid" warning.
+  for (const auto& w : r.warnings) EXPECT_NE(w.code, "coarse_grid") << w.message;
   // Kept: everything but the 50 rad/s mode → 8 states. The reduced model at each point is the exact
   // spectral truncation: G_r(s) = Σ_kept c b/(s − λ) (basis invariant).
   ASSERT_EQ(r.reduced.nz(), 8);
@@ -366,6 +369,131 @@ TEST(ModalMatching, SpecialTrajectoriesAreMergedWithConsistentBases) {
     FrequencyResponse ff(s.points[i]), fr(fromLocalModel(rr.reduced.points[i], 0.0));
     EXPECT_LT((ff.at(0.0) - fr.at(0.0)).norm(), 1e-9 * ff.at(0.0).norm());
   }
+}
+
+// Seed 001 eqs. (16)–(18) and Table 2: CMCA with a disturbance input of intensity W, and the unshifted
+// costs with the unstable modes omitted. Modal blocks (two damped pairs, a stable real mode and a real
+// mode a(ρ) = −0.5 + ρ that is unstable for ρ > 0.5) hidden by a fixed similarity T, so the stable part
+// is known exactly: Σ_j M_j = Σ_i trace(C_s P_s C_sᵀ) with P_s the Lyapunov solution of the stable
+// blocks for the disturbance input B_w W^{1/2} (eqs. 17–19), computed here in the block coordinates.
+TEST(Cmca, DisturbanceIntensityAndTable2UnstableModesOmitted) {
+  std::mt19937_64 gen(test::testSeed() + 21);
+  const int p = 5, n = 6, nu = 2, ny = 2;
+  const Eigen::MatrixXd T = randn(n, n, gen) + 3.0 * Eigen::MatrixXd::Identity(n, n), Ti = T.inverse();
+  const Eigen::MatrixXd B0 = randn(n, nu, gen), C0 = randn(ny, n, gen);
+  std::vector<StateSpace> pts, stableBlocks;
+  std::vector<double> rho;
+  for (int i = 0; i < p; ++i) {
+    const double r = double(i) / (p - 1);
+    rho.push_back(r);
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+    A.block(0, 0, 2, 2) << -0.1, 2.0 + r, -2.0 - r, -0.1;
+    A.block(2, 2, 2, 2) << -0.3, 5.0, -5.0, -0.3;
+    A(4, 4) = -1.0 - r;
+    A(5, 5) = -0.5 + r;
+    const Eigen::MatrixXd B = B0 * (1.0 + 0.2 * r);
+    pts.push_back(StateSpace{T * A * Ti, T * B, C0 * Ti, Eigen::MatrixXd::Zero(ny, nu), 0.0});
+    stableBlocks.push_back(
+        StateSpace{A.topLeftCorner(5, 5), B.topRows(5), C0.leftCols(5), Eigen::MatrixXd::Zero(ny, nu), 0.0});
+  }
+  const ModalAlignmentResult al = alignModes(pts, Grid::fromValues(rho));
+  CmcaOptions o;
+  o.omit_unstable = true;
+  const double w = 2.5;
+  o.intensity = Eigen::MatrixXd::Constant(1, 1, w);
+  for (const auto& g : pts) o.disturbance_input.push_back(g.B.col(1));
+  const CmcaResult c = cmca(al, pts, o);
+  EXPECT_EQ(c.sigma, 0.0);
+  EXPECT_TRUE(c.omitted_unstable);
+  double want = 0;
+  for (const auto& g : stableBlocks) {
+    const Eigen::MatrixXd Bw = g.B.col(1) * std::sqrt(w);
+    const Eigen::MatrixXd P = solveContinuousLyapunov(g.A, Bw * Bw.transpose());  // eq. (18)
+    want += (g.C * P * g.C.transpose()).trace();                                  // eq. (17)
+  }
+  EXPECT_NEAR(c.composite.sum() / want, 1.0, 1e-9);
+  // The unstable mode (a(ρ) crosses 0) has cost 0, is flagged and always retained.
+  Eigen::Index nUnstable = 0;
+  for (std::size_t j = 0; j < c.unstable.size(); ++j)
+    if (c.unstable[j]) {
+      ++nUnstable;
+      EXPECT_EQ(c.composite(static_cast<Eigen::Index>(j)), 0.0);
+      const auto sel = c.select(1);
+      EXPECT_NE(std::find(sel.begin(), sel.end(), static_cast<Eigen::Index>(j)), sel.end());
+    }
+  EXPECT_EQ(nUnstable, 1);
+  // Intensity scales the costs linearly (eq. 18).
+  CmcaOptions o1 = o;
+  o1.intensity(0, 0) = 1.0;
+  EXPECT_NEAR(cmca(al, pts, o1).composite.sum() * w / want, 1.0, 1e-9);
+  CmcaOptions bad = o;
+  bad.sigma = 0.3;
+  EXPECT_THROW(cmca(al, pts, bad), OptionError);
+}
+
+// Band-limited H2 with D (continuous): the closed form against composite Gauss–Legendre quadrature of
+// ‖G(jω)‖²_F on the Hessenberg frequency response (no modal form), and its limits: W → ∞ with D = 0 is
+// h2Norm; a constant D alone gives ‖D‖²_F W/π. Then AGSSD with varying D uses it without the warning.
+TEST(Norms, BandLimitedH2WithFeedthroughMatchesQuadrature) {
+  std::mt19937_64 gen(test::testSeed() + 22);
+  const int n = 5;
+  StateSpace g;
+  g.A = randn(n, n, gen);
+  Eigen::EigenSolver<Eigen::MatrixXd> es(g.A, false);
+  g.A.diagonal().array() -= es.eigenvalues().real().maxCoeff() + 0.3;
+  g.B = randn(n, 2, gen);
+  g.C = randn(3, n, gen);
+  g.D = randn(3, 2, gen);
+  const double W = 7.0;
+  // (1/2π)∫_{−W}^{W} ‖G₁(jω) − G₂(jω)‖²_F dω by 2000 panels of 8-point Gauss–Legendre: poles are ≥ 0.3
+  // from the axis, so the integrand is smooth on the panel width 0.007 and the rule is accurate to
+  // ~1e-12 relative.
+  auto quadH2 = [&](const StateSpace& g1, const StateSpace* g2) {
+    const double xg[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267, 0.9602898564975363};
+    const double wg[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763};
+    const FrequencyResponse f1(g1), f2(g2 ? *g2 : g1);
+    double q = 0;
+    const int panels = 2000;
+    for (int k = 0; k < panels; ++k) {
+      const double a = -W + 2 * W * k / panels, h = W / panels, c = a + h;
+      for (int i = 0; i < 4; ++i)
+        for (double sgn : {-1.0, 1.0}) {
+          const double w = c + sgn * h * xg[i];
+          q += wg[i] * h * (g2 ? Eigen::MatrixXcd(f1.at(w) - f2.at(w)) : f1.at(w)).squaredNorm();
+        }
+    }
+    return std::sqrt(q / (2 * M_PI));
+  };
+  const double quad0 = quadH2(g, nullptr);
+  EXPECT_NEAR(h2NormBandLimited(g, W) / quad0, 1.0, 1e-10);
+  StateSpace g0 = g;
+  g0.D.setZero();
+  EXPECT_NEAR(h2NormBandLimited(g0, 1e9) / h2Norm(g0), 1.0, 1e-7);  // tail ∝ 1/W
+  StateSpace d = g;
+  d.C.setZero();
+  EXPECT_NEAR(h2NormBandLimited(d, W), std::sqrt(g.D.squaredNorm() * W / M_PI), 1e-12);
+  g0.dt = 0.1;
+  EXPECT_THROW(h2NormBandLimited(g0, W), InputError);
+  // AGSSD: D varies along a 1-D grid; with a band the distances are finite and include D.
+  std::vector<StateSpace> G;
+  for (int i = 0; i < 4; ++i) {
+    StateSpace gi = g;
+    gi.A.diagonal().array() -= 0.05 * i;
+    gi.D = g.D * (1.0 + 0.1 * i);
+    G.push_back(gi);
+  }
+  AgssdOptions ao;
+  ao.delta = 1e6;
+  ao.feedthrough_band = W;
+  const AgssdResult r = agssd(G, Grid::fromValues({0, 1, 2, 3}), 0.0, ao);
+  for (const auto& w : r.warnings) EXPECT_NE(w.code, "feedthrough_ignored");
+  EXPECT_NEAR(gridModelDistance(G[0], G[3], ModalDistance::h2, 0.0, true, W) / quadH2(G[0], &G[3]), 1.0,
+              1e-9);
+  ao.feedthrough_band = 0;
+  bool warned = false;
+  for (const auto& w : agssd(G, Grid::fromValues({0, 1, 2, 3}), 0.0, ao).warnings)
+    warned |= w.code == "feedthrough_ignored";
+  EXPECT_TRUE(warned);
 }
 
 TEST(ModalMatching, RankOneMetricIsTheOneNormRatio) {
