@@ -7,15 +7,20 @@
 //                     (--modes N).
 // Writes the model file and, with --report DIR, the report of reduce_report.h (pole maps and migration,
 // ν-gap over frequency and grid, Bode at chosen points; md + html + csv + svg).
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "command.h"
 #include "core/error.h"
+#include "gramian/dataset_gramians.h"
 #include "io/atomic_file.h"
 #include "io/dataset_file.h"
+#include "io/snapshot_conventions.h"
 #include "lpv/model_file.h"
 #include "mor/agssd.h"
 #include "mor/cmca.h"
@@ -23,7 +28,9 @@
 #include "mor/modal_matching.h"
 #include "mor/norms.h"
 #include "mor/oblique_projection.h"
+#include "mor/rate_stability.h"
 #include "reduce_report.h"
+#include "rom/rom_common.h"
 
 namespace snaprom::cli {
 namespace {
@@ -34,7 +41,57 @@ struct Args {
   int order = 0, modes = 0;
   double epsilon = 1e-6, tol = 0.1, delta = 0.0, sigma = -1.0, wmin = 0.01, wmax = 1000.0;
   bool no_hsv_weighting = false, residualize = false;
+  // Seed 002 eq. (7): empirical Gramian factors; absolute order rule; Sec. III-C rate-bounded test.
+  std::string gramian = "lyapunov", stability_rate;
+  // Seed 001 eqs. (16)–(18): CMCA disturbance channels (columns of B) and intensity; Table 2 variant.
+  std::string disturbance_inputs, intensity;
+  bool cmca_omit_unstable = false;
+  std::string reference_point;  // seed 000 eq. (31): point id of V_0
+  double h2_band = 0.0;         // AGSSD: band-limited H2 distances including D
+  bool epsilon_absolute = false;
+  int stability_degree = 1;
+  double stability_max_condition = 1e6;
 };
+
+std::vector<double> parseList(const std::string& s, const std::string& field) {
+  std::vector<double> v;
+  std::stringstream ss(s);
+  for (std::string t; std::getline(ss, t, ',');) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(t, &used));
+      if (used != t.size()) throw std::invalid_argument("trailing characters");
+    } catch (const std::logic_error&) {
+      throw OptionError(field, s, "expected comma-separated numbers");
+    }
+  }
+  if (v.empty()) throw OptionError(field, s, "expected comma-separated numbers");
+  return v;
+}
+
+// Seed 002 eq. (7): the dataset's Gramian factors (impulse/adjoint or initial-state runs, an
+// identified model, or the stored operators: gramian/dataset_gramians.h, the factors `fit --method
+// bmd` uses) as the input of the oblique projection.
+ObliqueGramianFactors datasetFactors(const std::string& file, const std::string& source, Context& ctx,
+                                     nlohmann::json& info) {
+  ReadOptions ro;
+  ro.sweeps = false;
+  const Dataset ds = readDataset(file, ro);
+  const RomData data = RomData::fromDataset(ds, snapshotOptionsFromAttributes(ds), RunRole::training);
+  DatasetGramianOptions go;
+  go.source = gramianSourceFromString(source);
+  const DatasetGramians g = gramiansForDataset(ds, data.points, go);
+  ctx.info("gramians: " + std::string(toString(g.used)) + " (" + g.reason + ")");
+  for (const auto& w : g.warnings) ctx.warn(w.message);
+  info["gramian"] = toString(g.used);
+  info["gramian_reason"] = g.reason;
+  ObliqueGramianFactors f;
+  for (const auto& p : g.points) {
+    f.Lc.push_back(p.Lc);
+    f.Lo.push_back(p.Lo);
+  }
+  return f;
+}
 
 std::pair<double, double> parsePair(const std::string& s, const std::string& field) {
   const auto c = s.find(':');
@@ -55,6 +112,22 @@ Runner setup(CLI::App& sub, Context& ctx) {
          "oblique: n_z (0 = from --epsilon); modal: balanced truncation to n_z after matching (0 = none)")
       ->check(CLI::NonNegativeNumber);
   sub.add_option("--epsilon", a->epsilon, "oblique: trace(Σ₂²) < ε·trace(Σ²) when --order 0");
+  sub.add_flag(
+      "--epsilon-absolute", a->epsilon_absolute,
+      "oblique: the absolute rule trace(Σ₂²) < ε of seed 002 Sec. III-D instead of the relative one");
+  sub.add_option(
+         "--gramian", a->gramian,
+         "oblique: Gramian factors: lyapunov (exact, default), or the dataset's as in fit --method bmd "
+         "(seed 002 eq. 7): runs (impulse/adjoint or initial-state runs), identified, model, automatic")
+      ->check(CLI::IsMember({"lyapunov", "runs", "identified", "model", "automatic"}));
+  sub.add_option("--stability-rate", a->stability_rate,
+                 "a-posteriori stability test of the reduced model with |dρ_i/dt| ≤ NU_i per second "
+                 "(seed 002 Sec. III-C; parameter-dependent Lyapunov LMIs solved by CSDP): NU or NU1,NU2,…");
+  sub.add_option("--stability-degree", a->stability_degree,
+                 "stability test: polynomial degree of P(ρ) (0 = quadratic stability, 1 = P0 + ρ P1)")
+      ->check(CLI::Range(0, 4));
+  sub.add_option("--stability-max-condition", a->stability_max_condition,
+                 "stability test: bound κ of the normalisation I ⪯ P(ρ) ⪯ κ I");
   sub.add_flag("--no-hsv-weighting", a->no_hsv_weighting,
                "oblique: do not weight the bases by HSVs (eq. 25)");
   sub.add_option("--input-filter", a->input_filter, "oblique: Butterworth input weight ORDER:CUTOFF_RAD_S");
@@ -63,12 +136,30 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("--band", a->band, "modal: kept natural-frequency band LO:HI in rad/s");
   sub.add_option("--keep", a->keep, "modal: kept subset indices, comma separated (overrides --band)");
   sub.add_option("--tol", a->tol, "modal: matching tolerance of seed 000 eq. (24)");
+  sub.add_option(
+      "--reference-point", a->reference_point,
+      "modal: point id whose Π_r defines V_0 (seed 000 eq. 31, Remark 1; default: the middle point)");
   sub.add_flag("--residualize", a->residualize, "modal: residualize the truncated subsets (eq. 32)");
   sub.add_option("--delta", a->delta, "align: AGSSD error bound δ (0 = keep every grid point)");
   sub.add_option("--modes", a->modes, "align: keep the N modes of largest composite modal cost (0 = all)");
   sub.add_option("--distance", a->distance, "align: h2 or hinf (σ-shifted)")
       ->check(CLI::IsMember({"h2", "hinf"}));
+  sub.add_option(
+         "--h2-band", a->h2_band,
+         "align: AGSSD H2 distances over |ω| ≤ W rad/s including D (finite when D varies over the grid; "
+         "0 = full-band H2 of the strictly proper parts)")
+      ->check(CLI::NonNegativeNumber);
   sub.add_option("--sigma", a->sigma, "align: σ of the shifted norms (negative = automatic)");
+  sub.add_option("--disturbance-inputs", a->disturbance_inputs,
+                 "align: CMCA disturbance input 𝒟 of seed 001 eq. (16) = these columns of B (0-based, comma "
+                 "separated; default: all inputs)");
+  sub.add_option(
+      "--intensity", a->intensity,
+      "align: CMCA disturbance intensity W of eq. (18): one value (W = w I) or one per disturbance "
+      "channel (diagonal), all > 0");
+  sub.add_flag("--cmca-omit-unstable", a->cmca_omit_unstable,
+               "align: unshifted CMCA costs with the unstable/marginal modes omitted (seed 001 Table 2; they "
+               "are retained)");
   sub.add_option("--report", a->report,
                  "report folder: report.md/.html, tables (CSV), figures (SVG), raw poles/ν-gap/Bode CSV");
   sub.add_option("--bode-points", a->bode_points,
@@ -79,6 +170,17 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("-o,--output", a->output, "model file (.h5)")->required();
   return [a, &ctx]() {
     if (a->method.empty()) throw OptionError("method", "\"\"", "--method oblique|modal|align is required");
+    if (a->method != "modal" && !a->reference_point.empty())
+      throw OptionError("reference-point", a->reference_point, "only --method modal uses it");
+    if (a->method != "align" &&
+        (!a->disturbance_inputs.empty() || !a->intensity.empty() || a->cmca_omit_unstable))
+      throw OptionError(!a->disturbance_inputs.empty() ? "disturbance-inputs"
+                        : !a->intensity.empty()        ? "intensity"
+                                                       : "cmca-omit-unstable",
+                        "given", "only --method align uses it");
+    if (a->method != "oblique" && (a->gramian != "lyapunov" || a->epsilon_absolute))
+      throw OptionError(a->gramian != "lyapunov" ? "gramian" : "epsilon-absolute",
+                        a->gramian != "lyapunov" ? a->gramian : "true", "only --method oblique uses it");
     checkOutputPath(a->output, {a->input});
     ctx.info("reading " + a->input);
     ReadOptions ro;
@@ -110,6 +212,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       o.order = a->order;
       o.epsilon = a->epsilon;
       o.hsv_weighting = !a->no_hsv_weighting;
+      o.relative_epsilon = !a->epsilon_absolute;
       if (!a->input_filter.empty()) {
         const auto [n, w] = parsePair(a->input_filter, "input-filter");
         o.input_filter_order = static_cast<int>(n);
@@ -120,7 +223,18 @@ Runner setup(CLI::App& sub, Context& ctx) {
         o.output_filter_order = static_cast<int>(n);
         o.output_filter_cutoff = w;
       }
-      const ObliqueProjectionResult r = obliqueProjection(full, grid, o);
+      ObliqueGramianFactors given;
+      if (a->gramian != "lyapunov") {
+        if (o.input_filter_order > 0 || o.output_filter_order > 0)
+          throw OptionError(
+              "gramian", a->gramian,
+              "the Butterworth weights (eq. 8) need the Lyapunov Gramians (--gramian lyapunov)");
+        given = datasetFactors(a->input, a->gramian, ctx, info);
+      } else {
+        info["gramian"] = "lyapunov";
+      }
+      const ObliqueProjectionResult r =
+          obliqueProjection(full, grid, o, a->gramian != "lyapunov" ? &given : nullptr);
       for (const auto& w : r.warnings) ctx.warn(w.message);
       model = r.reduced;
       summary = r.summary();
@@ -131,6 +245,13 @@ Runner setup(CLI::App& sub, Context& ctx) {
       ModalMatchingOptions o;
       o.tol = a->tol;
       o.residualize = a->residualize;
+      if (!a->reference_point.empty()) {
+        const auto it = std::find(ids.begin(), ids.end(), a->reference_point);
+        if (it == ids.end())
+          throw OptionError("reference-point", a->reference_point, "not a point id of " + a->input);
+        o.reference_point = static_cast<Eigen::Index>(it - ids.begin());
+        info["reference_point"] = a->reference_point;
+      }
       if (!a->band.empty()) std::tie(o.band_low, o.band_high) = parsePair(a->band, "band");
       if (!a->keep.empty()) {
         std::stringstream ss(a->keep);
@@ -185,6 +306,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
         AgssdOptions ao;
         ao.delta = a->delta;
         ao.distance = o.distance;
+        ao.feedthrough_band = a->h2_band;
         const AgssdResult g = agssd(al, grid, ao);
         for (const auto& w : g.warnings) ctx.warn(w.message);
         keepPts = g.kept;
@@ -192,7 +314,45 @@ Runner setup(CLI::App& sub, Context& ctx) {
         info["kept_points"] = g.kept;
         info["max_interpolation_error"] = g.max_interpolation_error;
       }
-      const CmcaResult c = cmca(al, full);
+      CmcaOptions co;
+      co.omit_unstable = a->cmca_omit_unstable;
+      if (!a->disturbance_inputs.empty() || !a->intensity.empty()) {
+        std::vector<Eigen::Index> cols;
+        if (a->disturbance_inputs.empty()) {
+          for (Eigen::Index j = 0; j < full[0].nu(); ++j) cols.push_back(j);
+        } else {
+          for (double v : parseList(a->disturbance_inputs, "disturbance-inputs")) {
+            if (v != std::floor(v) || v < 0 || v >= static_cast<double>(full[0].nu()))
+              throw OptionError(
+                  "disturbance-inputs", a->disturbance_inputs,
+                  "input indices must be integers in [0, " + std::to_string(full[0].nu()) + ")");
+            cols.push_back(static_cast<Eigen::Index>(v));
+          }
+        }
+        for (const auto& g : full) {
+          Eigen::MatrixXd Bw(g.nx(), static_cast<Eigen::Index>(cols.size()));
+          for (std::size_t q = 0; q < cols.size(); ++q)
+            Bw.col(static_cast<Eigen::Index>(q)) = g.B.col(cols[q]);
+          co.disturbance_input.push_back(Bw);
+        }
+        if (!a->intensity.empty()) {
+          const std::vector<double> w = parseList(a->intensity, "intensity");
+          if (w.size() != 1 && w.size() != cols.size())
+            throw OptionError(
+                "intensity", a->intensity,
+                "needs 1 or " + std::to_string(cols.size()) + " values (one per disturbance channel)");
+          co.intensity = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(cols.size()),
+                                               static_cast<Eigen::Index>(cols.size()));
+          for (std::size_t q = 0; q < cols.size(); ++q) {
+            const double v = w.size() == 1 ? w[0] : w[q];
+            if (!(v > 0)) throw OptionError("intensity", a->intensity, "intensities must be > 0");
+            co.intensity(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(q)) = v;
+          }
+        }
+        info["cmca_disturbance_inputs"] = cols;
+      }
+      info["cmca_omit_unstable"] = a->cmca_omit_unstable;
+      const CmcaResult c = cmca(al, full, co);
       summary += "\n" + c.summary();
       std::vector<Eigen::Index> modes;
       const std::size_t m = al.order[0].size();
@@ -241,6 +401,28 @@ Runner setup(CLI::App& sub, Context& ctx) {
     model.point_ids = ids;
     model.options_json = info.dump();
     model.validate();
+    std::optional<RateStabilityResult> stability;
+    if (!a->stability_rate.empty()) {
+      RateStabilityOptions so;
+      so.rate = parseList(a->stability_rate, "stability-rate");
+      so.degree = a->stability_degree;
+      so.max_condition = a->stability_max_condition;
+      stability = rateBoundedStability(model, so);
+      for (const auto& w : stability->warnings) ctx.warn(w.message);
+      summary += "\n" + stability->summary();
+      nlohmann::json sj = {{"status", toString(stability->status)},
+                           {"message", stability->message},
+                           {"rate", parseList(a->stability_rate, "stability-rate")},
+                           {"degree", a->stability_degree},
+                           {"basis", stability->basis_names},
+                           {"exact_in_rate", stability->exact_in_rate}};
+      if (std::isfinite(stability->margin)) sj["margin"] = stability->margin;
+      if (std::isfinite(stability->solver_objective)) sj["sdp_objective"] = stability->solver_objective;
+      if (stability->midpoints_checked) sj["midpoint_max_eig_L"] = stability->midpoint_max_eig_L;
+      info["rate_stability"] = sj;
+      if (stability->status == RateStabilityStatus::solver_failure)
+        ctx.warn("stability test: " + stability->message);
+    }
     ModelWriteOptions wo;
     wo.inputs = {a->input};
     writeModelFile(model, a->output, wo);
@@ -256,6 +438,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       ri.model = model;
       ri.wmin = a->wmin;
       ri.wmax = a->wmax;
+      if (stability) ri.stability = &*stability;
       if (!a->bode_points.empty()) {
         std::stringstream ss(a->bode_points);
         for (std::string t; std::getline(ss, t, ',');) ri.bode_points.push_back(t);

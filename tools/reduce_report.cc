@@ -356,6 +356,75 @@ nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesys
                     in.ids[k],
                 report::linePlot({a, b, e}, o)});
   }
+  if (in.stability) {
+    const RateStabilityResult& st = *in.stability;
+    rep.heading("Rate-bounded stability of the reduced model");
+    std::string rates;
+    for (Eigen::Index i = 0; i < st.rate.size(); ++i) rates += (i ? ", " : "") + num(st.rate(i));
+    std::string basis;
+    for (const auto& b : st.basis_names) basis += (basis.empty() ? "" : ", ") + b;
+    rep.paragraph(
+        "A-posteriori test of seed 002 Sec. III-C (the LMI after eq. (27), its ref. [27]): a "
+        "parameter-dependent "
+        "Lyapunov function xᵀP(ρ)x with P(ρ) = Σ f_j(ρ) P_j, f_j ∈ {" +
+        basis + "}, " +
+        (st.continuous ? std::string("A_kᵀP + PA_k ± Σ ν_i ∂P/∂ρ_i ≺ 0")
+                       : std::string("A_kᵀP(ρ_k + Δ)A_k − P(ρ_k) ≺ 0, |Δ_i| ≤ ν_i dt")) +
+        " and P ≻ 0 at every grid point, rate bounds |dρ/dt| ≤ [" + rates + "] per second, solved by CSDP (" +
+        std::to_string(st.variables) + " variables, " + std::to_string(st.blocks) + " LMI blocks)" +
+        (st.exact_in_rate ? "" : "; the discrete steps Δ are sampled, not exact") + ". Result: **" +
+        toString(st.status) + "** — " + st.message + ".");
+    report::Table t;
+    t.name = "rate_stability";
+    t.caption = "Certificate figures (re-checked by eigenvalues after the SDP)";
+    t.header = {"quantity", "value"};
+    t.rows.push_back({"status", toString(st.status)});
+    t.rows.push_back({"SDP optimum t* (scaled; < 0: no certificate)", num(st.solver_objective)});
+    t.rows.push_back({"min λ(P(ρ_k))", num(st.min_eig_P)});
+    t.rows.push_back({"max λ(L) over grid and rate vertices", num(st.max_eig_L)});
+    t.rows.push_back(
+        {std::string("decay margin ") + (st.continuous ? "[1/s]" : "[per step]"), num(st.margin)});
+    if (st.midpoints_checked) t.rows.push_back({"max λ(L) at the midpoints", num(st.midpoint_max_eig_L)});
+    t.rows.push_back({"csdp exit code", std::to_string(st.solver_code)});
+    rep.table(t);
+  }
+  {
+    report::Table t;
+    t.name = "checks";
+    t.caption = "What each check of this report implements";
+    t.header = {"check", "source"};
+    t.rows.push_back(
+        {"frozen-point poles, spectral abscissa/radius",
+         "seed 002 Sec. III-C eqs. (26)–(27): stable frozen reduced models for Lyapunov Gramians "
+         "(not guaranteed with weighted or empirical Gramians, eqs. (7)–(8))"});
+    t.rows.push_back({"pointwise ν-gap κ(G(jω), G_r(jω)) at grid points", "seed 000 eq. (33)"});
+    t.rows.push_back(
+        {"ν-gap at the midpoints (entry-wise interpolation)",
+         "seed 002 Sec. III-D (the gridded reduced model \"can be interpolated\") with seed 000 eq. (33)"});
+    t.rows.push_back(
+        {"entry jump to the next point", "no paper equation: smoothness of the interpolated matrices"});
+    t.rows.push_back(
+        {"σ_max Bode of G, G_r and G − G_r", "seed 002 Sec. IV (Fig. 2, frozen Bode comparison)"});
+    if (in.stability)
+      t.rows.push_back({"rate-bounded stability certificate",
+                        "seed 002 Sec. III-C (LMI with ∂X/∂ρ_i ρ̇_i after eq. (27), refs. [1], [27])"});
+    if (in.method == "oblique") {
+      t.rows.push_back({"basis V, test spaces W_k, W_kᵀV = I",
+                        "seed 002 Prop. 3 eq. (23), Prop. 2 eq. (21), Sec. III-D; HSV weighting eq. (25)"});
+      t.rows.push_back({"order rule trace(Σ₂²) < ε (relative or absolute)", "seed 002 Sec. III-D"});
+      t.rows.push_back(
+          {"Gramians", "seed 002 eq. (4) (Lyapunov), eq. (8) (Butterworth weights) or eq. (7) (empirical)"});
+    } else if (in.method == "modal") {
+      t.rows.push_back({"mode matching metric and tolerance", "seed 000 eqs. (23)–(24)"});
+      t.rows.push_back({"reduced model V_r, W_r; residualization", "seed 000 eqs. (29)–(31); eq. (32)"});
+    } else if (in.method == "align") {
+      t.rows.push_back({"σ-shifted H2/H∞ mode distances, assignment", "seed 001 eq. (7), Sec. 3"});
+      t.rows.push_back({"AGSSD grid thinning", "seed 001 Algorithm 2"});
+      t.rows.push_back({"composite modal cost (CMCA)", "seed 001 eqs. (16)–(22)"});
+    }
+    rep.heading("Checks and their sources");
+    rep.table(t);
+  }
   rep.paragraph(
       "Raw data: poles.csv (all frozen-point poles, full and reduced), nu_gap.csv (κ at every "
       "frequency, grid points and midpoints), bode_sigma_max.csv (σ_max of full and reduced "
@@ -367,6 +436,7 @@ nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesys
                       {"report", (dir / "report.html").string()}};
   if (chk.nu_gap_mid.cols() > 0) j["max_nu_gap_mid"] = worstMid;
   if (chk.entry_jump.size() > 0) j["max_entry_jump"] = chk.entry_jump.maxCoeff();
+  if (in.stability) j["rate_stability_status"] = toString(in.stability->status);
   return j;
 }
 

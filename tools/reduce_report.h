@@ -4,7 +4,9 @@
 // figure): pole maps and pole migration over the grid before/after reduction, the pointwise ν-gap
 // (seed 000 eq. 33) over frequency at the grid points and the midpoints and its maximum over the grid,
 // σ_max Bode plots of full and reduced model (and of their difference) at chosen points, tables of the
-// per-point figures. Also writes the raw data files poles.csv, nu_gap.csv and bode_sigma_max.csv.
+// per-point figures, the rate-bounded stability certificate when computed, and a table naming the paper
+// and equation every check implements. Also writes the raw data files poles.csv, nu_gap.csv and
+// bode_sigma_max.csv.
 #include <Eigen/Dense>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -13,6 +15,7 @@
 
 #include "core/grid.h"
 #include "lpv/lpv_model.h"
+#include "mor/rate_stability.h"
 #include "mor/state_space.h"
 
 namespace snaprom::cli {
@@ -25,7 +28,8 @@ struct ReduceReportInput {
   LpvModel model;                        // the reduced model (one point per grid point)
   double wmin = 0.01, wmax = 1000.0;     // rad/s; discrete time: wmax is capped at π/dt
   Eigen::Index frequencies = 200;
-  std::vector<std::string> bode_points;  // ids; empty: first, middle and last point
+  std::vector<std::string> bode_points;            // ids; empty: first, middle and last point
+  const RateStabilityResult* stability = nullptr;  // seed 002 Sec. III-C test of the reduced model
 };
 
 // Writes the report into `dir` and returns its headline figures (max ν-gap at grid points and

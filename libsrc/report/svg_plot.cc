@@ -65,6 +65,11 @@ std::vector<double> niceTicks(double lo, double hi, int target) {
   const double mag = std::pow(10.0, std::floor(std::log10(raw)));
   const double r = raw / mag;
   const double step = (r < 1.5 ? 1 : r < 3 ? 2 : r < 7 ? 5 : 10) * mag;
+  // A range below the resolution of lo (e.g. damping ratios all 1 − 1e-16) would never advance v.
+  if (!(lo + step > lo) || !(hi - step < hi)) {
+    t.push_back(lo);
+    return t;
+  }
   for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + 1e-9 * step; v += step)
     t.push_back(std::abs(v) < 1e-12 * step ? 0.0 : v);
   return t;
@@ -92,8 +97,13 @@ std::string linePlot(const std::vector<Series>& series, const PlotOptions& o) {
   if (!std::isnan(o.xmax)) x1 = tx(o.xmax);
   if (!std::isnan(o.ymin)) y0 = ty(o.ymin);
   if (!std::isnan(o.ymax)) y1 = ty(o.ymax);
-  if (x1 <= x0) x1 = x0 + 1, x0 -= 1;
-  if (y1 <= y0) y1 = y0 + (o.log_y ? 1 : std::max(1.0, std::abs(y0) * 0.1)), y0 -= (o.log_y ? 0 : 0);
+  // Ranges within round-off of their values (all points equal up to 1e-12) count as degenerate.
+  auto degenerate = [](double lo, double hi) {
+    return !(hi - lo > 1e-12 * std::max(std::abs(lo), std::abs(hi)));
+  };
+  if (degenerate(x0, x1)) x1 = x0 + 1, x0 -= 1;
+  if (degenerate(y0, y1))
+    y1 = y0 + (o.log_y ? 1 : std::max(1.0, std::abs(y0) * 0.1)), y0 -= (o.log_y ? 0 : 0);
   if (o.log_y) {
     y0 = std::floor(y0);
     y1 = std::ceil(y1);
