@@ -11,6 +11,10 @@
 
 #include "io/dataset_file.h"
 #include "lpv/model_file.h"
+#include "mor/agssd.h"
+#include "mor/cmca.h"
+#include "mor/modal_alignment.h"
+#include "mor/modal_matching.h"
 #include "mor/norms.h"
 #include "mor/oblique_projection.h"
 #include "support/test_support.h"
@@ -89,6 +93,70 @@ TEST(ReduceCli, ObliqueModalAlignWriteModels) {
     const auto r = test::runCli("reduce --method align --modes 2 d.h5 -o ma.h5", tmp.path());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(readModelFile((tmp / "ma.h5").string()).nz(), 4);
+  }
+}
+
+// The options of seeds 000/001 from the CLI give what the library gives for the same options (the
+// library results themselves are checked against independent computations in tests/mor/modal_test.cc):
+// CMCA with a disturbance channel and intensity (eqs. 16–18) and the Table 2 variant select the same
+// modes, AGSSD with band-limited H2 distances keeps the same points, and --reference-point sets V_0
+// (eq. 31) to that point (the written model equals the library's, entry by entry). On this grid the
+// modal bases do not vary, so every reference point gives the same V_0: the test shows the option
+// reaches the library, not that V_0 matters.
+TEST(ReduceCli, AlignAndModalOptionsFollowTheLibrary) {
+  if (test::cliPath().empty()) GTEST_SKIP() << "snaprom CLI not built";
+  test::TempDir tmp;
+  const Dataset d = gridDataset(true);
+  writeDataset(d, (tmp / "d.h5").string());
+  std::vector<StateSpace> full;
+  for (const auto& p : d.points) full.push_back(fromLinearModel(*p.model, 0.0));
+  const ModalAlignmentResult al = alignModes(full, d.grid());
+  {
+    const auto r = test::runCli(
+        "--json reduce --method align --modes 1 --disturbance-inputs 1 --intensity 2.5 --cmca-omit-unstable "
+        "--delta 0.5 --h2-band 10 d.h5 -o ma.h5",
+        tmp.path());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    CmcaOptions co;
+    co.omit_unstable = true;
+    co.intensity = Eigen::MatrixXd::Constant(1, 1, 2.5);
+    for (const auto& g : full) co.disturbance_input.push_back(g.B.col(1));
+    EXPECT_EQ(j.at("kept_modes").get<std::vector<Eigen::Index>>(), cmca(al, full, co).select(1)) << r.out;
+    AgssdOptions ao;
+    ao.delta = 0.5;
+    ao.feedthrough_band = 10;
+    EXPECT_EQ(j.at("kept_points").get<std::vector<Eigen::Index>>(), agssd(al, d.grid(), ao).kept) << r.out;
+    EXPECT_EQ(j.at("cmca_disturbance_inputs").get<std::vector<Eigen::Index>>(), std::vector<Eigen::Index>{1});
+  }
+  {
+    const auto r =
+        test::runCli("reduce --method modal --band 0:4 --reference-point P002 d.h5 -o mm.h5", tmp.path());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ModalMatchingOptions mo;
+    mo.band_low = 0;
+    mo.band_high = 4;
+    mo.reference_point = 2;
+    const ModalMatchingResult lib = modalMatching(full, d.grid(), mo);
+    const LpvModel m = readModelFile((tmp / "mm.h5").string());
+    for (int k = 0; k < 3; ++k) {
+      FrequencyResponse a(fromLocalModel(m.points[k], 0.0)), b(fromLocalModel(lib.reduced.points[k], 0.0));
+      EXPECT_LT((a.at(1.1) - b.at(1.1)).norm(), 1e-10 * b.at(1.1).norm());
+      EXPECT_LT((m.points[k].F - lib.reduced.points[k].F).norm(), 1e-10 * lib.reduced.points[k].F.norm())
+          << "same V_0, same coordinates";
+    }
+    // Eq. (31): V_0 = U(:, 1:n_s) of svd(Π_r(ρ_ref)) spans the range of Π_r there, so V_r(ρ_ref) = Π_r V_0
+    // = V_0 has orthonormal columns at the reference point.
+    const Eigen::MatrixXd& V2 = lib.Vr[2];
+    EXPECT_LT((V2.transpose() * V2 - Eigen::MatrixXd::Identity(V2.cols(), V2.cols())).norm(), 1e-10);
+  }
+  for (const char* bad : {"reduce --method modal --reference-point P009 d.h5 -o b.h5",
+                          "reduce --method oblique --reference-point P001 d.h5 -o b.h5",
+                          "reduce --method align --intensity 0 d.h5 -o b.h5",
+                          "reduce --method align --disturbance-inputs 7 d.h5 -o b.h5",
+                          "reduce --method oblique --intensity 1 d.h5 -o b.h5"}) {
+    const auto r = test::runCli(bad, tmp.path());
+    EXPECT_EQ(r.exit_code, 2) << bad << "\n" << r.err;
   }
 }
 
