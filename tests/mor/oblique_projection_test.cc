@@ -146,7 +146,7 @@ TEST(ObliqueProjection, MultiPointBiorthogonalAndGivenFactors) {
     EXPECT_NEAR(r.points[k].max_real_reduced, max_real, 1e-10) << "point " << k;
   }
   // The same factors given explicitly (empirical-factor path) reproduce the result.
-  GramianFactors f;
+  ObliqueGramianFactors f;
   for (const auto& s : pts) {
     f.Lc.push_back(psdFactor(solveContinuousLyapunov(s.A, s.B * s.B.transpose())));
     f.Lo.push_back(psdFactor(solveContinuousLyapunov(s.A.transpose(), s.C.transpose() * s.C)));
