@@ -1,10 +1,10 @@
 // `snaprom mpc --model M.h5 --case {lift,bending} -o OUT_DIR`: closed-loop MPC with the full-order
-// built-in wing (seed 003 Sec. 4.4, SPEC §9); the scenario is documented in tools/mpc_scenario.h and
+// built-in wing (seed 003 Sec. 4.4, SPEC §9); the scenario is documented in studies/mpc_scenario.h and
 // written to <case>_summary.json. M.h5 is an LPV model (IOROM, BMD: seed 003 eq. (20)) or an aDMDc /
 // DMDc bank (parallel members, interpolated outputs: mpc/bank_prediction.h).
 // Writes OUT_DIR/<case>.csv, <case>.h5, <case>.svg (tracked output), <case>_input.svg and
 // <case>_summary.json; prints J_CL and the factor J_CL(model) / J_CL(exact).
-// `snaprom mpc --study [--dataset D.h5] -o OUT_DIR`: the Fig. 9 study (tools/mpc_study.h) on the
+// `snaprom mpc --study [--dataset D.h5] -o OUT_DIR`: the Fig. 9 study (studies/mpc_study.h) on the
 // given dataset or on the standard plant set generated in-process; report folder as `compare`.
 #include <chrono>
 #include <cmath>
@@ -22,12 +22,12 @@
 #include "io/h5.h"
 #include "lpv/model_file.h"
 #include "model_bank.h"
-#include "mpc_scenario.h"
-#include "mpc_study.h"
 #include "report/svg_plot.h"
 #include "solvers/dataset_generator.h"
 #include "stage_progress.h"
 #include "studies/compare.h"
+#include "studies/mpc_scenario.h"
+#include "studies/mpc_study.h"
 
 namespace snaprom::cli {
 namespace {
@@ -277,31 +277,9 @@ int runStudy(const Args& a, Context& ctx) {
   reportProgress(stages.stage("report"), "writing", 0, 1);
   report::Report rep = mpcStudyReport(r);
   rep.write(out);
-  nlohmann::json j;
-  j["dataset"] = r.dataset;
-  j["reference"] = r.reference;
-  j["reference_J"] = r.reference_J;
-  j["skipped"] = r.skipped;
-  j["fit_seconds"] = r.fit_seconds;
-  nlohmann::json ex = nlohmann::json::object();
-  for (const auto& [cn, x] : r.exact) ex[cn] = loopJson(x);
-  j["exact"] = ex;
-  nlohmann::json es = nlohmann::json::array();
-  for (const auto& e : r.entries) {
-    nlohmann::json je = loopJson(e.loop);
-    je.update({{"case", e.case_name},
-               {"method", e.method},
-               {"order", e.order},
-               {"ratio", e.ratio},
-               {"factor_vs_exact", e.factor_exact},
-               {"median_estimator_ms", e.estimate_ms}});
-    es.push_back(je);
-  }
-  j["entries"] = es;
-  nlohmann::json tm = nlohmann::json::object();
-  for (const auto& [k, v] : r.timings) tm[k] = v;
+  nlohmann::json j = mpcStudyJson(r);
+  nlohmann::json& tm = j["seconds"];
   tm["total"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  j["seconds"] = tm;
   j["report"] = (out / "report.html").string();
   report::writeFileAtomic(out / "study.json", j.dump(2) + "\n");
   stages.done();

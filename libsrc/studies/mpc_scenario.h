@@ -27,7 +27,7 @@
 #include "rom/admdc.h"
 #include "solvers/frozen_plant.h"
 
-namespace snaprom::cli {
+namespace snaprom {
 
 // The V-interpolated full-order plant: Σ_j w_j(V) step_j (all plants are linear, same state layout).
 class InterpolatedWing final : public ClosedLoopPlant {
@@ -96,4 +96,4 @@ ClosedLoopResult runExactLoop(InterpolatedWing& plant, const LpvModel& exact, co
 // J_CL and its parts, RMS, step times of one run as JSON (normalised units, see above).
 nlohmann::json loopJson(const ClosedLoopResult& r);
 
-}  // namespace snaprom::cli
+}  // namespace snaprom

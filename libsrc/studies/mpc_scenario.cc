@@ -1,4 +1,4 @@
-#include "mpc_scenario.h"
+#include "studies/mpc_scenario.h"
 
 #include <algorithm>
 #include <chrono>
@@ -11,7 +11,7 @@
 #include "signals/gust.h"
 #include "solvers/wing_config.h"
 
-namespace snaprom::cli {
+namespace snaprom {
 
 std::vector<double> InterpolatedWing::defaultSpeeds() {
   std::vector<double> s;
@@ -259,4 +259,4 @@ nlohmann::json loopJson(const ClosedLoopResult& r) {
           {"qp_not_solved", r.qp_not_solved}};
 }
 
-}  // namespace snaprom::cli
+}  // namespace snaprom

@@ -1,23 +1,24 @@
 #pragma once
 // The closed-loop study of seed 003 Fig. 9 (`snaprom mpc --study`): every method fitted at every
 // order on one dataset of the built-in wing, each model used as the MPC prediction model in the
-// closed loop of tools/mpc_scenario.h for the lift and the bending case, J_CL normalised per case
+// closed loop of studies/mpc_scenario.h for the lift and the bending case, J_CL normalised per case
 // by J_CL of BMD at n_z = 40 (the seed's normalisation; when BMD 40 is not available, by the
 // highest BMD order fitted, else the highest order of the first method, and the report says so).
 // The MPC with the plant's exact operators gives the factor J_CL(model) / J_CL(exact) (issue 6:
 // "the best model within a small factor"). Orders a method cannot fit are skipped and listed.
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "core/dataset.h"
 #include "core/diagnostics.h"
 #include "core/progress.h"
-#include "mpc_scenario.h"
 #include "report/report_writer.h"
 #include "studies/method_sweep.h"
+#include "studies/mpc_scenario.h"
 
-namespace snaprom::cli {
+namespace snaprom {
 
 struct MpcStudyOptions {
   std::vector<Method> methods = {Method::admdc, Method::iorom, Method::bmd};
@@ -65,5 +66,8 @@ MpcStudyResult runMpcStudy(const Dataset& dataset, InterpolatedWing& plant, cons
                            const Progress& progress = {}, const std::string& dataset_name = "dataset");
 
 report::Report mpcStudyReport(const MpcStudyResult& result);
+// study.json: dataset, normalisation, exact-operator runs, every entry, skipped runs, fit and stage
+// times (seconds).
+nlohmann::json mpcStudyJson(const MpcStudyResult& result);
 
-}  // namespace snaprom::cli
+}  // namespace snaprom

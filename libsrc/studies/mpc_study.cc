@@ -1,4 +1,4 @@
-#include "mpc_study.h"
+#include "studies/mpc_study.h"
 
 #include <algorithm>
 #include <chrono>
@@ -11,7 +11,7 @@
 #include "report/svg_plot.h"
 #include "rom/rom_common.h"
 
-namespace snaprom::cli {
+namespace snaprom {
 
 void MpcStudyOptions::validate() const {
   if (methods.empty()) throw OptionError("methods", "(empty)", "give at least one method");
@@ -448,4 +448,32 @@ report::Report mpcStudyReport(const MpcStudyResult& r) {
   return rep;
 }
 
-}  // namespace snaprom::cli
+nlohmann::json mpcStudyJson(const MpcStudyResult& r) {
+  nlohmann::json j;
+  j["dataset"] = r.dataset;
+  j["reference"] = r.reference;
+  j["reference_J"] = r.reference_J;
+  j["skipped"] = r.skipped;
+  j["fit_seconds"] = r.fit_seconds;
+  nlohmann::json ex = nlohmann::json::object();
+  for (const auto& [cn, x] : r.exact) ex[cn] = loopJson(x);
+  j["exact"] = ex;
+  nlohmann::json es = nlohmann::json::array();
+  for (const auto& e : r.entries) {
+    nlohmann::json je = loopJson(e.loop);
+    je.update({{"case", e.case_name},
+               {"method", e.method},
+               {"order", e.order},
+               {"ratio", e.ratio},
+               {"factor_vs_exact", e.factor_exact},
+               {"median_estimator_ms", e.estimate_ms}});
+    es.push_back(je);
+  }
+  j["entries"] = es;
+  nlohmann::json tm = nlohmann::json::object();
+  for (const auto& [k, v] : r.timings) tm[k] = v;
+  j["seconds"] = tm;
+  return j;
+}
+
+}  // namespace snaprom
