@@ -35,11 +35,15 @@ namespace {
 struct Args {
   std::string model, output, plant_config;
   MpcScenarioOptions scenario;
-  bool no_exact = false;
+  // Tuning overrides as parsed (moved into scenario's optionals when given).
+  int horizon = 0;
+  double output_weight = 0.0, input_weight = 0.0, rate_weight = 0.0, disturbance_gain = 0.0;
+  bool no_exact = false, seeds_given = false, known_schedule = false;
+  std::string disturbance = "";
   // --study
   bool study = false;
   std::string dataset, generator_config, methods = "admdc,iorom,bmd", orders = "6,8,10,14,20,30,40",
-                                         cases = "lift,bending";
+                                         cases = "lift,bending", seeds = "1,2,3";
 };
 
 nlohmann::json readJsonFile(const std::string& path) {
@@ -102,9 +106,9 @@ int runSingle(const Args& a, Context& ctx) {
   const MpcCase c = makeMpcCase(a.scenario, plant);
   ctx.info("closed loop with " + method + " (n_z = " + std::to_string(nz) +
            (bank ? ", bank of " + std::to_string(b.members.size()) + " members" : "") + ")");
-  double est_ms = 0.0;
+  MpcRunExtras extras;
   const ClosedLoopResult res =
-      bank ? runBankLoop(plant, b, c, &est_ms) : runLpvLoop(plant, model, c, &est_ms);
+      bank ? runBankLoop(plant, b, c, &extras) : runLpvLoop(plant, model, c, &extras);
   ClosedLoopResult ref;
   if (!a.no_exact) {
     ctx.info("closed loop with the exact operators (n_z = " + std::to_string(plant.nx()) + ")");
@@ -175,20 +179,23 @@ int runSingle(const Args& a, Context& ctx) {
     writeSvgFile(base + "_input.svg", report::linePlot(up, po));
   }
   nlohmann::json j = loopJson(res);
-  j.update({{"case", cn},
-            {"model", a.model},
-            {"method", method},
-            {"order", nz},
-            {"bank_members", bank ? static_cast<int>(b.members.size()) : 0},
-            {"median_estimator_ms", est_ms},
-            {"input_scale_rad_per_unit", s_F},
-            {"output_scale", c.amp},
-            {"J_CL_note", "normalised output (÷ output_scale) and input (÷ input_scale) units"},
-            {"backend", a.scenario.backend},
-            {"horizon", a.scenario.horizon},
-            {"known_schedule", a.scenario.known_schedule},
-            {"weights",
-             {{"N", c.N_weight}, {"M", a.scenario.input_weight}, {"M_delta", a.scenario.rate_weight}}}});
+  j.update(
+      {{"case", cn},
+       {"model", a.model},
+       {"method", method},
+       {"order", nz},
+       {"bank_members", bank ? static_cast<int>(b.members.size()) : 0},
+       {"median_estimator_ms", extras.estimate_ms},
+       {"input_scale_rad_per_unit", s_F},
+       {"output_scale", c.amp},
+       {"J_CL_note", "normalised output (÷ output_scale) and input (÷ input_scale) units"},
+       {"backend", a.scenario.backend},
+       {"preset", a.scenario.preset},
+       {"horizon", c.tuning.horizon},
+       {"known_schedule", c.tuning.known_schedule},
+       {"disturbance_preview", c.tuning.disturbance_preview},
+       {"disturbance_gain", c.tuning.disturbance_gain},
+       {"weights", {{"N", c.N_weight}, {"M", c.tuning.input_weight}, {"M_delta", c.tuning.rate_weight}}}});
   if (!a.no_exact) {
     j["J_CL_exact"] = ref.J_CL;
     j["factor_vs_exact"] = res.J_CL / ref.J_CL;
@@ -224,6 +231,17 @@ int runStudy(const Args& a, Context& ctx) {
   o.orders = CompareOptions::parseOrders(a.orders);
   o.cases = splitList(a.cases);
   o.scenario = a.scenario;
+  o.seeds.clear();
+  for (const auto& sd : splitList(a.seeds)) {
+    try {
+      std::size_t used = 0;
+      o.seeds.push_back(std::stoul(sd, &used));
+      if (used != sd.size()) throw std::invalid_argument(sd);
+    } catch (const std::exception&) {
+      throw OptionError("seeds", sd, "expected comma-separated non-negative integers");
+    }
+  }
+  if (o.scenario.preset == "seed" && !a.seeds_given) o.seeds = {a.scenario.seed};  // one run, as published
   o.exact = !a.no_exact;
   o.validate();
   const std::filesystem::path out(a.output);
@@ -298,9 +316,16 @@ int runStudy(const Args& a, Context& ctx) {
     std::cout << cn << ": normalised by " << (r.reference.count(cn) ? r.reference.at(cn) : "-");
     if (r.exact.count(cn) && r.best(cn))
       std::cout << "; best " << r.best(cn)->method << " " << r.best(cn)->order
-                << " J_CL / J_CL(exact) = " << r.best(cn)->factor_exact;
+                << " J_CL / J_CL(exact) = " << r.best(cn)->factor_exact << " (seed spread "
+                << r.best(cn)->factor_spread << ")";
     if (const auto* b = r.find(cn, "bmd", 14); b && r.exact.count(cn))
       std::cout << "; bmd 14 J_CL / J_CL(exact) = " << b->factor_exact;
+    if (r.exact.count(cn))
+      std::cout << "; exact: input on the bound in " << 100.0 * r.exact.at(cn).bound_fraction
+                << " % of steps";
+    if (const auto v = r.verdict.find(cn); v != r.verdict.end())
+      std::cout << (v->second.exact_lowest ? "; exact-operator MPC lowest J_CL"
+                                           : "; WARNING exact-operator MPC not lowest: " + v->second.cause);
     std::cout << "\n";
   }
   for (const auto& s : r.skipped) std::cout << "skipped: " << s << "\n";
@@ -318,20 +343,28 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("-o,--output", a->output, "output folder (study: the report folder)")->required();
   sub.add_option("--backend", a->scenario.backend, "QP solver: own (default) or ceres")
       ->check(CLI::IsMember({"own", "ceres"}));
-  sub.add_option("--horizon", a->scenario.horizon, "N_c (seed 003: 10)");
+  sub.add_option("--preset", a->scenario.preset,
+                 "MPC tuning: default (well-posed on the built-in wing) or seed (seed 003: N_c = 10, M = 10)")
+      ->check(CLI::IsMember({"default", "seed"}));
+  auto* horizon = sub.add_option("--horizon", a->horizon, "N_c (default preset 100, seed 003: 10)");
   sub.add_option("--duration", a->scenario.duration, "scenario length in s (default 6)");
   sub.add_option("--turbulence-sigma", a->scenario.turbulence_sigma,
                  "Dryden RMS gust velocity in m/s (default 0.1)");
   sub.add_option("--seed", a->scenario.seed, "turbulence seed");
   sub.add_option("--plant-config", a->plant_config, "wing configuration JSON (default: REF)");
   sub.add_flag("--no-exact", a->no_exact, "skip the reference MPC with the plant's exact operators");
-  sub.add_flag("--known-schedule", a->scenario.known_schedule,
-               "predict along the known speed schedule (default: frozen ρ)");
-  sub.add_option("--output-weight", a->scenario.output_weight,
-                 "N on the normalised tracked output (default: seed 003, lift 1300, bending 13000)");
-  sub.add_option("--input-weight", a->scenario.input_weight, "M on the normalised input (default 10)");
-  sub.add_option("--rate-weight", a->scenario.rate_weight,
-                 "MΔ on the normalised input increments (default 0.1)");
+  auto* known = sub.add_flag("--known-schedule", a->known_schedule,
+                             "predict along the known speed schedule (default: frozen ρ)");
+  auto* output_weight =
+      sub.add_option("--output-weight", a->output_weight,
+                     "N on the normalised tracked output (both presets: lift 1300, bending 13000)");
+  auto* input_weight = sub.add_option("--input-weight", a->input_weight,
+                                      "M on the normalised input (default preset 0, seed 10)");
+  auto* rate_weight = sub.add_option("--rate-weight", a->rate_weight,
+                                     "MΔ on the normalised input increments (default preset 100, seed 0.1)");
+  auto* disturbance_gain =
+      sub.add_option("--disturbance-gain", a->disturbance_gain,
+                     "gain of the output-disturbance state, 0: off (default preset 0.1, seed 0)");
   sub.add_flag("--study", a->study,
                "the Fig. 9 study: fit every method at every order, both cases, J_CL normalised by BMD 40");
   sub.add_option("--dataset", a->dataset, "study: dataset of the wing (default: generate the standard set)");
@@ -340,7 +373,22 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("--methods", a->methods, "study: comma-separated methods (default admdc,iorom,bmd)");
   sub.add_option("--orders", a->orders, "study: model orders (default 6,8,10,14,20,30,40)");
   sub.add_option("--cases", a->cases, "study: comma-separated cases (default lift,bending)");
-  return [a, &ctx]() {
+  sub.add_option(
+         "--disturbance", a->disturbance,
+         "what the controller knows of gust + turbulence over the horizon: preview or hold (last value)")
+      ->check(CLI::IsMember({"preview", "hold"}));
+  auto* seeds =
+      sub.add_option("--seeds", a->seeds,
+                     "study: comma-separated turbulence seeds (default 1,2,3; preset seed: --seed only)");
+  return [a, &ctx, horizon, output_weight, input_weight, rate_weight, disturbance_gain, seeds, known]() {
+    if (known->count()) a->scenario.known_schedule = true;
+    a->seeds_given = seeds->count() > 0;
+    if (horizon->count()) a->scenario.horizon = a->horizon;
+    if (output_weight->count()) a->scenario.output_weight = a->output_weight;
+    if (input_weight->count()) a->scenario.input_weight = a->input_weight;
+    if (rate_weight->count()) a->scenario.rate_weight = a->rate_weight;
+    if (disturbance_gain->count()) a->scenario.disturbance_gain = a->disturbance_gain;
+    if (!a->disturbance.empty()) a->scenario.disturbance_preview = a->disturbance == "preview";
     a->scenario.validate();
     return a->study ? runStudy(*a, ctx) : runSingle(*a, ctx);
   };

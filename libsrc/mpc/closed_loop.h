@@ -47,6 +47,18 @@ struct ClosedLoopScenario {
 struct ClosedLoopOptions {
   // Predict along the known schedule ρ_{t−1} … ρ_{t+N−1} instead of freezing ρ_{t−1}.
   bool known_schedule = false;
+  // Offset-free tracking with an output-disturbance state (Muske & Badgwell 2002; Pannocchia &
+  // Rawlings 2003): d̂ ← d̂ + gain·(y_{t−2} − ŷ_{t−2}) from the last complete output and the
+  // controller's one-step prediction of it (which included d̂), held over the horizon, so the
+  // controller tracks r − d̂ with the model. A constant model mismatch or disturbance then leaves
+  // no steady-state offset. 0: off (seed 003); (0, 1]: filter gain per sample.
+  double disturbance_gain = 0.0;
+  // The controller knows the disturbance inputs over the horizon (the scenario's non-controlled
+  // channels at t … t+N, e.g. a gust and turbulence preview); off: it holds their last value u_{t−1}.
+  bool disturbance_preview = false;
+  // Keep the estimator's states (ClosedLoopResult::states) for predictionErrorAlongLoop().
+  bool record_states = false;
+  void validate() const;
 };
 
 struct ClosedLoopResult {
@@ -61,6 +73,13 @@ struct ClosedLoopResult {
   int qp_not_solved = 0;             // steps whose QP did not report success
   int outside_grid = 0;              // steps with ρ outside the model's grid
   double max_bound_violation = 0.0;  // max over t of how far u_t left [u_min, u_max] (0 expected)
+  // Constraint activity: share of the steps t = 1 … T with a controlled input on a bound (within
+  // 1e-9 of the range), and the number of moves from one bound to the opposite one (a bang-bang
+  // limit cycle shows both: most steps on the bounds, many reversals per second).
+  double bound_fraction = 0.0;
+  int bound_reversals = 0;
+  Eigen::MatrixXd disturbance;  // n_t × (T+1): d̂ used at step t (zero when disturbance_gain = 0)
+  Eigen::MatrixXd states;       // stateSize × (T+1): column t−1 = z_{t−1} used at step t (record_states)
   double median_step_ms = 0.0, max_step_ms = 0.0;
   Warnings warnings;
   std::string summary() const;
@@ -71,5 +90,22 @@ ClosedLoopResult runClosedLoop(ClosedLoopPlant& plant, MpcController& mpc, const
                                const ClosedLoopScenario& scenario,
                                const MpcControllerOptions& controller_options,
                                const ClosedLoopOptions& options = {});
+
+// N_c-step open-loop prediction error of a model along a closed loop (prediction quality next to
+// J_CL): from the recorded estimator state z_{t−1} at every `stride`-th step t, the model — frozen at
+// ρ_{t−1}, or along the schedule — is driven by the inputs the loop actually applied (u_t, u_{t+1}, …,
+// controlled and disturbance channels) and its tracked outputs ŷ_t … ŷ_{t+steps−1} are compared with
+// the plant's. `model` must be a fresh predictor over the loop's input channels with horizon ≥
+// steps + 1 (the last compared output needs the input after it) on the same controlled channels;
+// `loop` must carry states. Throws InputError on inconsistent sizes.
+struct PredictionErrorResult {
+  int steps = 0, starts = 0;
+  Eigen::VectorXd final_rms;    // per tracked output: RMS over starts of the error at step `steps`
+  Eigen::VectorXd horizon_rms;  // per tracked output: RMS over starts and steps 1 … `steps`
+};
+PredictionErrorResult predictionErrorAlongLoop(PredictionModel& model, const ClosedLoopResult& loop,
+                                               const Eigen::Ref<const Eigen::RowVectorXd>& rho,
+                                               const std::vector<int>& tracked, int steps, int stride,
+                                               bool known_schedule = false);
 
 }  // namespace snaprom

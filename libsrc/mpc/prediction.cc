@@ -47,6 +47,8 @@ Predictor::Predictor(const LpvModel& model, PredictionOptions options)
   ubar_prev_.setZero(nc_);
   work_.resize(nz_, nu_, ny_);
   rho1_.setZero(model_.grid.dimension());
+  markov_.setZero(nz_, N_ * nc_);
+  hmarkov_.setZero(ny_, N_ * nc_);
   dhold_.setZero(nu_, N_ + 1);
 }
 
@@ -56,10 +58,14 @@ bool Predictor::freeze(double rho) {
 }
 
 bool Predictor::freeze(const Eigen::Ref<const Eigen::VectorXd>& rho) {
+  if (frozen_valid_ && frozen_rho_.size() == rho.size() && frozen_rho_ == rho) return frozen_outside_;
   const bool outside = interp_->evaluate(rho, models_[0], model_.out_of_grid);
   std::fill(slot_.begin(), slot_.end(), &models_[0]);
-  buildTheta();
+  buildThetaFrozen();
   stackTrims();
+  frozen_rho_ = rho;
+  frozen_outside_ = outside;
+  frozen_valid_ = true;
   return outside;
 }
 
@@ -68,6 +74,7 @@ bool Predictor::schedule(const Eigen::Ref<const Eigen::MatrixXd>& rho) {
     throw InputError("Predictor::schedule: rho is " + std::to_string(rho.rows()) + " × " +
                      std::to_string(rho.cols()) + ", expected n_rho × (N+1) = " +
                      std::to_string(model_.grid.dimension()) + " × " + std::to_string(N_ + 1));
+  frozen_valid_ = false;
   bool outside = false;
   for (int i = 0; i <= N_; ++i) {
     outside |= interp_->evaluate(rho.col(i), models_[static_cast<std::size_t>(i)], model_.out_of_grid);
@@ -106,6 +113,39 @@ void Predictor::buildTheta() {
       const Eigen::Index ch = ch_.list[static_cast<std::size_t>(c)];
       rows.col(k * nc_ + c) += to.D.col(ch);
       if (alg_to && next >= 0) rows.col(next * nc_ + c) += to.P.col(ch);
+    }
+  }
+}
+
+void Predictor::buildThetaFrozen() {
+  // One model M for every step: ∂z_k/∂ũ_j depends on k − j only. Markov blocks (n_z × n_c)
+  //   K_0 = L, K_1 = F K_0 + G, K_i = F K_{i−1} (i ≥ 2)          (L = 0 without the algebraic term),
+  // and Θ block (k, j) = H K_{k−j} (j ≤ k) + D [j = k] + P [j = k + 1, or j = k = N−1 with hold].
+  const LocalModel& m = models_[0];
+  const bool alg = m.algebraic();
+  for (Eigen::Index c = 0; c < nc_; ++c) {
+    const Eigen::Index ch = ch_.list[static_cast<std::size_t>(c)];
+    if (alg)
+      markov_.col(c) = m.L.col(ch);
+    else
+      markov_.col(c).setZero();
+  }
+  for (int i = 1; i < N_; ++i) {
+    markov_.middleCols(i * nc_, nc_).noalias() = m.F * markov_.middleCols((i - 1) * nc_, nc_);
+    if (i == 1)
+      for (Eigen::Index c = 0; c < nc_; ++c)
+        markov_.col(nc_ + c) += m.G.col(ch_.list[static_cast<std::size_t>(c)]);
+  }
+  hmarkov_.noalias() = m.H * markov_;
+  theta_.setZero();
+  for (int k = 0; k < N_; ++k) {
+    auto rows = theta_.middleRows(k * ny_, ny_);
+    for (int j = 0; j <= k; ++j) rows.middleCols(j * nc_, nc_) = hmarkov_.middleCols((k - j) * nc_, nc_);
+    const int next = k + 1 < N_ ? k + 1 : (options_.tail == TailInput::hold ? k : -1);
+    for (Eigen::Index c = 0; c < nc_; ++c) {
+      const Eigen::Index ch = ch_.list[static_cast<std::size_t>(c)];
+      rows.col(k * nc_ + c) += m.D.col(ch);
+      if (alg && next >= 0) rows.col(next * nc_ + c) += m.P.col(ch);
     }
   }
 }

@@ -83,6 +83,9 @@ class Predictor : public PredictionModel {
 
   // Frozen-parameter prediction: ρ_{−1} = ρ_0 = … = ρ_{N−1} = rho. Returns true if rho lies outside
   // the grid (clamped / extrapolated per the model's policy; error policy throws InputError).
+  // A frozen model is shift-invariant, so Θ is block Toeplitz and is built from the N Markov
+  // blocks (O(N n_z² n_c) instead of O(N² n_z² n_c)); freezing at the ρ of the previous freeze()
+  // keeps Θ and the trims.
   bool freeze(const Eigen::Ref<const Eigen::VectorXd>& rho) override;
   bool freeze(double rho);
   // Along a known schedule: rho is n_rho × (N+1), columns ρ_{−1}, ρ_0, …, ρ_{N−1}.
@@ -113,6 +116,7 @@ class Predictor : public PredictionModel {
 
  private:
   void buildTheta();
+  void buildThetaFrozen();
   void stackTrims();
 
   const LpvModel& model_;
@@ -123,8 +127,9 @@ class Predictor : public PredictionModel {
   std::unique_ptr<LpvInterpolator> interp_;
   std::vector<LocalModel> models_;       // N+1 interpolated models (schedule) or 1 (frozen)
   std::vector<const LocalModel*> slot_;  // slot_[k+1] = model of step k
-  Eigen::MatrixXd theta_, Z_, Znext_;
-  Eigen::VectorXd ybar_, ubar_, ubar_prev_, rho1_;
+  Eigen::MatrixXd theta_, Z_, Znext_, markov_, hmarkov_;
+  Eigen::VectorXd ybar_, ubar_, ubar_prev_, rho1_, frozen_rho_;
+  bool frozen_valid_ = false, frozen_outside_ = false;
   internal::FreeResponseWork work_;
   Eigen::MatrixXd dhold_;
 };

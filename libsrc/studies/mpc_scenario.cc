@@ -75,17 +75,77 @@ LpvModel InterpolatedWing::exactModel() const {
   return m;
 }
 
+MpcTuning MpcTuning::seed() {
+  return MpcTuning{};
+}
+
+std::string MpcTuning::wellPosedRationale() {
+  return "Why this default: dt = 6 ms; the first bending mode rings at about 10 Hz (0.1 s, 17 samples) with "
+         "ζ ≈ 0.07, a decay time 1/(ζω) ≈ 0.23 s, and the wake keeps the shed circulation for M_w·dt = 0.18 "
+         "s. "
+         "The seed's N_c = 10 (60 ms) sees less than one bending period, so the plan ignores the rebound it "
+         "causes and the exact-operator MPC falls into a bang-bang limit cycle in bending; N_c = 100 (0.6 s) "
+         "covers several periods, the wake memory and about 2.5 decay times. The seed's M on the absolute "
+         "input trades the reference against the input needed to hold it (a steady-state offset): the "
+         "default penalises only the increments (MΔ, which keeps the QP Hessian positive definite). With "
+         "MΔ = 1 or 10 the exact-operator loop at 50 m/s sustains or grows a 15 Hz oscillation (the "
+         "torsion-like least-damped root) in bending even without turbulence; MΔ = 100 keeps it damped. An "
+         "output-disturbance state (gain 0.1 per sample, about 60 ms) removes the offset a model's static "
+         "error leaves; gust and turbulence are held at their last value over the horizon.";
+}
+
+MpcTuning MpcTuning::wellPosed() {
+  // Reasoning from the plant's time scales: wellPosedRationale().
+  MpcTuning t;
+  t.horizon = 100;
+  t.output_weight_lift = 1300.0;
+  t.output_weight_bending = 13000.0;
+  t.input_weight = 0.0;
+  t.rate_weight = 100.0;
+  t.disturbance_gain = 0.1;
+  return t;
+}
+
+MpcTuning MpcTuning::preset(const std::string& name) {
+  if (name == "seed") return seed();
+  if (name == "default") return wellPosed();
+  throw OptionError("MpcScenarioOptions::preset", name, "expected default or seed");
+}
+
+void MpcTuning::validate() const {
+  if (horizon < 1) throw OptionError("horizon", std::to_string(horizon), "must be at least 1");
+  if (!(output_weight_lift > 0.0))
+    throw OptionError("output-weight", std::to_string(output_weight_lift), "must be > 0");
+  if (!(output_weight_bending > 0.0))
+    throw OptionError("output-weight", std::to_string(output_weight_bending), "must be > 0");
+  if (!(input_weight >= 0.0)) throw OptionError("input-weight", std::to_string(input_weight), "must be >= 0");
+  if (!(rate_weight >= 0.0)) throw OptionError("rate-weight", std::to_string(rate_weight), "must be >= 0");
+  if (!(input_weight > 0.0 || rate_weight > 0.0))
+    throw OptionError("input-weight", std::to_string(input_weight),
+                      "input weight and rate weight are both 0: the QP Hessian would be singular");
+  if (!(disturbance_gain >= 0.0 && disturbance_gain <= 1.0))
+    throw OptionError("disturbance-gain", std::to_string(disturbance_gain), "must lie in [0, 1]");
+}
+
+MpcTuning MpcScenarioOptions::tuning() const {
+  MpcTuning t = MpcTuning::preset(preset);
+  if (horizon) t.horizon = *horizon;
+  if (output_weight) t.output_weight_lift = t.output_weight_bending = *output_weight;
+  if (input_weight) t.input_weight = *input_weight;
+  if (rate_weight) t.rate_weight = *rate_weight;
+  if (disturbance_gain) t.disturbance_gain = *disturbance_gain;
+  if (disturbance_preview) t.disturbance_preview = *disturbance_preview;
+  if (known_schedule) t.known_schedule = *known_schedule;
+  return t;
+}
+
 void MpcScenarioOptions::validate() const {
   if (case_name != "lift" && case_name != "bending")
     throw OptionError("case", case_name, "expected lift or bending");
   if (!(duration >= 1.0)) throw OptionError("duration", std::to_string(duration), "must be at least 1 s");
   if (!(turbulence_sigma >= 0.0))
     throw OptionError("turbulence-sigma", std::to_string(turbulence_sigma), "must be >= 0");
-  if (horizon < 1) throw OptionError("horizon", std::to_string(horizon), "must be at least 1");
-  if (!(output_weight >= 0.0))
-    throw OptionError("output-weight", std::to_string(output_weight), "must be >= 0");
-  if (!(input_weight > 0.0)) throw OptionError("input-weight", std::to_string(input_weight), "must be > 0");
-  if (!(rate_weight >= 0.0)) throw OptionError("rate-weight", std::to_string(rate_weight), "must be >= 0");
+  tuning().validate();
   qpBackendFromString(backend);
 }
 
@@ -112,12 +172,35 @@ struct TimedEstimator {
       ms.push_back(msSince(t0));
     };
   }
-  void report(double* median_ms) {
-    if (!median_ms || ms.empty()) return;
+  void report(MpcRunExtras* extras) {
+    if (!extras || ms.empty()) return;
     std::sort(ms.begin(), ms.end());
-    *median_ms = ms[ms.size() / 2];
+    extras->estimate_ms = ms[ms.size() / 2];
   }
 };
+
+ClosedLoopOptions loopOptions(const MpcCase& c, int prediction_stride) {
+  ClosedLoopOptions o = c.loop;
+  o.record_states = prediction_stride > 0;
+  return o;
+}
+
+// The prediction options of the N_c-step error evaluation: one step longer than the controller's.
+PredictionOptions evaluationPrediction(const MpcCase& c) {
+  PredictionOptions po = c.controller.prediction;
+  po.horizon += 1;
+  return po;
+}
+
+void predictionError(PredictionModel& evaluator, ClosedLoopResult& r, const MpcCase& c, int stride,
+                     MpcRunExtras* extras) {
+  if (stride <= 0) return;
+  if (extras)
+    extras->prediction =
+        predictionErrorAlongLoop(evaluator, r, c.scenario.rho, {c.tracked}, c.controller.prediction.horizon,
+                                 stride, c.loop.known_schedule);
+  r.states.resize(0, 0);  // n_z × T per run: not kept
+}
 
 }  // namespace
 
@@ -169,22 +252,25 @@ MpcCase makeMpcCase(const MpcScenarioOptions& options, const InterpolatedWing& p
                                   0.75 * smoothStep(t, 4.0 * sc6, 0.3));
   }
   MpcControllerOptions& opt = c.controller;
-  opt.prediction.horizon = options.horizon;
+  c.tuning = options.tuning();
+  opt.prediction.horizon = c.tuning.horizon;
   opt.prediction.controlled = {c.fs};
-  c.N_weight = options.output_weight > 0 ? options.output_weight : (c.lift ? 1300.0 : 13000.0);
+  c.N_weight = c.lift ? c.tuning.output_weight_lift : c.tuning.output_weight_bending;
   // Weights on normalised output (÷ y_s = amp) and input (÷ s_F), applied in model units.
   opt.weights =
-      MpcWeights::scalar({c.tracked}, c.N_weight / (c.amp * c.amp), options.input_weight / (c.s_F * c.s_F),
-                         options.rate_weight / (c.s_F * c.s_F), 1, 1);
+      MpcWeights::scalar({c.tracked}, c.N_weight / (c.amp * c.amp), c.tuning.input_weight / (c.s_F * c.s_F),
+                         c.tuning.rate_weight / (c.s_F * c.s_F), 1, 1);
   opt.u_min = Eigen::VectorXd::Constant(1, -3.0 * c.s_F);
   opt.u_max = Eigen::VectorXd::Constant(1, 3.0 * c.s_F);
   opt.backend = qpBackendFromString(options.backend);
-  c.loop.known_schedule = options.known_schedule;
+  c.loop.known_schedule = c.tuning.known_schedule;
+  c.loop.disturbance_gain = c.tuning.disturbance_gain;
+  c.loop.disturbance_preview = c.tuning.disturbance_preview;
   return c;
 }
 
 ClosedLoopResult runLpvLoop(InterpolatedWing& plant, const LpvModel& model, const MpcCase& c,
-                            double* estimate_ms) {
+                            MpcRunExtras* extras, int prediction_stride) {
   if (!model.hasBasis())
     throw InputError(model.method + " model: the MPC needs the model basis to project the plant state");
   if (model.V.rows() != plant.nx() || model.nu() != plant.nu())
@@ -202,13 +288,18 @@ ClosedLoopResult runLpvLoop(InterpolatedWing& plant, const LpvModel& model, cons
         z = initialReducedState(m, Eigen::VectorXd::Constant(1, rho), x);
       },
       {}};
-  ClosedLoopResult r = runClosedLoop(plant, mpc, est.fn(), c.scenario, c.controller, c.loop);
-  est.report(estimate_ms);
+  ClosedLoopResult r =
+      runClosedLoop(plant, mpc, est.fn(), c.scenario, c.controller, loopOptions(c, prediction_stride));
+  est.report(extras);
+  if (prediction_stride > 0) {
+    Predictor evaluator(m, evaluationPrediction(c));
+    predictionError(evaluator, r, c, prediction_stride, extras);
+  }
   return r;
 }
 
 ClosedLoopResult runBankLoop(InterpolatedWing& plant, const AdmdcBank& bank, const MpcCase& c,
-                             double* estimate_ms) {
+                             MpcRunExtras* extras, int prediction_stride) {
   if (bank.members.empty()) throw InputError("aDMDc bank: no members");
   std::vector<LocalModel> members;
   for (std::size_t j = 0; j < bank.members.size(); ++j) {
@@ -234,16 +325,28 @@ ClosedLoopResult runBankLoop(InterpolatedWing& plant, const AdmdcBank& bank, con
         }
       },
       {}};
-  ClosedLoopResult r = runClosedLoop(plant, mpc, est.fn(), c.scenario, c.controller, c.loop);
-  est.report(estimate_ms);
+  ClosedLoopResult r =
+      runClosedLoop(plant, mpc, est.fn(), c.scenario, c.controller, loopOptions(c, prediction_stride));
+  est.report(extras);
+  if (prediction_stride > 0) {
+    BankPredictor evaluator(bank.grid, members, evaluationPrediction(c), OutOfGrid::clamp);
+    predictionError(evaluator, r, c, prediction_stride, extras);
+  }
   return r;
 }
 
-ClosedLoopResult runExactLoop(InterpolatedWing& plant, const LpvModel& exact, const MpcCase& c) {
+ClosedLoopResult runExactLoop(InterpolatedWing& plant, const LpvModel& exact, const MpcCase& c,
+                              MpcRunExtras* extras, int prediction_stride) {
   MpcController mx(exact, c.controller);
   const StateEstimator identity = [](double, const Eigen::Ref<const Eigen::VectorXd>& x,
                                      Eigen::Ref<Eigen::VectorXd> z) { z = x; };
-  return runClosedLoop(plant, mx, identity, c.scenario, c.controller, c.loop);
+  ClosedLoopResult r =
+      runClosedLoop(plant, mx, identity, c.scenario, c.controller, loopOptions(c, prediction_stride));
+  if (prediction_stride > 0) {
+    Predictor evaluator(exact, evaluationPrediction(c));
+    predictionError(evaluator, r, c, prediction_stride, extras);
+  }
+  return r;
 }
 
 nlohmann::json loopJson(const ClosedLoopResult& r) {
@@ -256,6 +359,8 @@ nlohmann::json loopJson(const ClosedLoopResult& r) {
           {"median_step_ms", r.median_step_ms},
           {"max_step_ms", r.max_step_ms},
           {"max_bound_violation", r.max_bound_violation},
+          {"bound_fraction", r.bound_fraction},
+          {"bound_reversals", r.bound_reversals},
           {"qp_not_solved", r.qp_not_solved}};
 }
 

@@ -12,13 +12,17 @@
 //    the exact plant at 27 m/s from F_s| · 3 s_F (1 = the output change of F_s,n = 3), so that the
 //    seed's weights act on O(1) quantities; reference: smooth (1 − cos, 0.3 s) steps to +0.5, −0.5,
 //    +0.25 (normalised) at 0.5, 2.5 and 4 s (times scale with the duration);
-//  * N_c = 10, weights: lift N = 1300, M = 10, MΔ = 0.1; bending N = 13000, M = 10, MΔ = 0.1.
+//  * tuning (MpcTuning): the preset "seed" is seed 003's (N_c = 10, lift N = 1300, bending
+//    N = 13000, M = 10, MΔ = 0.1, no disturbance state); the preset "default" is chosen from the
+//    plant's time scales so that the exact-operator MPC is the best of the family (see
+//    MpcTuning::wellPosed and libsrc/mpc/README.md).
 // The ROM state is the projection of the plant state (lpv initialReducedState: W(ρ)ᵀ(x − x̄) or
 // V⁺(x − x̄)); aDMDc bank members use Û_jᵀ(x − x̄_j); the reference MPC uses the plant's exact
 // operators (n_z = n_x, z = x).
 #include <Eigen/Dense>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,17 +61,41 @@ class InterpolatedWing final : public ClosedLoopPlant {
   Eigen::VectorXd xa_;
 };
 
+// Horizon, weights (on the normalised output and input) and disturbance state of the MPC.
+struct MpcTuning {
+  int horizon = 10;                        // N_c
+  double output_weight_lift = 1300.0;      // N, lift case
+  double output_weight_bending = 13000.0;  // N, bending case
+  double input_weight = 10.0;              // M on ũ (absolute input deviation)
+  double rate_weight = 0.1;                // MΔ on Δũ
+  double disturbance_gain = 0.0;           // output-disturbance state (ClosedLoopOptions); 0: none
+  bool disturbance_preview = false;        // gust + turbulence known over the horizon (ClosedLoopOptions)
+  bool known_schedule = false;             // predict along the known speed schedule (else frozen ρ)
+  // Seed 003 Sec. 4.4: N_c = 10, N = 1300 / 13000, M = 10, MΔ = 0.1 (the preset "seed").
+  static MpcTuning seed();
+  // The preset "default" (see the definition for the reasoning from the plant's time scales).
+  static MpcTuning wellPosed();
+  static std::string wellPosedRationale();  // why (for the study report)
+  // "seed" or "default"; OptionError otherwise.
+  static MpcTuning preset(const std::string& name);
+  void validate() const;
+};
+
 struct MpcScenarioOptions {
   std::string case_name = "lift";  // lift or bending
   double duration = 6.0;           // s (≥ 1)
   double turbulence_sigma = 0.1;   // Dryden RMS gust velocity (m/s); 0: none
   unsigned long seed = 1;          // turbulence seed
-  int horizon = 10;                // N_c
-  std::string backend = "own";     // own or ceres
-  bool known_schedule = false;     // predict along the known speed schedule (default: frozen ρ)
-  double output_weight = 0.0;      // N on the normalised output; 0: the seed's (lift 1300, bending 13000)
-  double input_weight = 10.0;      // M on the normalised input (seed: 10)
-  double rate_weight = 0.1;        // MΔ on the normalised input increments (seed: 0.1)
+  std::string preset = "default";  // tuning preset: default or seed (MpcTuning::preset)
+  // Overrides of the preset (unset: the preset's value).
+  std::optional<int> horizon;
+  std::optional<double> output_weight;  // N of the case
+  std::optional<double> input_weight, rate_weight, disturbance_gain;
+  std::optional<bool> disturbance_preview, known_schedule;
+  std::string backend = "own";  // own or ceres
+  // The preset with the overrides applied (output weight: the lift one is used for both cases when
+  // output_weight is set).
+  MpcTuning tuning() const;
   void validate() const;
 };
 
@@ -77,6 +105,7 @@ struct MpcCase {
   int fs = 4, tracked = 1;      // controlled input (F_s) and tracked output (CL or eta1)
   double s_F = 0.0, amp = 0.0;  // input unit (rad) and output unit of the normalisation
   double N_weight = 1300.0;
+  MpcTuning tuning;  // resolved (preset + overrides)
   Eigen::RowVectorXd t;
   ClosedLoopScenario scenario;
   MpcControllerOptions controller;
@@ -85,13 +114,21 @@ struct MpcCase {
 
 MpcCase makeMpcCase(const MpcScenarioOptions& options, const InterpolatedWing& plant);
 
-// Closed loops of one case. `estimate_ms` (optional) receives the median wall time of the state
-// estimator (projection of the plant state onto the model's coordinates) per step.
+// Diagnostics of one closed loop beside ClosedLoopResult.
+struct MpcRunExtras {
+  double estimate_ms = 0.0;          // median wall time of the state estimator per step
+  PredictionErrorResult prediction;  // N_c-step prediction error along the loop (when asked)
+};
+
+// Closed loops of one case. `extras` (optional) receives the estimator time and, when
+// `prediction_stride` > 0, the N_c-step prediction error of the model along the loop from every
+// prediction_stride-th step (mpc/closed_loop.h predictionErrorAlongLoop).
 ClosedLoopResult runLpvLoop(InterpolatedWing& plant, const LpvModel& model, const MpcCase& c,
-                            double* estimate_ms = nullptr);
+                            MpcRunExtras* extras = nullptr, int prediction_stride = 0);
 ClosedLoopResult runBankLoop(InterpolatedWing& plant, const AdmdcBank& bank, const MpcCase& c,
-                             double* estimate_ms = nullptr);
-ClosedLoopResult runExactLoop(InterpolatedWing& plant, const LpvModel& exact, const MpcCase& c);
+                             MpcRunExtras* extras = nullptr, int prediction_stride = 0);
+ClosedLoopResult runExactLoop(InterpolatedWing& plant, const LpvModel& exact, const MpcCase& c,
+                              MpcRunExtras* extras = nullptr, int prediction_stride = 0);
 
 // J_CL and its parts, RMS, step times of one run as JSON (normalised units, see above).
 nlohmann::json loopJson(const ClosedLoopResult& r);

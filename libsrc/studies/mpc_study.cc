@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <set>
 #include <sstream>
 
@@ -23,14 +24,30 @@ void MpcStudyOptions::validate() const {
     if (c != "lift" && c != "bending") throw OptionError("cases", c, "expected lift or bending");
   if (reference_order < 1)
     throw OptionError("reference_order", std::to_string(reference_order), "must be >= 1");
+  if (seeds.empty())
+    throw OptionError("MpcStudyOptions::seeds", "(empty)", "give at least one turbulence seed");
+  if (prediction_stride < 0)
+    throw OptionError("MpcStudyOptions::prediction_stride", std::to_string(prediction_stride),
+                      "must be >= 0");
   MpcScenarioOptions s = scenario;
   s.case_name = "lift";
   s.validate();
 }
 
+bool MpcStudyEntry::limitCycle() const {
+  return bound_fraction > 0.2 && reversals_per_s >= 2.0;
+}
+
 const MpcStudyEntry* MpcStudyResult::find(const std::string& case_name, const std::string& method,
                                           int order) const {
   for (const auto& e : entries)
+    if (e.case_name == case_name && e.method == method && e.order == order) return &e;
+  return nullptr;
+}
+
+const MpcStudyEntry* MpcStudyResult::findSeedPreset(const std::string& case_name, const std::string& method,
+                                                    int order) const {
+  for (const auto& e : seed_entries)
     if (e.case_name == case_name && e.method == method && e.order == order) return &e;
   return nullptr;
 }
@@ -63,6 +80,42 @@ const MpcStudyEntry* referenceEntry(const MpcStudyResult& r, const std::string& 
 
 }  // namespace
 
+MpcCaseVerdict judgeCase(const std::vector<MpcStudyEntry>& entries, const MpcStudyEntry& x) {
+  MpcCaseVerdict v;
+  const MpcStudyEntry* worst = nullptr;
+  for (const auto& e : entries) {
+    if (e.case_name != x.case_name || e.factor_seeds.empty()) continue;
+    if (e.factor_exact < 1.0 - e.factor_spread &&
+        *std::max_element(e.factor_seeds.begin(), e.factor_seeds.end()) < 1.0) {
+      v.exact_lowest = false;
+      v.beaten_by.push_back(methodLabel(e.method) + " n_z = " + std::to_string(e.order) + " (" +
+                            report::formatNumber(e.factor_exact, 4) + " ± " +
+                            report::formatNumber(0.5 * e.factor_spread, 2) + ")");
+      if (!worst || e.factor_exact < worst->factor_exact) worst = &e;
+    }
+  }
+  if (v.exact_lowest) return v;
+  std::ostringstream os;
+  if (x.limitCycle())
+    os << "limit cycle of the exact-operator MPC: the input is on the bound in "
+       << report::formatNumber(100.0 * x.bound_fraction, 3) << " % of the steps and reverses "
+       << report::formatNumber(x.reversals_per_s, 3) << " times per second";
+  else if (x.bound_fraction > worst->bound_fraction + 0.05)
+    os << "constraint activity: the exact-operator MPC has the input on the bound in "
+       << report::formatNumber(100.0 * x.bound_fraction, 3) << " % of the steps, "
+       << methodLabel(worst->method) << " n_z = " << worst->order << " in "
+       << report::formatNumber(100.0 * worst->bound_fraction, 3) << " %";
+  else
+    os << "neither a limit cycle nor more constraint activity of the exact-operator MPC (on the bound in "
+       << report::formatNumber(100.0 * x.bound_fraction, 3) << " % of the steps, "
+       << methodLabel(worst->method) << " n_z = " << worst->order << ": "
+       << report::formatNumber(100.0 * worst->bound_fraction, 3)
+       << " %): the model's error detunes the controller towards a lower cost, so the tuning, not the model, "
+          "decides the ranking";
+  v.cause = os.str();
+  return v;
+}
+
 MpcStudyResult runMpcStudy(const Dataset& d, InterpolatedWing& plant, const MpcStudyOptions& options,
                            const Progress& progress, const std::string& dataset_name) {
   options.validate();
@@ -79,7 +132,9 @@ MpcStudyResult runMpcStudy(const Dataset& d, InterpolatedWing& plant, const MpcS
   const std::size_t nm = options.methods.size(), ncase = options.cases.size();
   const std::size_t n_orders = options.orders.size();
   // Progress units: one per method fit, one per closed loop (models + exact).
-  const std::size_t total = nm + ncase * (nm * n_orders + (options.exact ? 1 : 0)) + 1;
+  const bool two_tunings = options.beside_seed_preset && options.scenario.preset != "seed";
+  const std::size_t total =
+      nm + (two_tunings ? 2 : 1) * ncase * (nm * n_orders + (options.exact ? 1 : 0)) + 1;
   std::size_t done = 0;
   auto tick = [&](const std::string& what) { reportProgress(progress, what, done, total); };
 
@@ -131,70 +186,164 @@ MpcStudyResult runMpcStudy(const Dataset& d, InterpolatedWing& plant, const MpcS
   }
   res.timings.emplace_back("fit", secondsSince(t0));
 
-  // --- closed loops
+  // --- closed loops: per tuning, case and seed; the models and the exact operators
   const auto t1 = std::chrono::steady_clock::now();
   LpvModel exact;
   if (options.exact) exact = plant.exactModel();
-  for (const auto& cn : options.cases) {
-    MpcScenarioOptions so = options.scenario;
-    so.case_name = cn;
-    const MpcCase c = makeMpcCase(so, plant);
-    res.ys_scale[cn] = {c.s_F, c.amp};
-    res.tracked[cn] = c.tracked;
-    res.dt = plant.dt();
-    if (options.exact) {
-      tick(cn + ": exact operators");
-      res.exact[cn] = runExactLoop(plant, exact, c);
-      ++done;
+  res.tuning = options.scenario.tuning();
+  const bool beside = options.beside_seed_preset && options.scenario.preset != "seed";
+  if (beside) res.seed_tuning = MpcTuning::seed();
+  const double dt = plant.dt();
+  res.dt = dt;
+  // Runs one configuration over `seeds`; the first seed also gives histories and prediction error.
+  auto runEntry = [&](MpcStudyEntry& e, const MpcScenarioOptions& so, const std::vector<unsigned long>& seeds,
+                      const std::function<ClosedLoopResult(const MpcCase&, MpcRunExtras*, int)>& run) {
+    double bf = 0.0;
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+      MpcScenarioOptions si = so;
+      si.seed = seeds[i];
+      const MpcCase c = makeMpcCase(si, plant);
+      MpcRunExtras x;
+      ClosedLoopResult r = run(c, &x, i == 0 ? options.prediction_stride : 0);
+      e.J_seeds.push_back(r.J_CL);
+      bf += r.bound_fraction;
+      if (i == 0) {
+        e.estimate_ms = x.estimate_ms;
+        e.prediction = x.prediction;
+        e.reversals_per_s = r.bound_reversals / (double(r.u.cols() - 1) * dt);
+        e.loop = std::move(r);
+      }
     }
-    for (const auto& s : sweeps) {
-      for (const auto& m : s.models) {
+    e.bound_fraction = bf / double(seeds.size());
+    double sum = 0.0;
+    for (double j : e.J_seeds) sum += j;
+    e.J_CL = sum / double(e.J_seeds.size());
+  };
+  auto runTuning = [&](const std::string& preset, const std::vector<unsigned long>& seeds,
+                       std::vector<MpcStudyEntry>& entries, std::map<std::string, MpcStudyEntry>& ex_map,
+                       const std::string& tag) {
+    for (const auto& cn : options.cases) {
+      MpcScenarioOptions so = options.scenario;
+      so.case_name = cn;
+      so.preset = preset;
+      if (preset != options.scenario.preset) {  // the seed preset as published: no overrides
+        so.horizon.reset();
+        so.output_weight.reset();
+        so.input_weight.reset();
+        so.rate_weight.reset();
+        so.disturbance_gain.reset();
+        so.disturbance_preview.reset();
+        so.known_schedule.reset();
+      }
+      {
+        const MpcCase c = makeMpcCase(so, plant);
+        res.ys_scale[cn] = {c.s_F, c.amp};
+        res.tracked[cn] = c.tracked;
+      }
+      if (options.exact) {
+        tick(cn + tag + ": exact operators");
         MpcStudyEntry e;
         e.case_name = cn;
-        e.method = toString(s.method);
-        e.order = m.order;
-        tick(cn + ": " + e.method + " n_z = " + std::to_string(m.order));
-        try {
-          if (m.lpv) {
-            LpvModel lpv = *m.lpv;
-            if (lpv.dt <= 0.0) lpv.dt = d.dt;  // the regressors leave the sample time to the caller
-            e.loop = runLpvLoop(plant, lpv, c, &e.estimate_ms);
-          } else {
-            e.loop = runBankLoop(plant, *m.bank, c, &e.estimate_ms);
-          }
-          for (const auto& w : e.loop.warnings)
-            res.warnings.push_back(
-                {w.code, cn + " " + e.method + " " + std::to_string(m.order) + ": " + w.message});
-          res.entries.push_back(std::move(e));
-        } catch (const Error& err) {
-          res.skipped.push_back(cn + " " + e.method + " n_z = " + std::to_string(m.order) +
-                                ": closed loop failed: " + err.what());
-        }
+        e.method = "exact";
+        e.order = static_cast<int>(plant.nx());
+        runEntry(e, so, seeds, [&](const MpcCase& c, MpcRunExtras* x, int stride) {
+          return runExactLoop(plant, exact, c, x, stride);
+        });
+        ex_map[cn] = std::move(e);
         ++done;
       }
-      done += n_orders - s.models.size();
+      for (const auto& s : sweeps) {
+        for (const auto& m : s.models) {
+          MpcStudyEntry e;
+          e.case_name = cn;
+          e.method = toString(s.method);
+          e.order = m.order;
+          tick(cn + tag + ": " + e.method + " n_z = " + std::to_string(m.order));
+          try {
+            if (m.lpv) {
+              LpvModel lpv = *m.lpv;
+              if (lpv.dt <= 0.0) lpv.dt = d.dt;  // the regressors leave the sample time to the caller
+              runEntry(e, so, seeds, [&](const MpcCase& c, MpcRunExtras* x, int stride) {
+                return runLpvLoop(plant, lpv, c, x, stride);
+              });
+            } else {
+              runEntry(e, so, seeds, [&](const MpcCase& c, MpcRunExtras* x, int stride) {
+                return runBankLoop(plant, *m.bank, c, x, stride);
+              });
+            }
+            for (const auto& w : e.loop.warnings)
+              res.warnings.push_back(
+                  {w.code, cn + tag + " " + e.method + " " + std::to_string(m.order) + ": " + w.message});
+            entries.push_back(std::move(e));
+          } catch (const Error& err) {
+            res.skipped.push_back(cn + tag + " " + e.method + " n_z = " + std::to_string(m.order) +
+                                  ": closed loop failed: " + err.what());
+          }
+          ++done;
+        }
+        done += n_orders - s.models.size();
+      }
+      done += (nm - sweeps.size()) * n_orders;
     }
-    done += (nm - sweeps.size()) * n_orders;
-  }
+  };
+  runTuning(options.scenario.preset, options.seeds, res.entries, res.exact, "");
+  if (beside) runTuning("seed", {options.seeds.front()}, res.seed_entries, res.seed_exact, " (seed tuning)");
   res.timings.emplace_back("closed loops", secondsSince(t1));
+
+  // Factors to the exact-operator MPC: of the means, and their spread over the seeds.
+  auto factors = [](std::vector<MpcStudyEntry>& entries, const std::map<std::string, MpcStudyEntry>& ex_map) {
+    for (auto& e : entries) {
+      const auto ex = ex_map.find(e.case_name);
+      if (ex == ex_map.end()) continue;
+      e.factor_exact = e.J_CL / ex->second.J_CL;
+      e.factor_seeds.clear();
+      for (std::size_t i = 0; i < e.J_seeds.size() && i < ex->second.J_seeds.size(); ++i)
+        e.factor_seeds.push_back(e.J_seeds[i] / ex->second.J_seeds[i]);
+      const auto [lo, hi] = std::minmax_element(e.factor_seeds.begin(), e.factor_seeds.end());
+      e.factor_spread = e.factor_seeds.empty() ? 0.0 : *hi - *lo;
+    }
+  };
+  factors(res.entries, res.exact);
+  factors(res.seed_entries, res.seed_exact);
+  for (auto& [cn, e] : res.exact) {
+    e.factor_exact = 1.0;
+    e.factor_seeds.assign(e.J_seeds.size(), 1.0);
+  }
 
   // --- normalisation (seed 003 Fig. 9: ÷ J_CL of BMD at n_z = 40)
   for (const auto& cn : options.cases) {
     const MpcStudyEntry* ref = referenceEntry(res, cn, options.reference_order);
     if (!ref) continue;
-    const double J = ref->loop.J_CL;
+    const double J = ref->J_CL;
     res.reference[cn] = ref->method + " " + std::to_string(ref->order);
     res.reference_J[cn] = J;
     if (ref->method != "bmd" || ref->order != options.reference_order)
       res.warnings.push_back(
           {"reference_fallback", cn + ": BMD n_z = " + std::to_string(options.reference_order) +
                                      " not available, normalised by " + res.reference[cn]});
+    for (auto& e : res.entries)
+      if (e.case_name == cn) e.ratio = e.J_CL / J;
+    if (res.exact.count(cn)) res.exact[cn].ratio = res.exact[cn].J_CL / J;
+  }
+
+  // --- verdicts: does any model beat the exact operators beyond the seed spread, and why
+  for (const auto& cn : options.cases) {
     const auto ex = res.exact.find(cn);
-    for (auto& e : res.entries) {
-      if (e.case_name != cn) continue;
-      e.ratio = e.loop.J_CL / J;
-      if (ex != res.exact.end()) e.factor_exact = e.loop.J_CL / ex->second.J_CL;
+    MpcCaseVerdict v = ex == res.exact.end() ? MpcCaseVerdict{} : judgeCase(res.entries, ex->second);
+    v.best = res.best(cn);
+    if (ex != res.exact.end()) {
+      if (!v.exact_lowest)
+        res.warnings.push_back(
+            {"exact_not_lowest", cn + ": the exact-operator MPC is not the lowest J_CL; beaten by " +
+                                     std::to_string(v.beaten_by.size()) + " model(s), e.g. " +
+                                     v.beaten_by.front() + "; likely cause: " + v.cause});
+      if (ex->second.limitCycle())
+        res.warnings.push_back(
+            {"limit_cycle", cn + ": the exact-operator MPC is in a bang-bang limit cycle (" +
+                                report::formatNumber(100.0 * ex->second.bound_fraction, 3) +
+                                " % of steps on the bound)"});
     }
+    res.verdict[cn] = v;
   }
   reportProgress(progress, "done", total, total);
   return res;
@@ -236,26 +385,65 @@ report::Report mpcStudyReport(const MpcStudyResult& r) {
       os << "; exact-operator MPC J_CL = " << formatNumber(ex->second.J_CL, 5);
       if (r.reference_J.count(cn))
         os << " (ratio " << formatNumber(ex->second.J_CL / r.reference_J.at(cn), 4) << ")";
+      os << ", input on the bound in " << formatNumber(100.0 * ex->second.bound_fraction, 3)
+         << " % of the steps";
       if (const auto* b = r.best(cn))
         os << "; best model " << label(b->method) << " n_z = " << b->order
-           << ", J_CL / J_CL(exact) = " << formatNumber(b->factor_exact, 4);
+           << ", J_CL / J_CL(exact) = " << formatNumber(b->factor_exact, 4) << " (seed spread "
+           << formatNumber(b->factor_spread, 2) << ")";
       if (const auto* b14 = r.find(cn, "bmd", 14))
         os << "; BMD n_z = 14: J_CL / J_CL(exact) = " << formatNumber(b14->factor_exact, 4);
+      const auto v = r.verdict.find(cn);
+      if (v != r.verdict.end()) {
+        if (v->second.exact_lowest)
+          os << ". **The exact-operator MPC has the lowest J_CL** (no model below it beyond the seed spread)";
+        else
+          os << ". **Warning: the exact-operator MPC is not the lowest J_CL**: beaten beyond the seed spread "
+                "by ";
+        for (std::size_t i = 0; i < v->second.beaten_by.size(); ++i)
+          os << (i ? ", " : "") << v->second.beaten_by[i];
+        if (!v->second.exact_lowest) os << "; likely cause: " << v->second.cause;
+      }
+      if (const auto sx = r.seed_exact.find(cn); sx != r.seed_exact.end()) {
+        os << ". Seed-003 tuning beside it: exact-operator J_CL = " << formatNumber(sx->second.J_CL, 5)
+           << ", input on the bound in " << formatNumber(100.0 * sx->second.bound_fraction, 3) << " %";
+        const MpcStudyEntry* sb = nullptr;
+        for (const auto& e : r.seed_entries)
+          if (e.case_name == cn && (!sb || e.J_CL < sb->J_CL)) sb = &e;
+        if (sb)
+          os << ", best model " << label(sb->method) << " n_z = " << sb->order << " at "
+             << formatNumber(sb->factor_exact, 4) << " × the exact operators";
+      }
     }
     facts.push_back(os.str() + ".");
+  }
+  {
+    auto describe = [](const MpcTuning& t) {
+      std::ostringstream os;
+      os << "N_c = " << t.horizon << ", N = " << formatNumber(t.output_weight_lift, 5) << " (lift) / "
+         << formatNumber(t.output_weight_bending, 5) << " (bending), M = " << formatNumber(t.input_weight, 4)
+         << ", MΔ = " << formatNumber(t.rate_weight, 4) << ", output-disturbance state "
+         << (t.disturbance_gain > 0 ? "gain " + formatNumber(t.disturbance_gain, 3) : std::string("off"));
+      return os.str();
+    };
+    std::string line = "Tuning (preset `" + o.scenario.preset + "`): " + describe(r.tuning) + "; " +
+                       std::to_string(o.seeds.size()) + " turbulence seed(s).";
+    if (!r.seed_exact.empty() || !r.seed_entries.empty())
+      line += " Beside it, the seed-003 tuning (preset `seed`, first seed only): " + describe(r.seed_tuning) +
+              ".";
+    facts.push_back(line);
+    if (o.scenario.preset == "default") facts.push_back(MpcTuning::wellPosedRationale());
   }
   {
     std::ostringstream os;
     os << "Plant: the V-interpolated full-order wing (n_x = " << r.nx
        << "), speed schedule 27 → 50 m/s, 1 − cos gust "
        << "(0.5 s, 1°) at the top speed, Dryden turbulence σ = " << o.scenario.turbulence_sigma
-       << " m/s (seed " << o.scenario.seed << "), " << o.scenario.duration
-       << " s; N_c = " << o.scenario.horizon << ", |F_s| ≤ 3 (normalised), weights N = "
-       << (o.scenario.output_weight > 0 ? formatNumber(o.scenario.output_weight, 5)
-                                        : std::string("1300 (lift) / 13000 (bending)"))
-       << ", M = " << o.scenario.input_weight << ", MΔ = " << o.scenario.rate_weight
-       << " on the normalised input and output; "
-       << (o.scenario.known_schedule ? "known speed schedule" : "frozen ρ") << " prediction, QP backend "
+       << " m/s (seeds";
+    for (auto sd : o.seeds) os << " " << sd;
+    os << "), " << o.scenario.duration
+       << " s; |F_s| ≤ 3 (normalised), weights on the normalised input and output; "
+       << (r.tuning.known_schedule ? "known speed schedule" : "frozen ρ") << " prediction, QP backend "
        << o.scenario.backend << ".";
     facts.push_back(os.str());
   }
@@ -360,7 +548,8 @@ report::Report mpcStudyReport(const MpcStudyResult& r) {
     if (shown.empty()) continue;
     ss.push_back(series("reference", shown.front()->loop.reference.row(0), "#000000", false));
     const auto ex = r.exact.find(cn);
-    if (ex != r.exact.end()) ss.push_back(series("exact operators", ex->second.y.row(out), "#777777", true));
+    if (ex != r.exact.end())
+      ss.push_back(series("exact operators", ex->second.loop.y.row(out), "#777777", true));
     for (const auto* e : shown)
       ss.push_back(series(label(e->method) + " n_z = " + std::to_string(e->order), e->loop.y.row(out),
                           color(e->method), false));
@@ -376,36 +565,77 @@ report::Report mpcStudyReport(const MpcStudyResult& r) {
          report::linePlot(ss, po)});
   }
 
+  // J_CL / J_CL(exact): the ranking of the models against the exact operators, both tunings.
+  report::Table ft;
+  ft.name = "jcl_vs_exact";
+  ft.caption =
+      "J_CL / J_CL(exact operators) per case and method: mean over the turbulence seeds ± half the seed "
+      "spread "
+      "(max − min), and with the seed-003 tuning (first seed); below 1 beyond the spread = the model beats "
+      "the "
+      "exact-operator MPC";
+  ft.header = {"n_z"};
+  for (const auto& [cn, m] : cols) {
+    ft.header.push_back(cn + " " + label(m));
+    if (!r.seed_entries.empty()) ft.header.push_back(cn + " " + label(m) + " (seed tuning)");
+  }
+  for (int ord : orders) {
+    std::vector<std::string> row = {std::to_string(ord)};
+    for (const auto& [cn, m] : cols) {
+      const auto* e = r.find(cn, m, ord);
+      row.push_back(e && !e->factor_seeds.empty()
+                        ? formatNumber(e->factor_exact, 4) + " ± " + formatNumber(0.5 * e->factor_spread, 2)
+                        : "");
+      if (!r.seed_entries.empty()) {
+        const auto* se = r.findSeedPreset(cn, m, ord);
+        row.push_back(se && se->factor_exact > 0 ? formatNumber(se->factor_exact, 4) : "");
+      }
+    }
+    ft.rows.push_back(row);
+  }
+  if (!r.exact.empty()) {
+    rep.heading("Closed-loop cost against the exact-operator MPC");
+    rep.paragraph(
+        "A model is said to beat the exact operators only when its factor is below 1 in every seed and by "
+        "more "
+        "than its spread over the seeds; the summary names such models and the likely cause.");
+    rep.table(ft);
+  }
+
   // Details.
   report::Table dt;
   dt.name = "jcl_details";
   dt.caption =
-      "Per run: J_CL and its parts, J_CL / J_CL(exact), RMS of tracking error and of the one-step prediction "
-      "error "
-      "(output units y_s), median MPC step and state-estimator times";
-  dt.header = {"case",         "method",         "n_z",
-               "J_CL",         "J tracking",     "J effort",
-               "J rate",       "ratio",          "factor vs exact",
-               "tracking RMS", "prediction RMS", "MPC step ms",
-               "estimator ms", "QPs not solved"};
-  for (const auto& e : r.entries) {
+      "Per run: J_CL (mean over the seeds) and its parts (first seed), J_CL / J_CL(exact) with its seed "
+      "spread, "
+      "share of steps with the input on the bound and bound-to-bound reversals per second, RMS of the "
+      "tracking "
+      "error, of the one-step prediction error and of the N_c-step prediction error along the loop (output "
+      "units y_s, first seed), median MPC step and state-estimator times; tuning: the preset";
+  dt.header = {"case",        "tuning",          "method",         "n_z",
+               "J_CL",        "J tracking",      "J effort",       "J rate",
+               "ratio",       "factor vs exact", "seed spread",    "on bound %",
+               "reversals/s", "tracking RMS",    "prediction RMS", "N_c-step prediction RMS",
+               "MPC step ms", "estimator ms",    "QPs not solved"};
+  auto detailRow = [&](const MpcStudyEntry& e, const std::string& tuning) {
     const double ys = r.ys_scale.count(e.case_name) ? r.ys_scale.at(e.case_name).second : 1.0;
-    dt.rows.push_back({e.case_name, label(e.method), std::to_string(e.order), formatNumber(e.loop.J_CL, 5),
-                       formatNumber(e.loop.J_tracking, 4), formatNumber(e.loop.J_effort, 4),
-                       formatNumber(e.loop.J_rate, 4), formatNumber(e.ratio, 4),
-                       e.factor_exact > 0 ? formatNumber(e.factor_exact, 4) : "",
-                       formatNumber(e.loop.tracking_rms(0) / ys, 4),
-                       formatNumber(e.loop.prediction_rms(0) / ys, 4), formatNumber(e.loop.median_step_ms, 3),
-                       formatNumber(e.estimate_ms, 3), std::to_string(e.loop.qp_not_solved)});
-  }
-  for (const auto& [cn, x] : r.exact) {
-    const double ys = r.ys_scale.count(cn) ? r.ys_scale.at(cn).second : 1.0;
-    dt.rows.push_back({cn, "exact", std::to_string(r.nx), formatNumber(x.J_CL, 5),
-                       formatNumber(x.J_tracking, 4), formatNumber(x.J_effort, 4), formatNumber(x.J_rate, 4),
-                       r.reference_J.count(cn) ? formatNumber(x.J_CL / r.reference_J.at(cn), 4) : "", "1.000",
-                       formatNumber(x.tracking_rms(0) / ys, 4), formatNumber(x.prediction_rms(0) / ys, 4),
-                       formatNumber(x.median_step_ms, 3), "", std::to_string(x.qp_not_solved)});
-  }
+    const bool is_exact = e.method == "exact";
+    dt.rows.push_back(
+        {e.case_name, tuning, is_exact ? "exact" : label(e.method), std::to_string(e.order),
+         formatNumber(e.J_CL, 5), formatNumber(e.loop.J_tracking, 4), formatNumber(e.loop.J_effort, 4),
+         formatNumber(e.loop.J_rate, 4), e.ratio > 0 ? formatNumber(e.ratio, 4) : "",
+         e.factor_exact > 0 ? formatNumber(e.factor_exact, 4) : "",
+         e.factor_seeds.size() > 1 ? formatNumber(e.factor_spread, 2) : "",
+         formatNumber(100.0 * e.bound_fraction, 3), formatNumber(e.reversals_per_s, 3),
+         formatNumber(e.loop.tracking_rms(0) / ys, 4), formatNumber(e.loop.prediction_rms(0) / ys, 4),
+         e.prediction.starts > 0 ? formatNumber(e.prediction.final_rms(0) / ys, 4) : "",
+         formatNumber(e.loop.median_step_ms, 3), is_exact ? "" : formatNumber(e.estimate_ms, 3),
+         std::to_string(e.loop.qp_not_solved)});
+  };
+  for (const auto& e : r.entries) detailRow(e, o.scenario.preset);
+  for (const auto& [cn, x] : r.exact) detailRow(x, o.scenario.preset);
+  for (const auto& e : r.seed_entries) detailRow(e, "seed");
+  for (const auto& [cn, x] : r.seed_exact) detailRow(x, "seed");
   rep.heading("Details");
   rep.table(dt);
 
@@ -448,28 +678,76 @@ report::Report mpcStudyReport(const MpcStudyResult& r) {
   return rep;
 }
 
+}  // namespace snaprom
+
+namespace snaprom {
+
+namespace {
+
+nlohmann::json entryJson(const MpcStudyEntry& e) {
+  nlohmann::json je = loopJson(e.loop);
+  nlohmann::json pe = nullptr;
+  if (e.prediction.starts > 0)
+    pe = {{"steps", e.prediction.steps},
+          {"starts", e.prediction.starts},
+          {"final_rms", e.prediction.final_rms(0)},
+          {"horizon_rms", e.prediction.horizon_rms(0)}};
+  je.update({{"case", e.case_name},
+             {"method", e.method},
+             {"order", e.order},
+             {"J_CL", e.J_CL},
+             {"J_CL_seeds", e.J_seeds},
+             {"ratio", e.ratio},
+             {"factor_vs_exact", e.factor_exact},
+             {"factor_seeds", e.factor_seeds},
+             {"factor_spread", e.factor_spread},
+             {"bound_fraction", e.bound_fraction},
+             {"reversals_per_s", e.reversals_per_s},
+             {"limit_cycle", e.limitCycle()},
+             {"prediction_error", pe},
+             {"median_estimator_ms", e.estimate_ms}});
+  return je;
+}
+
+nlohmann::json tuningJson(const MpcTuning& t) {
+  return {{"horizon", t.horizon},
+          {"output_weight_lift", t.output_weight_lift},
+          {"output_weight_bending", t.output_weight_bending},
+          {"input_weight", t.input_weight},
+          {"rate_weight", t.rate_weight},
+          {"disturbance_gain", t.disturbance_gain}};
+}
+
+}  // namespace
+
 nlohmann::json mpcStudyJson(const MpcStudyResult& r) {
   nlohmann::json j;
   j["dataset"] = r.dataset;
+  j["preset"] = r.options.scenario.preset;
+  j["tuning"] = tuningJson(r.tuning);
+  j["seeds"] = r.options.seeds;
   j["reference"] = r.reference;
   j["reference_J"] = r.reference_J;
   j["skipped"] = r.skipped;
   j["fit_seconds"] = r.fit_seconds;
-  nlohmann::json ex = nlohmann::json::object();
-  for (const auto& [cn, x] : r.exact) ex[cn] = loopJson(x);
+  nlohmann::json ex = nlohmann::json::object(), verdict = nlohmann::json::object();
+  for (const auto& [cn, x] : r.exact) ex[cn] = entryJson(x);
+  for (const auto& [cn, v] : r.verdict)
+    verdict[cn] = {{"exact_lowest", v.exact_lowest},
+                   {"best", v.best ? v.best->method + " " + std::to_string(v.best->order) : std::string()},
+                   {"beaten_by", v.beaten_by},
+                   {"cause", v.cause}};
   j["exact"] = ex;
+  j["verdict"] = verdict;
   nlohmann::json es = nlohmann::json::array();
-  for (const auto& e : r.entries) {
-    nlohmann::json je = loopJson(e.loop);
-    je.update({{"case", e.case_name},
-               {"method", e.method},
-               {"order", e.order},
-               {"ratio", e.ratio},
-               {"factor_vs_exact", e.factor_exact},
-               {"median_estimator_ms", e.estimate_ms}});
-    es.push_back(je);
-  }
+  for (const auto& e : r.entries) es.push_back(entryJson(e));
   j["entries"] = es;
+  if (!r.seed_exact.empty() || !r.seed_entries.empty()) {
+    nlohmann::json sx = nlohmann::json::object(), se = nlohmann::json::array();
+    for (const auto& [cn, x] : r.seed_exact) sx[cn] = entryJson(x);
+    for (const auto& e : r.seed_entries) se.push_back(entryJson(e));
+    j["seed_preset"] = {{"tuning", tuningJson(r.seed_tuning)}, {"exact", sx}, {"entries", se}};
+  }
   nlohmann::json tm = nlohmann::json::object();
   for (const auto& [k, v] : r.timings) tm[k] = v;
   j["seconds"] = tm;

@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <random>
 
+#include "core/error.h"
 #include "mpc/closed_loop.h"
 #include "support/test_support.h"
 
@@ -128,6 +129,102 @@ TEST(ClosedLoop, OwnAndCeresBackendsGiveTheSameLoop) {
   EXPECT_NEAR(r2.J_CL, r1.J_CL, 1e-6 * r1.J_CL);
   // The unmeasured disturbance makes the one-step prediction err.
   EXPECT_GT(r1.prediction_rms(0), 1e-3);
+}
+
+// Constraint activity: bound_fraction and bound_reversals count what the applied inputs show.
+TEST(ClosedLoop, BoundActivityMatchesTheAppliedInputs) {
+  std::mt19937_64 rng(test::testSeed() + 2);
+  TwoPointPlant plant = makePlant(rng);
+  const auto sc = scenario(300, true, rng);
+  const StateEstimator identity = [](double, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     Eigen::Ref<Eigen::VectorXd> z) { z = x; };
+  const auto opt = options(QpBackend::own);
+  MpcController mpc(plant.m, opt);
+  const auto res = runClosedLoop(plant, mpc, identity, sc, opt);
+  int on = 0, reversals = 0, last = 0;
+  for (Eigen::Index t = 1; t <= 300; ++t) {
+    const double v = res.u(1, t);
+    const int side = v <= -0.5 + 1e-9 ? -1 : (v >= 0.5 - 1e-9 ? 1 : 0);
+    if (side) {
+      ++on;
+      reversals += last == -side;
+      last = side;
+    }
+  }
+  ASSERT_GT(on, 0) << "the scenario must reach the bounds";
+  EXPECT_DOUBLE_EQ(res.bound_fraction, on / 300.0);
+  EXPECT_EQ(res.bound_reversals, reversals);
+}
+
+// N_c-step prediction error along the loop: the plant's own model, driven by the applied inputs from
+// the recorded states, predicts the plant to round-off along the known schedule, and the frozen-ρ
+// prediction does so at constant ρ; a model with a 10 % output-gain error does not.
+TEST(ClosedLoop, PredictionErrorAlongLoopIsZeroForTheExactModel) {
+  std::mt19937_64 rng(test::testSeed() + 3);
+  TwoPointPlant plant = makePlant(rng);
+  auto sc = scenario(200, true, rng);
+  const StateEstimator identity = [](double, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     Eigen::Ref<Eigen::VectorXd> z) { z = x; };
+  const auto opt = options(QpBackend::own);
+  PredictionOptions po = opt.prediction;
+  po.horizon = 11;  // N_c + 1: the N_c-th output needs the input after it
+  for (bool known : {true, false}) {
+    if (!known) sc.rho.setConstant(41.0);
+    MpcController mpc(plant.m, opt);
+    ClosedLoopOptions clo;
+    clo.known_schedule = known;
+    clo.record_states = true;
+    const auto res = runClosedLoop(plant, mpc, identity, sc, opt, clo);
+    Predictor exact(plant.m, po);
+    const auto pe = predictionErrorAlongLoop(exact, res, sc.rho, {0}, 10, 3, known);
+    EXPECT_EQ(pe.starts, (200 - 11 - 1) / 3 + 1);
+    const double scale = res.y.row(0).cwiseAbs().maxCoeff();
+    // 10 steps of O(1) products: 1e-9 relative to the output range is far above round-off.
+    EXPECT_LT(pe.final_rms(0), 1e-9 * scale) << (known ? "known schedule" : "frozen");
+    EXPECT_LT(pe.horizon_rms(0), 1e-9 * scale);
+    LpvModel off = plant.m;
+    for (auto& p : off.points) p.H *= 0.9;
+    Predictor wrong(off, po);
+    const auto pw = predictionErrorAlongLoop(wrong, res, sc.rho, {0}, 10, 3, known);
+    EXPECT_GT(pw.final_rms(0), 1e-3 * scale);
+    Predictor short_model(plant.m, opt.prediction);  // horizon 10 < 10 + 1
+    EXPECT_THROW(predictionErrorAlongLoop(short_model, res, sc.rho, {0}, 10, 3, known), InputError);
+  }
+}
+
+// Offset-free tracking: with a 20 % output-gain error in the prediction model and no input weight,
+// the loop without a disturbance state settles with an offset; with the output-disturbance state it
+// settles on the reference (the offset-free property of Muske & Badgwell 2002).
+TEST(ClosedLoop, DisturbanceStateRemovesTheSteadyStateOffset) {
+  std::mt19937_64 rng(test::testSeed() + 4);
+  TwoPointPlant plant = makePlant(rng);
+  auto sc = scenario(600, false, rng);
+  sc.rho.setConstant(35.0);
+  LpvModel model = plant.m;
+  for (auto& p : model.points) p.H *= 0.8;
+  const StateEstimator identity = [](double, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     Eigen::Ref<Eigen::VectorXd> z) { z = x; };
+  auto opt = options(QpBackend::own);
+  opt.weights = MpcWeights::scalar({0}, 1300.0, 0.0, 0.1, 1, 1);
+  opt.u_min = Eigen::VectorXd::Constant(1, -1e3);
+  opt.u_max = Eigen::VectorXd::Constant(1, 1e3);
+  double offset[2];
+  for (int with : {0, 1}) {
+    MpcController mpc(model, opt);
+    ClosedLoopOptions clo;
+    clo.disturbance_gain = with ? 0.2 : 0.0;
+    const auto res = runClosedLoop(plant, mpc, identity, sc, opt, clo);
+    offset[with] = std::abs(res.y(0, 600) - sc.reference(0, 600));
+    // At rest the prediction with d̂ meets the plant output: d̂ has absorbed the model's gain error.
+    if (with) {
+      EXPECT_NEAR(res.predicted(0, 600), res.y(0, 600), 1e-8);
+    }
+  }
+  EXPECT_GT(offset[0], 1e-2) << "the gain error must leave an offset without the disturbance state";
+  EXPECT_LT(offset[1], 1e-8) << "offset-free with the disturbance state";
+  ClosedLoopOptions bad;
+  bad.disturbance_gain = 1.5;
+  EXPECT_THROW(bad.validate(), OptionError);
 }
 
 }  // namespace

@@ -156,6 +156,31 @@ TEST(Prediction, TrimTailAndBlockStructure) {
       test::matricesNearAbs(T.block(0, 2 * nu, ny, nu), Eigen::MatrixXd::Zero(ny, nu), 0.0, "causality"));
 }
 
+// freeze() builds Θ from the Markov blocks of the one frozen model (block Toeplitz) and keeps it when
+// ρ repeats; schedule() runs the general recursion. With a constant schedule both must agree, also
+// after freezing at another ρ in between (the cached Θ is not stale) and over a long horizon.
+TEST(Prediction, FrozenToeplitzThetaEqualsConstantSchedule) {
+  std::mt19937_64 rng(test::testSeed() + 4);
+  const LpvModel model = randomModel(rng, 6, 3, 2);
+  for (TailInput tail : {TailInput::hold, TailInput::trim}) {
+    PredictionOptions opt;
+    opt.horizon = 40;
+    opt.controlled = {2, 0};
+    opt.tail = tail;
+    Predictor frozen(model, opt), sched(model, opt);
+    frozen.freeze(41.0);
+    frozen.freeze(27.0);
+    frozen.freeze(27.0);  // cached
+    sched.schedule(Eigen::MatrixXd::Constant(1, opt.horizon + 1, 27.0));
+    // 40 products of O(1) matrices with spectral radius 0.9: the same 1e-12 relative bound.
+    EXPECT_TRUE(test::matricesNear(frozen.theta(), sched.theta(), kExact, "frozen Θ vs constant schedule"));
+    EXPECT_TRUE(test::matricesNear(frozen.ybar(), sched.ybar(), kExact, "ȳ"));
+    frozen.freeze(41.0);
+    sched.schedule(Eigen::MatrixXd::Constant(1, opt.horizon + 1, 41.0));
+    EXPECT_TRUE(test::matricesNear(frozen.theta(), sched.theta(), kExact, "after re-freezing"));
+  }
+}
+
 TEST(Prediction, RejectsBadOptions) {
   std::mt19937_64 rng(test::testSeed() + 3);
   const LpvModel model = randomModel(rng);

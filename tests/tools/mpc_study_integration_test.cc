@@ -1,8 +1,10 @@
 // `snaprom mpc --study` (seed 003 Fig. 9) and `snaprom mpc --model BANK.h5` through the CLI on a
 // small wing (coarse lattice, 3 grid speeds, short runs): the report files exist, the CSV of the
 // J_CL table holds the same cells as the Markdown table, the normalisation entry is exactly 1 and
-// every ratio is J_CL / J_CL(reference) recomputed from the JSON, orders above the data's rank are
-// skipped and listed, the input bounds hold, bad options exit 2.
+// every ratio is J_CL / J_CL(reference) recomputed from the JSON, J_CL is the mean over the turbulence
+// seeds and the factor's spread is max − min of the per-seed factors, every case has a verdict, the
+// seed-003 tuning runs beside the default, orders above the data's rank are skipped and listed, the
+// input bounds hold, bad options exit 2.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -66,8 +68,8 @@ TEST(MpcStudyCli, WritesTheFig9ReportNormalisedByBmd) {
   const auto r = test::runCli("-q --json mpc --study --generator-config '" + generatorConfig(tmp).string() +
                               "' --orders 4,6,200 --duration 1.2 -o '" + rep.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f : {"report.md", "report.html", "jcl_ratio.csv", "jcl_details.csv", "step_times.csv",
-                        "jcl_ratio_lift.svg", "jcl_ratio_bending.svg", "history_lift.svg",
+  for (const char* f : {"report.md", "report.html", "jcl_ratio.csv", "jcl_vs_exact.csv", "jcl_details.csv",
+                        "step_times.csv", "jcl_ratio_lift.svg", "jcl_ratio_bending.svg", "history_lift.svg",
                         "history_bending.svg", "study.json"})
     EXPECT_TRUE(std::filesystem::exists(rep / f)) << f;
 
@@ -75,6 +77,15 @@ TEST(MpcStudyCli, WritesTheFig9ReportNormalisedByBmd) {
   EXPECT_EQ(j, nlohmann::json::parse(test::readText(rep / "study.json")));
   // BMD 40 is not available: the highest BMD order fitted is the reference (named in the report).
   for (const char* c : {"lift", "bending"}) EXPECT_EQ(j["reference"][c], "bmd 6") << c;
+  EXPECT_EQ(j["preset"], "default");
+  EXPECT_EQ(j["seeds"].size(), 3u);
+  for (const char* c : {"lift", "bending"}) {
+    EXPECT_TRUE(j["verdict"][c]["exact_lowest"].is_boolean()) << c;
+    EXPECT_EQ(j["exact"][c]["J_CL_seeds"].size(), 3u);
+    EXPECT_EQ(j["seed_preset"]["exact"][c]["J_CL_seeds"].size(), 1u) << "seed tuning: first seed only";
+  }
+  EXPECT_EQ(j["seed_preset"]["tuning"]["horizon"], 10);
+  EXPECT_EQ(j["seed_preset"]["entries"].size(), j["entries"].size());
   int references = 0, entries = 0;
   for (const auto& e : j["entries"]) {
     ++entries;
@@ -82,6 +93,23 @@ TEST(MpcStudyCli, WritesTheFig9ReportNormalisedByBmd) {
     const double J = e["J_CL"], Jref = j["reference_J"][c], Jex = j["exact"][c]["J_CL"];
     EXPECT_DOUBLE_EQ(e["ratio"].get<double>(), J / Jref);
     EXPECT_DOUBLE_EQ(e["factor_vs_exact"].get<double>(), J / Jex);
+    const auto& Js = e["J_CL_seeds"];
+    const auto& Jxs = j["exact"][c]["J_CL_seeds"];
+    ASSERT_EQ(Js.size(), 3u);
+    double mean = 0.0, lo = 1e300, hi = -1e300;
+    for (std::size_t i = 0; i < 3; ++i) {
+      mean += Js[i].get<double>() / 3.0;
+      const double f = Js[i].get<double>() / Jxs[i].get<double>();
+      EXPECT_DOUBLE_EQ(e["factor_seeds"][i].get<double>(), f);
+      lo = std::min(lo, f);
+      hi = std::max(hi, f);
+    }
+    EXPECT_NEAR(J, mean, 1e-12 * mean);
+    EXPECT_NEAR(e["factor_spread"].get<double>(), hi - lo, 1e-12);
+    EXPECT_GE(e["bound_fraction"].get<double>(), 0.0);
+    EXPECT_LE(e["bound_fraction"].get<double>(), 1.0);
+    EXPECT_GT(e["prediction_error"]["starts"].get<int>(), 0);
+    EXPECT_GE(e["prediction_error"]["final_rms"].get<double>(), 0.0);
     EXPECT_EQ(e["max_bound_violation"].get<double>(), 0.0) << "|F_s| <= 3 violated";
     if (e["method"] == "bmd" && e["order"] == 6) {
       ++references;
@@ -112,6 +140,8 @@ TEST(MpcStudyCli, WritesTheFig9ReportNormalisedByBmd) {
   ASSERT_LT(col, static_cast<long>(header.size()));
   EXPECT_EQ(table[2][col], "1.000");
   EXPECT_NE(md.find("n_z = 200: not fitted"), std::string::npos);
+  EXPECT_NE(md.find("Why this default"), std::string::npos);
+  EXPECT_NE(md.find("seed-003 tuning"), std::string::npos);
 }
 
 TEST(MpcStudyCli, BankModelInTheClosedLoop) {
@@ -152,6 +182,12 @@ TEST(MpcStudyCli, BadOptionsExitTwo) {
   r = test::runCli("mpc --case lift -o '" + (tmp / "s").string() + "'");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("--model"), std::string::npos) << r.err;
+  r = test::runCli("mpc --study --seeds 1,x -o '" + (tmp / "s").string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("seeds"), std::string::npos) << r.err;
+  r = test::runCli("mpc --study --input-weight 0 --rate-weight 0 -o '" + (tmp / "s").string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("singular"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -1,9 +1,11 @@
 // `snaprom mpc --study` on the standard plant set generated in-process (REF wing, n_x = 565, 16
-// speeds), BMD at n_z = 14 and 40, both cases, with the exact-operator MPC. As the reduced model
-// converges to the plant's operators, the MPC it drives converges to the exact-operator MPC: at
-// n_z = 40 (HSVs decayed by orders of magnitude, one-step prediction error a few 1e-3 of the output
-// unit) J_CL must agree with the exact-operator J_CL to 2 % in both cases (measured 0.02 % lift,
-// 0.2 % bending), and the normalisation entry (BMD 40) is exactly 1. Minutes on a loaded machine.
+// speeds), BMD at n_z = 8, 14 and 40, both cases, three turbulence seeds, with the exact-operator MPC
+// and the seed-003 tuning beside the default. Checks:
+//  * the seed preset reproduces the published-tuning figures of issue 21 (exact-operator J_CL 45 288
+//    lift, 4.16e6 bending; BMD 8 lift 0.62 × exact) and its bending limit cycle is detected;
+//  * with the default preset there is no limit cycle (input on the bound in < 5 % of the steps), the
+//    bending verdict is "exact lowest", and BMD's factor to the exact operators approaches 1 as n_z
+//    grows: |f − 1| at 40 within 1 % (measured 0.02 % lift, 0.01 % bending) and no larger than at 8.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,22 +16,34 @@
 namespace snaprom {
 namespace {
 
-TEST(MpcStudySlow, BmdConvergesToTheExactOperatorMpc) {
+TEST(MpcStudySlow, DefaultRanksBmdTowardsTheExactOperatorsAndSeedPresetReproduces) {
   if (test::cliPath().empty()) GTEST_SKIP() << "snaprom CLI not built";
   test::TempDir tmp;
-  const auto r = test::runCli("-q --json mpc --study --methods bmd --orders 14,40 -o '" +
+  const auto r = test::runCli("-q --json mpc --study --methods bmd --orders 8,14,40 -o '" +
                               (tmp / "study").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
-  int n40 = 0;
-  for (const auto& e : j["entries"]) {
-    EXPECT_EQ(e["max_bound_violation"].get<double>(), 0.0);
-    if (e["order"] != 40) continue;
-    ++n40;
-    EXPECT_EQ(e["ratio"].get<double>(), 1.0);
-    EXPECT_NEAR(e["factor_vs_exact"].get<double>(), 1.0, 0.02) << e["case"];
+  const auto& sp = j["seed_preset"];
+  // Issue 21's table (seed tuning, seed 1): 5 and 3 significant digits as published.
+  EXPECT_NEAR(sp["exact"]["lift"]["J_CL"].get<double>(), 45288.0, 0.5);
+  EXPECT_NEAR(sp["exact"]["bending"]["J_CL"].get<double>(), 4.16e6, 0.005e6);
+  EXPECT_TRUE(sp["exact"]["bending"]["limit_cycle"].get<bool>());
+  for (const auto& e : sp["entries"])
+    if (e["case"] == "lift" && e["order"] == 8) EXPECT_NEAR(e["factor_vs_exact"].get<double>(), 0.62, 0.005);
+  for (const char* c : {"lift", "bending"}) {
+    EXPECT_LT(j["exact"][c]["bound_fraction"].get<double>(), 0.05) << c;
+    EXPECT_FALSE(j["exact"][c]["limit_cycle"].get<bool>()) << c;
+    double f8 = 0.0, f40 = 0.0;
+    for (const auto& e : j["entries"]) {
+      EXPECT_EQ(e["max_bound_violation"].get<double>(), 0.0);
+      if (e["case"] != c) continue;
+      if (e["order"] == 8) f8 = e["factor_vs_exact"];
+      if (e["order"] == 40) f40 = e["factor_vs_exact"];
+    }
+    EXPECT_NEAR(f40, 1.0, 0.01) << c;
+    EXPECT_LE(std::abs(f40 - 1.0), std::abs(f8 - 1.0)) << c;
   }
-  EXPECT_EQ(n40, 2);
+  EXPECT_TRUE(j["verdict"]["bending"]["exact_lowest"].get<bool>()) << j["verdict"].dump();
 }
 
 }  // namespace
