@@ -29,7 +29,9 @@ TEST(MpcStudySlow, DefaultRanksBmdTowardsTheExactOperatorsAndSeedPresetReproduce
   EXPECT_NEAR(sp["exact"]["bending"]["J_CL"].get<double>(), 4.16e6, 0.005e6);
   EXPECT_TRUE(sp["exact"]["bending"]["limit_cycle"].get<bool>());
   for (const auto& e : sp["entries"])
-    if (e["case"] == "lift" && e["order"] == 8) EXPECT_NEAR(e["factor_vs_exact"].get<double>(), 0.62, 0.005);
+    if (e["case"] == "lift" && e["order"] == 8) {
+      EXPECT_NEAR(e["factor_vs_exact"].get<double>(), 0.62, 0.005);
+    }
   for (const char* c : {"lift", "bending"}) {
     EXPECT_LT(j["exact"][c]["bound_fraction"].get<double>(), 0.05) << c;
     EXPECT_FALSE(j["exact"][c]["limit_cycle"].get<bool>()) << c;
