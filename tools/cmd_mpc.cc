@@ -1,10 +1,10 @@
 // `snaprom mpc --model M.h5 --case {lift,bending} -o OUT_DIR`: closed-loop MPC with the full-order
-// built-in wing (seed 003 Sec. 4.4, SPEC §9); the scenario is documented in tools/mpc_scenario.h and
+// built-in wing (seed 003 Sec. 4.4, SPEC §9); the scenario is documented in studies/mpc_scenario.h and
 // written to <case>_summary.json. M.h5 is an LPV model (IOROM, BMD: seed 003 eq. (20)) or an aDMDc /
 // DMDc bank (parallel members, interpolated outputs: mpc/bank_prediction.h).
 // Writes OUT_DIR/<case>.csv, <case>.h5, <case>.svg (tracked output), <case>_input.svg and
 // <case>_summary.json; prints J_CL and the factor J_CL(model) / J_CL(exact).
-// `snaprom mpc --study [--dataset D.h5] -o OUT_DIR`: the Fig. 9 study (tools/mpc_study.h) on the
+// `snaprom mpc --study [--dataset D.h5] -o OUT_DIR`: the Fig. 9 study (studies/mpc_study.h) on the
 // given dataset or on the standard plant set generated in-process; report folder as `compare`.
 #include <chrono>
 #include <cmath>
@@ -23,13 +23,13 @@
 #include "io/h5.h"
 #include "lpv/model_file.h"
 #include "model_bank.h"
-#include "mpc_scenario.h"
-#include "mpc_study.h"
 #include "report/report_writer.h"
 #include "report/svg_plot.h"
 #include "solvers/dataset_generator.h"
 #include "stage_progress.h"
 #include "studies/compare.h"
+#include "studies/mpc_scenario.h"
+#include "studies/mpc_study.h"
 
 namespace snaprom::cli {
 namespace {
@@ -37,11 +37,15 @@ namespace {
 struct Args {
   std::string model, output, plant_config;
   MpcScenarioOptions scenario;
-  bool no_exact = false;
+  // Tuning overrides as parsed (moved into scenario's optionals when given).
+  int horizon = 0;
+  double output_weight = 0.0, input_weight = 0.0, rate_weight = 0.0, disturbance_gain = 0.0;
+  bool no_exact = false, seeds_given = false, known_schedule = false;
+  std::string disturbance = "";
   // --study
   bool study = false;
   std::string dataset, generator_config, methods = "admdc,iorom,bmd", orders = "6,8,10,14,20,30,40",
-                                         cases = "lift,bending";
+                                         cases = "lift,bending", seeds = "1,2,3";
 };
 
 nlohmann::json readJsonFile(const std::string& path) {
@@ -105,9 +109,9 @@ int runSingle(const Args& a, Context& ctx) {
   const MpcCase c = makeMpcCase(a.scenario, plant);
   ctx.info("closed loop with " + method + " (n_z = " + std::to_string(nz) +
            (bank ? ", bank of " + std::to_string(b.members.size()) + " members" : "") + ")");
-  double est_ms = 0.0;
+  MpcRunExtras extras;
   const ClosedLoopResult res =
-      bank ? runBankLoop(plant, b, c, &est_ms) : runLpvLoop(plant, model, c, &est_ms);
+      bank ? runBankLoop(plant, b, c, &extras) : runLpvLoop(plant, model, c, &extras);
   ClosedLoopResult ref;
   if (!a.no_exact) {
     ctx.info("closed loop with the exact operators (n_z = " + std::to_string(plant.nx()) + ")");
@@ -178,20 +182,23 @@ int runSingle(const Args& a, Context& ctx) {
     writeSvgFile(base + "_input.svg", report::linePlot(up, po));
   }
   nlohmann::json j = loopJson(res);
-  j.update({{"case", cn},
-            {"model", a.model},
-            {"method", method},
-            {"order", nz},
-            {"bank_members", bank ? static_cast<int>(b.members.size()) : 0},
-            {"median_estimator_ms", est_ms},
-            {"input_scale_rad_per_unit", s_F},
-            {"output_scale", c.amp},
-            {"J_CL_note", "normalised output (÷ output_scale) and input (÷ input_scale) units"},
-            {"backend", a.scenario.backend},
-            {"horizon", a.scenario.horizon},
-            {"known_schedule", a.scenario.known_schedule},
-            {"weights",
-             {{"N", c.N_weight}, {"M", a.scenario.input_weight}, {"M_delta", a.scenario.rate_weight}}}});
+  j.update(
+      {{"case", cn},
+       {"model", a.model},
+       {"method", method},
+       {"order", nz},
+       {"bank_members", bank ? static_cast<int>(b.members.size()) : 0},
+       {"median_estimator_ms", extras.estimate_ms},
+       {"input_scale_rad_per_unit", s_F},
+       {"output_scale", c.amp},
+       {"J_CL_note", "normalised output (÷ output_scale) and input (÷ input_scale) units"},
+       {"backend", a.scenario.backend},
+       {"preset", a.scenario.preset},
+       {"horizon", c.tuning.horizon},
+       {"known_schedule", c.tuning.known_schedule},
+       {"disturbance_preview", c.tuning.disturbance_preview},
+       {"disturbance_gain", c.tuning.disturbance_gain},
+       {"weights", {{"N", c.N_weight}, {"M", c.tuning.input_weight}, {"M_delta", c.tuning.rate_weight}}}});
   if (!a.no_exact) {
     j["J_CL_exact"] = ref.J_CL;
     j["factor_vs_exact"] = res.J_CL / ref.J_CL;
@@ -227,6 +234,17 @@ int runStudy(const Args& a, Context& ctx) {
   o.orders = parseOrderSpec(a.orders);
   o.cases = splitList(a.cases);
   o.scenario = a.scenario;
+  o.seeds.clear();
+  for (const auto& sd : splitList(a.seeds)) {
+    try {
+      std::size_t used = 0;
+      o.seeds.push_back(std::stoul(sd, &used));
+      if (used != sd.size()) throw std::invalid_argument(sd);
+    } catch (const std::exception&) {
+      throw OptionError("seeds", sd, "expected comma-separated non-negative integers");
+    }
+  }
+  if (o.scenario.preset == "seed" && !a.seeds_given) o.seeds = {a.scenario.seed};  // one run, as published
   o.exact = !a.no_exact;
   o.validate();
   const std::filesystem::path out(a.output);
@@ -280,31 +298,9 @@ int runStudy(const Args& a, Context& ctx) {
   reportProgress(stages.stage("report"), "writing", 0, 1);
   report::Report rep = mpcStudyReport(r);
   rep.write(out);
-  nlohmann::json j;
-  j["dataset"] = r.dataset;
-  j["reference"] = r.reference;
-  j["reference_J"] = r.reference_J;
-  j["skipped"] = r.skipped;
-  j["fit_seconds"] = r.fit_seconds;
-  nlohmann::json ex = nlohmann::json::object();
-  for (const auto& [cn, x] : r.exact) ex[cn] = loopJson(x);
-  j["exact"] = ex;
-  nlohmann::json es = nlohmann::json::array();
-  for (const auto& e : r.entries) {
-    nlohmann::json je = loopJson(e.loop);
-    je.update({{"case", e.case_name},
-               {"method", e.method},
-               {"order", e.order},
-               {"ratio", e.ratio},
-               {"factor_vs_exact", e.factor_exact},
-               {"median_estimator_ms", e.estimate_ms}});
-    es.push_back(je);
-  }
-  j["entries"] = es;
-  nlohmann::json tm = nlohmann::json::object();
-  for (const auto& [k, v] : r.timings) tm[k] = v;
+  nlohmann::json j = mpcStudyJson(r);
+  nlohmann::json& tm = j["seconds"];
   tm["total"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  j["seconds"] = tm;
   j["report"] = (out / "report.html").string();
   report::writeFileAtomic(out / "study.json", j.dump(2) + "\n");
   stages.done();
@@ -323,9 +319,16 @@ int runStudy(const Args& a, Context& ctx) {
     std::cout << cn << ": normalised by " << (r.reference.count(cn) ? r.reference.at(cn) : "-");
     if (r.exact.count(cn) && r.best(cn))
       std::cout << "; best " << r.best(cn)->method << " " << r.best(cn)->order
-                << " J_CL / J_CL(exact) = " << r.best(cn)->factor_exact;
+                << " J_CL / J_CL(exact) = " << r.best(cn)->factor_exact << " (seed spread "
+                << r.best(cn)->factor_spread << ")";
     if (const auto* b = r.find(cn, "bmd", 14); b && r.exact.count(cn))
       std::cout << "; bmd 14 J_CL / J_CL(exact) = " << b->factor_exact;
+    if (r.exact.count(cn))
+      std::cout << "; exact: input on the bound in " << 100.0 * r.exact.at(cn).bound_fraction
+                << " % of steps";
+    if (const auto v = r.verdict.find(cn); v != r.verdict.end())
+      std::cout << (v->second.exact_lowest ? "; exact-operator MPC lowest J_CL"
+                                           : "; WARNING exact-operator MPC not lowest: " + v->second.cause);
     std::cout << "\n";
   }
   for (const auto& s : r.skipped) std::cout << "skipped: " << s << "\n";
@@ -343,20 +346,28 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("-o,--output", a->output, "output folder (study: the report folder)")->required();
   sub.add_option("--backend", a->scenario.backend, "QP solver: own (default) or ceres")
       ->check(CLI::IsMember({"own", "ceres"}));
-  sub.add_option("--horizon", a->scenario.horizon, "N_c (seed 003: 10)");
+  sub.add_option("--preset", a->scenario.preset,
+                 "MPC tuning: default (well-posed on the built-in wing) or seed (seed 003: N_c = 10, M = 10)")
+      ->check(CLI::IsMember({"default", "seed"}));
+  auto* horizon = sub.add_option("--horizon", a->horizon, "N_c (default preset 100, seed 003: 10)");
   sub.add_option("--duration", a->scenario.duration, "scenario length in s (default 6)");
   sub.add_option("--turbulence-sigma", a->scenario.turbulence_sigma,
                  "Dryden RMS gust velocity in m/s (default 0.1)");
-  sub.add_option("--seed", a->scenario.seed, "turbulence seed")->check(CLI::NonNegativeNumber);
+  sub.add_option("--seed", a->scenario.seed, "turbulence seed")->check(kNonNegative);
   sub.add_option("--plant-config", a->plant_config, "wing configuration JSON (default: REF)");
   sub.add_flag("--no-exact", a->no_exact, "skip the reference MPC with the plant's exact operators");
-  sub.add_flag("--known-schedule", a->scenario.known_schedule,
-               "predict along the known speed schedule (default: frozen ρ)");
-  sub.add_option("--output-weight", a->scenario.output_weight,
-                 "N on the normalised tracked output (default: seed 003, lift 1300, bending 13000)");
-  sub.add_option("--input-weight", a->scenario.input_weight, "M on the normalised input (default 10)");
-  sub.add_option("--rate-weight", a->scenario.rate_weight,
-                 "MΔ on the normalised input increments (default 0.1)");
+  auto* known = sub.add_flag("--known-schedule", a->known_schedule,
+                             "predict along the known speed schedule (default: frozen ρ)");
+  auto* output_weight =
+      sub.add_option("--output-weight", a->output_weight,
+                     "N on the normalised tracked output (both presets: lift 1300, bending 13000)");
+  auto* input_weight = sub.add_option("--input-weight", a->input_weight,
+                                      "M on the normalised input (default preset 0, seed 10)");
+  auto* rate_weight = sub.add_option("--rate-weight", a->rate_weight,
+                                     "MΔ on the normalised input increments (default preset 100, seed 0.1)");
+  auto* disturbance_gain =
+      sub.add_option("--disturbance-gain", a->disturbance_gain,
+                     "gain of the output-disturbance state, 0: off (default preset 0.1, seed 0)");
   sub.add_flag("--study", a->study,
                "the Fig. 9 study: fit every method at every order, both cases, J_CL normalised by BMD 40");
   sub.add_option("--dataset", a->dataset, "study: dataset of the wing (default: generate the standard set)");
@@ -365,7 +376,22 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("--methods", a->methods, "study: comma-separated methods (default admdc,iorom,bmd)");
   sub.add_option("--orders", a->orders, "study: model orders (default 6,8,10,14,20,30,40)");
   sub.add_option("--cases", a->cases, "study: comma-separated cases (default lift,bending)");
-  return [a, &ctx]() {
+  sub.add_option(
+         "--disturbance", a->disturbance,
+         "what the controller knows of gust + turbulence over the horizon: preview or hold (last value)")
+      ->check(CLI::IsMember({"preview", "hold"}));
+  auto* seeds =
+      sub.add_option("--seeds", a->seeds,
+                     "study: comma-separated turbulence seeds (default 1,2,3; preset seed: --seed only)");
+  return [a, &ctx, horizon, output_weight, input_weight, rate_weight, disturbance_gain, seeds, known]() {
+    if (known->count()) a->scenario.known_schedule = true;
+    a->seeds_given = seeds->count() > 0;
+    if (horizon->count()) a->scenario.horizon = a->horizon;
+    if (output_weight->count()) a->scenario.output_weight = a->output_weight;
+    if (input_weight->count()) a->scenario.input_weight = a->input_weight;
+    if (rate_weight->count()) a->scenario.rate_weight = a->rate_weight;
+    if (disturbance_gain->count()) a->scenario.disturbance_gain = a->disturbance_gain;
+    if (!a->disturbance.empty()) a->scenario.disturbance_preview = a->disturbance == "preview";
     a->scenario.validate();
     checkOutputFolder(a->output);
     checkMpcSize(a->scenario.horizon, a->scenario.duration, 0.0, 0, 1, 0);
