@@ -146,16 +146,16 @@ Runner setup(CLI::App& sub, Context& ctx) {
       "modal: point id whose Π_r defines V_0 (seed 000 eq. 31, Remark 1; default: the middle point)");
   sub.add_flag("--residualize", a->residualize, "modal: residualize the truncated subsets (eq. 32)");
   sub.add_option("--delta", a->delta, "align: AGSSD error bound δ (0 = keep every grid point)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   sub.add_option("--modes", a->modes, "align: keep the N modes of largest composite modal cost (0 = all)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   sub.add_option("--distance", a->distance, "align: h2 or hinf (σ-shifted)")
       ->check(CLI::IsMember({"h2", "hinf"}));
   sub.add_option(
          "--h2-band", a->h2_band,
          "align: AGSSD H2 distances over |ω| ≤ W rad/s including D (finite when D varies over the grid; "
          "0 = full-band H2 of the strictly proper parts)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   sub.add_option("--sigma", a->sigma, "align: σ of the shifted norms (negative = automatic)");
   sub.add_option("--disturbance-inputs", a->disturbance_inputs,
                  "align: CMCA disturbance input 𝒟 of seed 001 eq. (16) = these columns of B (0-based, comma "
