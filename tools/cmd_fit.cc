@@ -43,20 +43,6 @@ struct Args {
   int truncation = 0, truncation_offset = 10;
 };
 
-// Bytes the in-memory fit needs beyond the process's RSS: readDataset holds every run (all
-// signals), RomData the X0 and X1 of the training runs, the stacked SVD a copy of X0 and its U.
-std::size_t inMemoryBytes(const DatasetReader& r, RunRole role) {
-  std::size_t all = 0, train = 0;
-  const std::size_t per = static_cast<std::size_t>(r.info().nx + r.info().nu + r.info().ny);
-  for (const auto& p : r.info().points)
-    for (const auto& run : p.runs) {
-      all += static_cast<std::size_t>(run.samples) * per;
-      if (run.role == role)
-        train += static_cast<std::size_t>(run.samples) * static_cast<std::size_t>(r.info().nx);
-    }
-  return 8 * (all + 4 * train);
-}
-
 std::vector<int> parseOrders(const std::string& s) {
   std::vector<int> out;
   auto bad = [&](const std::string& why) {
@@ -93,16 +79,6 @@ std::string orderPath(const std::string& out, int nz, int width) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "_nz%0*d", width, nz);
   return (p.parent_path() / (p.stem().string() + buf + p.extension().string())).string();
-}
-
-void annotate(LpvModel& m, const RomResult& r) {
-  for (std::size_t j = 0; j < m.points.size(); ++j) {
-    auto& d = m.points[j].diagnostics;
-    if (j < r.spectral_radius.size()) d.emplace("spectral_radius", r.spectral_radius[j]);
-    if (j < r.regression_residual.size()) d.emplace("regression_residual", r.regression_residual[j]);
-    if (j < r.regression_rank.size()) d.emplace("regression_rank", r.regression_rank[j]);
-    if (j < r.truncation_rank.size()) d.emplace("truncation_rank", r.truncation_rank[j]);
-  }
 }
 
 struct Row {
@@ -177,7 +153,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
     const bool can_stream = a->method == "iorom" || a->method == "bmd";
     bool stream = a->out_of_core;
     if (limit > 0 && !stream) {
-      const std::size_t need = currentRssBytes() + inMemoryBytes(reader, role);
+      const std::size_t need = currentRssBytes() + inMemoryFitBytes(reader, role);
       if (need > limit) {
         if (!can_stream)
           throw InputError("fit --method " + a->method + ": the in-memory fit needs ~" + formatBytes(need) +
@@ -321,7 +297,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       nlohmann::json oj = opts;
       oj["order"] = r.order;
       m.options_json = oj.dump();
-      annotate(m, r);
+      annotatePointDiagnostics(m, r);
       for (double v : r.regression_residual) row.residual = std::max(row.residual, v);
       for (double v : r.spectral_radius) {
         row.radius = std::max(row.radius, v);

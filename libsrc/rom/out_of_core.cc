@@ -8,6 +8,18 @@
 
 namespace snaprom {
 
+std::size_t inMemoryFitBytes(const DatasetReader& r, RunRole role) {
+  std::size_t all = 0, train = 0;
+  const std::size_t per = static_cast<std::size_t>(r.info().nx + r.info().nu + r.info().ny);
+  for (const auto& p : r.info().points)
+    for (const auto& run : p.runs) {
+      all += static_cast<std::size_t>(run.samples) * per;
+      if (run.role == role)
+        train += static_cast<std::size_t>(run.samples) * static_cast<std::size_t>(r.info().nx);
+    }
+  return 8 * (all + 4 * train);
+}
+
 void OutOfCoreOptions::validate() const {
   if (chunk_columns < 0)
     throw OptionError("chunk_columns", std::to_string(chunk_columns), "must be >= 0 (0: from memory_limit)");

@@ -68,6 +68,11 @@ struct OutOfCoreReport {
 Eigen::Index chooseChunkColumns(const OutOfCoreOptions& options, Eigen::Index nx, std::size_t planned_bytes,
                                 std::size_t baseline_bytes, Eigen::Index total_columns);
 
+// Bytes the in-memory fit of the runs with `role` needs beyond the process's RSS: readDataset holds
+// every run (all signals), RomData the X0 and X1 of the training runs, the stacked SVD a copy of X0
+// and its U. Compared with a memory limit to decide whether to fit out of core.
+std::size_t inMemoryFitBytes(const DatasetReader& reader, RunRole role);
+
 // IOROM at every order in `orders` from one randomized SVD at the largest order. Throws InputError
 // when an order exceeds the numerical rank of the sketch, FileError for bad files.
 RomSweep fitIoromOutOfCore(const DatasetReader& reader, const IoromOptions& options,

@@ -88,6 +88,16 @@ std::string RomSweep::summary() const {
   return os.str();
 }
 
+void annotatePointDiagnostics(LpvModel& m, const RomResult& r) {
+  for (std::size_t j = 0; j < m.points.size(); ++j) {
+    auto& d = m.points[j].diagnostics;
+    if (j < r.spectral_radius.size()) d.emplace("spectral_radius", r.spectral_radius[j]);
+    if (j < r.regression_residual.size()) d.emplace("regression_residual", r.regression_residual[j]);
+    if (j < r.regression_rank.size()) d.emplace("regression_rank", r.regression_rank[j]);
+    if (j < r.truncation_rank.size()) d.emplace("truncation_rank", r.truncation_rank[j]);
+  }
+}
+
 namespace internal {
 
 std::string pointName(const RomData& data, std::size_t j) {

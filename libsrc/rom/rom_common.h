@@ -68,6 +68,11 @@ struct RomSweep {
   std::string summary() const;
 };
 
+// Copies the per-point diagnostics of a fit (spectral_radius, regression_residual, regression_rank,
+// truncation_rank) into m.points[j].diagnostics, which model files store as /points/<id> attributes.
+// Entries already present are kept.
+void annotatePointDiagnostics(LpvModel& m, const RomResult& r);
+
 namespace internal {
 
 // Regression of one point (seed 003 eq. (21)): given Z0 = ΨᵀX0, Z1 = ΨᵀX1 (n_z × n_p), returns the
