@@ -20,14 +20,7 @@ namespace {
 // system with O(1) data: 1e-12 relative is ~10⁴ ulp.
 constexpr double kTraj = 1e-12;
 
-Eigen::MatrixXd inputs(int nu, int T1, unsigned seed) {
-  std::mt19937_64 gen(seed);
-  std::normal_distribution<double> nd;
-  Eigen::MatrixXd u(nu, T1);
-  for (int k = 0; k < T1; ++k)
-    for (int i = 0; i < nu; ++i) u(i, k) = std::sin(0.07 * k * (i + 1)) + 0.3 * nd(gen);
-  return u;
-}
+using test::inputs;
 
 TEST(LpvSimulator, FrozenGridPointEqualsDirectLti) {
   const auto sys = test::makeAffineSystem(6, 2, 3, test::testSeed());

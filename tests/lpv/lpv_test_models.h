@@ -3,6 +3,7 @@
 // exactly affine in ρ (so linear and PCHIP interpolation between grid points are exact), and its
 // gridded reduced form in coordinates x = x̄(ρ) + Q z with an orthogonal Q (V = W = Q, z̄ = Qᵀ x̄).
 #include <Eigen/Dense>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -70,6 +71,16 @@ inline AffineSystem makeAffineSystem(int nx, int nu, int ny, unsigned seed, bool
   s.yb1 = rnd(ny, 1) / 10.0;
   s.Q = Eigen::HouseholderQR<Eigen::MatrixXd>(rnd(nx, nx)).householderQ();
   return s;
+}
+
+// Inputs n_u × T1: a sine per channel plus seeded Gaussian noise (O(1) amplitudes).
+inline Eigen::MatrixXd inputs(int nu, int T1, unsigned seed) {
+  std::mt19937_64 gen(seed);
+  std::normal_distribution<double> nd;
+  Eigen::MatrixXd u(nu, T1);
+  for (int k = 0; k < T1; ++k)
+    for (int i = 0; i < nu; ++i) u(i, k) = std::sin(0.07 * k * (i + 1)) + 0.3 * nd(gen);
+  return u;
 }
 
 inline LpvModel gridModel(const AffineSystem& s, const std::vector<double>& grid, bool algebraic = true) {
