@@ -30,6 +30,18 @@ OutOfCoreSvdRoute outOfCoreSvdRouteFromString(const std::string& s) {
   throw OptionError("svd-route", s, "expected automatic, exact or iterated");
 }
 
+std::size_t inMemoryFitBytes(const DatasetReader& r, RunRole role) {
+  std::size_t all = 0, train = 0;
+  const std::size_t per = static_cast<std::size_t>(r.info().nx + r.info().nu + r.info().ny);
+  for (const auto& p : r.info().points)
+    for (const auto& run : p.runs) {
+      all += static_cast<std::size_t>(run.samples) * per;
+      if (run.role == role)
+        train += static_cast<std::size_t>(run.samples) * static_cast<std::size_t>(r.info().nx);
+    }
+  return 8 * (all + 4 * train);
+}
+
 void OutOfCoreOptions::validate() const {
   if (!(svd_tolerance > 0 && svd_tolerance < 1))
     throw OptionError("svd_tolerance", std::to_string(svd_tolerance), "must be in (0, 1)");
