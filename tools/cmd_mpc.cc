@@ -105,7 +105,7 @@ int runSingle(const Args& a, Context& ctx) {
                         " inputs, the wing has n_x = " + std::to_string(plant.nx()) +
                         ", n_u = " + std::to_string(plant.nu()) +
                         (bank && rows == 0 ? " (bank stored without bases: refit without --no-basis)" : ""));
-  checkMpcSize(a.scenario.horizon, a.scenario.duration, plant.dt(), plant.nx(), plant.nu(), plant.ny());
+  checkMpcSize(a.scenario.tuning().horizon, a.scenario.duration, plant.dt(), plant.nx(), plant.nu(), plant.ny());
   const MpcCase c = makeMpcCase(a.scenario, plant);
   ctx.info("closed loop with " + method + " (n_z = " + std::to_string(nz) +
            (bank ? ", bank of " + std::to_string(b.members.size()) + " members" : "") + ")");
@@ -292,7 +292,7 @@ int runStudy(const Args& a, Context& ctx) {
   stages.next();
   reportProgress(stages.stage("wing"), "assembling the closed-loop plant", 0, 1);
   InterpolatedWing plant(wing);
-  checkMpcSize(a.scenario.horizon, a.scenario.duration, plant.dt(), plant.nx(), plant.nu(), plant.ny());
+  checkMpcSize(a.scenario.tuning().horizon, a.scenario.duration, plant.dt(), plant.nx(), plant.nu(), plant.ny());
   const MpcStudyResult r = runMpcStudy(d, plant, o, stages.stage("fits and closed loops"), name);
   stages.next();
   reportProgress(stages.stage("report"), "writing", 0, 1);
@@ -394,7 +394,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
     if (!a->disturbance.empty()) a->scenario.disturbance_preview = a->disturbance == "preview";
     a->scenario.validate();
     checkOutputFolder(a->output);
-    checkMpcSize(a->scenario.horizon, a->scenario.duration, 0.0, 0, 1, 0);
+    checkMpcSize(a->scenario.tuning().horizon, a->scenario.duration, 0.0, 0, 1, 0);
     return a->study ? runStudy(*a, ctx) : runSingle(*a, ctx);
   };
 }

@@ -37,7 +37,7 @@ def fit(dataset, method="bmd", order=10, *, orders=None, algebraic=None, gramian
     dataset: a snaprom.Dataset or a dataset file path (a path is needed for out_of_core/memory_limit).
     method: 'dmdc', 'admdc' (banks: simulated as banks, never interpolated), 'iorom', 'bmd'.
     order: n_z (library default 10; bmd 0 = from hsv_threshold; admdc 0 = Gavish-Donoho).
-    orders: a list of orders or 'A:B[:STEP]' / 'N,M,...' - returns one Model per order, sharing the
+    orders: a list of orders or 'A:B' / 'A:STEP:B' / 'N,M,...' - returns one Model per order, sharing the
         factorizations (the sweep form of `snaprom fit --orders`).
     algebraic: the L, P terms (None: on, except for dmdc).
     bmd: gramian ('automatic', 'runs', 'identified', 'model'), gramian_order (identified-model
@@ -63,19 +63,8 @@ def fit(dataset, method="bmd", order=10, *, orders=None, algebraic=None, gramian
 
 
 def _parse_orders(spec):
-    """`snaprom fit --orders` syntax: 'A:B', 'A:B:STEP' or 'N,M,...' (validated by the library)."""
-    try:
-        if ":" in spec:
-            p = [int(t) for t in spec.split(":")]
-            if len(p) not in (2, 3):
-                raise ValueError
-            step = p[2] if len(p) == 3 else 1
-            if step < 1 or p[0] < 1 or p[1] < p[0]:
-                raise OptionError(f"orders = {spec}: need 1 <= A <= B and STEP >= 1 (expected A:B, A:B:STEP or N,M,...)")
-            return list(range(p[0], p[1] + 1, step))
-        return [int(t) for t in spec.split(",")]
-    except ValueError:
-        raise OptionError(f"orders = {spec}: expected A:B, A:B:STEP or N,M,...") from None
+    """The order grammar of `snaprom fit --orders`: N, A:B, A:STEP:B (MATLAB) or lists of these."""
+    return _snaprom.parse_orders(spec)
 
 
 def reduce(dataset, method="oblique", order=0, *, epsilon=1e-6, hsv_weighting=True, input_filter=None,

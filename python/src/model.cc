@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "core/order_spec.h"
 #include "convert.h"
 #include "gramian/dataset_gramians.h"
 #include "io/dataset_file.h"
@@ -181,13 +182,15 @@ py::list fitModels(const DatasetArg& data_arg, const FitArgs& a, const ProgressB
       o.test_space_rcond = a.test_space_rcond;
       opts["hsv_weighting"] = a.hsv_weighting;
       if (stream) {
-        IdentifiedGramianOptions go;
-        go.order = a.gramian_order;
-        go.nz_hint = *std::max_element(want.begin(), want.end());
-        opts["gramian"] = "identified";
-        opts["gramian_reason"] = "out-of-core fit";
+        DatasetGramianOptions go;  // the same source rule as in memory (chooseGramianSource)
+        go.source = gramianSourceFromString(a.gramian);
+        go.identified.order = a.gramian_order;
+        go.identified.nz_hint = *std::max_element(want.begin(), want.end());
         reportProgress(prog, stage, 1, 2);
-        RomSweep s = fitBmdOutOfCore(*reader, o, go, want, ooc);
+        OutOfCoreReport rep;
+        RomSweep s = fitBmdOutOfCore(*reader, o, go, want, ooc, &rep);
+        opts["gramian"] = rep.gramian_source;
+        opts["gramian_reason"] = rep.gramian_reason;
         shared = s.warnings;
         for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
       } else {
@@ -596,6 +599,10 @@ u~_{k+1}. A bank is refused between grid points. standard_form() also returns ub
                " n_z=" + std::to_string(x.content.effectiveOrder()) +
                " n_g=" + std::to_string(x.content.lpv.grid.size()) + (x.isBank() ? " bank" : "") + ">";
       });
+
+  m.def(
+      "parse_orders", [](const std::string& spec) { return parseOrderSpec(spec); }, py::arg("spec"),
+      "The order grammar of every snaprom command: N, A:B, A:STEP:B (MATLAB) or lists of these.");
 
   m.def(
       "load_model",

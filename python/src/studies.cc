@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "core/order_spec.h"
 #include "convert.h"
 #include "io/dataset_file.h"
 #include "module_types.h"
@@ -58,7 +59,7 @@ void bindStudies(py::module_& m) {
         CompareOptions o;
         o.methods = methodsFromList(methods);
         if (py::isinstance<py::str>(orders))
-          o.orders = CompareOptions::parseOrders(orders.cast<std::string>());
+          o.orders = parseOrderSpec(orders.cast<std::string>());
         else
           o.orders = orders.cast<std::vector<int>>();
         o.studies = studies;

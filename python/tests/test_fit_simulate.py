@@ -62,7 +62,7 @@ def test_sweep_form_equals_cli_orders(workdir, dataset_path, dataset):
     for m in models:
         cli = snaprom.load_model(str(workdir / f"sweep_nz{m.order}.h5"))
         assert rel_err(m.simulate(sw["rho"], sw["u"]), cli.simulate(sw["rho"], sw["u"])) <= TOL
-    assert [m.order for m in snaprom.fit(dataset, method="bmd", orders="2:6:2")] == [2, 4, 6]
+    assert [m.order for m in snaprom.fit(dataset, method="bmd", orders="2:2:6")] == [2, 4, 6]  # MATLAB A:STEP:B
 
 
 @pytest.mark.parametrize("method", ["bmd", "admdc"])
