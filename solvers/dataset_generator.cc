@@ -351,7 +351,9 @@ DatasetGeneratorOptions DatasetGeneratorOptions::fromJson(const nlohmann::json& 
     else if (k == "mean_chord")
       o.mean_chord = get<double>(v, k);
     else if (k == "seed") {
-      if (!v.is_number_unsigned()) throw OptionError("seed", v.dump(), "must be an integer >= 0");
+      // nlohmann stores a literal 4 as unsigned but 4 assigned from int as signed: accept both, >= 0.
+      if (!v.is_number_integer() || (!v.is_number_unsigned() && v.get<std::int64_t>() < 0))
+        throw OptionError("seed", v.dump(), "must be an integer >= 0");
       o.seed = v.get<std::uint64_t>();
     } else if (k == "allow_unstable")
       o.allow_unstable = get<bool>(v, k);

@@ -91,8 +91,16 @@ void checkOutputFolder(const std::string& dir) {
     return;
   }
   if (errno == ELOOP) throw FileError(dir, "", "symlink loop (too many levels of symbolic links)");
-  if (!fs::is_directory(abs.parent_path(), ec))
-    throw FileError(dir, "", "parent folder '" + abs.parent_path().string() + "' does not exist");
+  // A new path: missing parents are created with it, but its nearest existing ancestor must be a folder.
+  fs::path p = abs.lexically_normal();
+  while (p.has_parent_path() && p != p.parent_path()) {
+    p = p.parent_path();
+    if (::stat(p.c_str(), &st) == 0) {
+      if (!S_ISDIR(st.st_mode))
+        throw FileError(dir, "", "cannot create the folder: '" + p.string() + "' is not a folder");
+      return;
+    }
+  }
 }
 
 AtomicFile::AtomicFile(std::string target, const std::vector<std::string>& inputs)

@@ -21,7 +21,7 @@ namespace snaprom {
 void checkOutputPath(const std::string& out, const std::vector<std::string>& inputs = {});
 
 // For commands that write a folder (reports, MPC results): throws FileError when `dir` is empty, exists
-// and is not a folder, or its parent folder does not exist.
+// and is not a folder, or its nearest existing ancestor is not a folder (missing parents are created).
 void checkOutputFolder(const std::string& dir);
 
 class OutputTransaction;

@@ -207,7 +207,7 @@ std::vector<Row> rows() {
       {"fit_orders_1e9",
        dataset,
        "-q fit --method iorom --orders 1:1000000000 D.h5 -o M.h5",
-       {"orders", "1:1000000000", "1000000000 orders"}},
+       {"orders", "1:1000000000", "<= 100000"}},
       {"fit_order_above_nx",
        dataset,
        "-q fit --method iorom --order 50 D.h5 -o M.h5",
