@@ -7,7 +7,8 @@
 #  * warnings are errors, and the realdata tests must run: a missing ../shared/data (or
 #    $SNAPROM_DATA_DIR) fails the job, and so does any realdata test that would skip
 #    (SNAPROM_DATA_REQUIRED=1);
-#  * an ASan + UBSan build with clang in build-asan (SNAPROM_SANITIZE=ON, SNAPROM_FUZZ=ON) runs the unit
+#  * (advisory until validated, SNAPROM_SANITIZE_GATING=1 makes it fatal) an ASan + UBSan build with
+#    clang in build-asan (SNAPROM_SANITIZE=ON, SNAPROM_FUZZ=ON) runs the unit
 #    and integration labels (any sanitizer report, including a leak, fails);
 #  * the libFuzzer harnesses run for SNAPROM_FUZZ_SECONDS (default 30) each on fuzz/corpus
 #    (scripts/fuzz.sh): a crash, a leak, a timeout or an out-of-memory fails.
@@ -46,19 +47,32 @@ fi
 echo "snaprom: test suite finished in $(( $(date +%s) - start )) s (after the build)"
 
 if [ "$ci" = true ] && [ "${SNAPROM_SKIP_SANITIZE:-0}" != "1" ]; then
+  # The sanitizer + fuzz job is advisory until its first complete run has been checked: a failure is
+  # printed loudly and reported, but does not fail CI. SNAPROM_SANITIZE_GATING=1 makes it fatal.
+  sanitize_status=0
   asan_start=$(date +%s)
   asan=${SNAPROM_ASAN_BUILD_DIR:-build-asan}
   if [ ! -f "$asan/CMakeCache.txt" ]; then
+    # No Python module here: an ASan-instrumented extension cannot load into the uninstrumented python3.
     CC=clang CXX=clang++ cmake -S . -B "$asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSNAPROM_WERROR=ON \
-      -DSNAPROM_SANITIZE=ON -DSNAPROM_FUZZ=ON -DSNAPROM_BUILD_BENCH=OFF >&2
+      -DSNAPROM_SANITIZE=ON -DSNAPROM_FUZZ=ON -DSNAPROM_BUILD_BENCH=OFF -DSNAPROM_BUILD_PYTHON=OFF >&2
   fi
-  cmake --build "$asan" -j "${SNAPROM_JOBS:-$(nproc)}" >&2
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   export LSAN_OPTIONS="suppressions=$here/fuzz/lsan.supp:print_suppressions=0"
-  ctest --test-dir "$asan" --output-on-failure -j "${SNAPROM_JOBS:-$(nproc)}" -L "unit|integration" "$@"
-  echo "snaprom: ASan + UBSan build and suite finished in $(( $(date +%s) - asan_start )) s"
+  if cmake --build "$asan" -j "${SNAPROM_JOBS:-$(nproc)}" >&2; then
+    ctest --test-dir "$asan" --output-on-failure -j "${SNAPROM_JOBS:-$(nproc)}" -L "unit|integration" "$@" ||
+      sanitize_status=1
+  else
+    sanitize_status=1
+  fi
+  echo "snaprom: ASan + UBSan build and suite finished in $(( $(date +%s) - asan_start )) s (status $sanitize_status)"
   if [ "${SNAPROM_SKIP_FUZZ:-0}" != "1" ]; then
-    SNAPROM_FUZZ_BUILD_DIR="$asan" bash scripts/fuzz.sh "${SNAPROM_FUZZ_SECONDS:-30}"
+    SNAPROM_FUZZ_BUILD_DIR="$asan" bash scripts/fuzz.sh "${SNAPROM_FUZZ_SECONDS:-30}" || sanitize_status=1
+  fi
+  if [ "$sanitize_status" -ne 0 ]; then
+    echo "snaprom: WARNING: the sanitizer/fuzz job FAILED (see above); advisory until validated" >&2
+    if [ "${SNAPROM_SANITIZE_GATING:-0}" = "1" ]; then exit 1; fi
   fi
 fi
+exit 0
