@@ -14,6 +14,7 @@
 #    (scripts/fuzz.sh): a crash, a leak, a timeout or an out-of-memory fails.
 # SNAPROM_SKIP_SANITIZE=1 / SNAPROM_SKIP_FUZZ=1 leave those jobs out.
 set -euo pipefail
+script_start=$(date +%s)
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"
 build=${SNAPROM_BUILD_DIR:-build}
@@ -60,15 +61,30 @@ if [ "$ci" = true ] && [ "${SNAPROM_SKIP_SANITIZE:-0}" != "1" ]; then
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   export LSAN_OPTIONS="suppressions=$here/fuzz/lsan.supp:print_suppressions=0"
-  if cmake --build "$asan" -j "${SNAPROM_JOBS:-$(nproc)}" >&2; then
-    ctest --test-dir "$asan" --output-on-failure -j "${SNAPROM_JOBS:-$(nproc)}" -L "unit|integration" "$@" ||
+  # CI has 90 minutes for the whole script: the advisory job gets what is left of 80 (a cold clang
+  # build takes about half an hour on the 2-core machine), then stops with a message.
+  budget=$(( ${SNAPROM_CI_MINUTES:-80} * 60 - ($(date +%s) - script_start) ))
+  if [ "$budget" -lt 600 ]; then
+    echo "snaprom: WARNING: no time left for the sanitizer job ($budget s)" >&2
+    sanitize_status=1
+  elif timeout "$budget" cmake --build "$asan" -j "${SNAPROM_JOBS:-$(nproc)}" >&2; then
+    budget=$(( ${SNAPROM_CI_MINUTES:-80} * 60 - ($(date +%s) - script_start) ))
+    if [ "$budget" -lt 60 ] ||
+       ! timeout "$budget" ctest --test-dir "$asan" --output-on-failure -j "${SNAPROM_JOBS:-$(nproc)}" \
+           -L "unit|integration" "$@"; then
       sanitize_status=1
+    fi
   else
     sanitize_status=1
   fi
   echo "snaprom: ASan + UBSan build and suite finished in $(( $(date +%s) - asan_start )) s (status $sanitize_status)"
-  if [ "${SNAPROM_SKIP_FUZZ:-0}" != "1" ]; then
-    SNAPROM_FUZZ_BUILD_DIR="$asan" bash scripts/fuzz.sh "${SNAPROM_FUZZ_SECONDS:-30}" || sanitize_status=1
+  budget=$(( ${SNAPROM_CI_MINUTES:-80} * 60 - ($(date +%s) - script_start) ))
+  if [ "${SNAPROM_SKIP_FUZZ:-0}" != "1" ] && [ "$budget" -gt 300 ]; then
+    timeout "$budget" env SNAPROM_FUZZ_BUILD_DIR="$asan" bash scripts/fuzz.sh "${SNAPROM_FUZZ_SECONDS:-30}" ||
+      sanitize_status=1
+  elif [ "${SNAPROM_SKIP_FUZZ:-0}" != "1" ]; then
+    echo "snaprom: WARNING: no time left for the fuzz job ($budget s)" >&2
+    sanitize_status=1
   fi
   if [ "$sanitize_status" -ne 0 ]; then
     echo "snaprom: WARNING: the sanitizer/fuzz job FAILED (see above); advisory until validated" >&2
