@@ -32,12 +32,7 @@ namespace {
 namespace fs = std::filesystem;
 
 Eigen::MatrixXd gauss(Eigen::Index r, Eigen::Index c, std::uint64_t seed) {
-  std::mt19937_64 g(seed);
-  std::normal_distribution<double> n;
-  Eigen::MatrixXd M(r, c);
-  for (Eigen::Index j = 0; j < c; ++j)
-    for (Eigen::Index i = 0; i < r; ++i) M(i, j) = n(g);
-  return M;
+  return test::gaussianMatrix(r, c, seed);
 }
 
 // 3 grid points V = 30, 31, 32, n_x = 4, n_u = 2, n_y = 1, 80 samples, a stable discrete model at every
