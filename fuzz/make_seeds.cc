@@ -1,4 +1,4 @@
-// Writes the small seed corpus of the fuzz harnesses (fuzz/corpus/<harness>/), all generated here by
+// Writes the small seed corpus of the fuzz harnesses (DIR/<harness>/; scripts/fuzz.sh writes them at each run), all generated here by
 // snaprom's own writers: no third-party files. Usage: fuzz_make_seeds DIR
 #include <cmath>
 #include <filesystem>

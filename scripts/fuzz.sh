@@ -3,7 +3,8 @@
 # scripts/fuzz.sh 3600). Needs a clang build with -DSNAPROM_FUZZ=ON -DSNAPROM_SANITIZE=ON (scripts/test.sh
 # makes one in build-asan; SNAPROM_FUZZ_BUILD_DIR overrides). Inputs that crash, leak, time out (> 10 s)
 # or exceed 2 GB are written to fuzz/findings/<harness>/ and fail the run. New interesting inputs go to
-# a scratch corpus, not to the committed seed corpus fuzz/corpus/<harness>/.
+# a scratch corpus. The seed corpus is written at each run by our own writers (fuzz_make_seeds), so no
+# binary files are kept in the repository.
 # Prints per harness: executions, seconds, executions per second, findings.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -14,7 +15,7 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
   CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSNAPROM_SANITIZE=ON \
     -DSNAPROM_FUZZ=ON -DSNAPROM_BUILD_BENCH=OFF >&2
 fi
-cmake --build "$build" -j "${SNAPROM_JOBS:-$(nproc)}" --target fuzz_mat fuzz_csv fuzz_npy fuzz_dataset fuzz_model >&2
+cmake --build "$build" -j "${SNAPROM_JOBS:-$(nproc)}" --target fuzz_mat fuzz_csv fuzz_npy fuzz_dataset fuzz_model fuzz_make_seeds >&2
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$here/fuzz/lsan.supp:print_suppressions=0"
@@ -25,6 +26,7 @@ seed=${SNAPROM_FUZZ_SEED:-0}
 status=0
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+"$here/$build/fuzz/fuzz_make_seeds" "$work/seeds" >&2
 # A crash, leak or out-of-memory whose first frame outside the sanitizer, libFuzzer and libc lies in
 # libhdf5 or libmatio is a bug of the system library on a corrupted file (HDF5 1.10 decoding a damaged
 # attribute message, matio sizing a buffer from a damaged tag), not of snaprom: it is kept in
@@ -49,7 +51,7 @@ for h in mat csv npy dataset model; do
     set +e
     (cd "$work" && TMPDIR="$work" "$here/$build/fuzz/fuzz_$h" -seed="$seed" -max_total_time="$left" -timeout=10 \
         -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$here/fuzz/findings/$h/" \
-        -dict="$here/fuzz/$h.dict" "$work/$h" "$here/fuzz/corpus/$h") >"$log" 2>&1
+        -dict="$here/fuzz/$h.dict" "$work/$h" "$work/seeds/$h") >"$log" 2>&1
     rc=$?
     set -e
     n=$(grep -Eo 'stat::number_of_executed_units: *[0-9]+' "$log" | grep -Eo '[0-9]+$' || echo 0)

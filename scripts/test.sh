@@ -10,7 +10,7 @@
 #  * (advisory until validated, SNAPROM_SANITIZE_GATING=1 makes it fatal) an ASan + UBSan build with
 #    clang in build-asan (SNAPROM_SANITIZE=ON, SNAPROM_FUZZ=ON) runs the unit
 #    and integration labels (any sanitizer report, including a leak, fails);
-#  * the libFuzzer harnesses run for SNAPROM_FUZZ_SECONDS (default 30) each on fuzz/corpus
+#  * the libFuzzer harnesses run for SNAPROM_FUZZ_SECONDS (default 30) each on seeds written by fuzz_make_seeds
 #    (scripts/fuzz.sh): a crash, a leak, a timeout or an out-of-memory fails.
 # SNAPROM_SKIP_SANITIZE=1 / SNAPROM_SKIP_FUZZ=1 leave those jobs out.
 set -euo pipefail
