@@ -1,5 +1,4 @@
 #pragma once
-#include <random>
 // Shared test helpers: reference-data location, named-tolerance matrix comparison that prints
 // sizes, worst index and values (STYLE.md §8), temporary folders, and running the snaprom CLI.
 #include <gtest/gtest.h>
@@ -10,18 +9,6 @@
 #include <string>
 
 namespace snaprom::test {
-
-// An r x c matrix of standard normal draws from mt19937_64(seed), filled column by column (the draw
-// order every test that uses it relies on).
-inline Eigen::MatrixXd gaussianMatrix(Eigen::Index r, Eigen::Index c, std::uint64_t seed) {
-  std::mt19937_64 g(seed);
-  std::normal_distribution<double> n;
-  Eigen::MatrixXd M(r, c);
-  for (Eigen::Index j = 0; j < c; ++j)
-    for (Eigen::Index i = 0; i < r; ++i) M(i, j) = n(g);
-  return M;
-}
-
 
 // ../shared/data (or $SNAPROM_DATA_DIR). Empty path if absent.
 std::filesystem::path dataDir();

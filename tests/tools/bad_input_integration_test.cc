@@ -13,6 +13,7 @@
 #include "io/dataset_file.h"
 #include "io/h5.h"
 #include "io/mat_file.h"
+#include "linalg/gaussian_sketch.h"
 #include "support/test_support.h"
 
 namespace snaprom {
@@ -20,8 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The library's seeded Gaussian draws (linalg/gaussian_sketch.h); the values only need to be generic.
 Eigen::MatrixXd gauss(Eigen::Index r, Eigen::Index c, std::uint64_t seed) {
-  return test::gaussianMatrix(r, c, seed);
+  return gaussianMatrix(r, c, seed);
 }
 
 Dataset sample() {

@@ -23,6 +23,7 @@
 #include "io/h5.h"
 #include "io/mat_file.h"
 #include "io/text_arrays.h"
+#include "linalg/gaussian_sketch.h"
 #include "lpv/model_file.h"
 #include "support/test_support.h"
 
@@ -31,8 +32,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The library's seeded Gaussian draws (linalg/gaussian_sketch.h); the values only need to be generic.
 Eigen::MatrixXd gauss(Eigen::Index r, Eigen::Index c, std::uint64_t seed) {
-  return test::gaussianMatrix(r, c, seed);
+  return gaussianMatrix(r, c, seed);
 }
 
 // 3 grid points V = 30, 31, 32, n_x = 4, n_u = 2, n_y = 1, 80 samples, a stable discrete model at every
