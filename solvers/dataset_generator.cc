@@ -16,7 +16,7 @@
 
 #include "core/error.h"
 #include "core/memory_budget.h"
-#include "core/serial_blas.h"
+#include "core/threading.h"
 #include "signals/chirp.h"
 #include "signals/impulse_sequence.h"
 #include "signals/prbs.h"

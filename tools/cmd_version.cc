@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "command.h"
+#include "core/threading.h"
 
 namespace snaprom::cli {
 namespace {
@@ -20,6 +21,7 @@ Runner setup(CLI::App& /*sub*/, Context& ctx) {
                       std::to_string(EIGEN_MINOR_VERSION)},
         {"hdf5", std::to_string(maj) + "." + std::to_string(min) + "." + std::to_string(rel)},
         {"openmp_max_threads", omp_get_max_threads()},
+        {"threading", threadingState().summary()},
 #ifdef EIGEN_USE_BLAS
         {"blas", "openblas"},
 #else

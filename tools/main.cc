@@ -14,6 +14,7 @@
 #include "command.h"
 #include "core/error.h"
 #include "core/temp_files.h"
+#include "core/threading.h"
 
 #ifndef SNAPROM_VERSION
 #define SNAPROM_VERSION "0.0.0"
@@ -338,7 +339,8 @@ int main(int argc, char** argv) {
                                  "keys 'json' and 'quiet' must be true or false, 'threads' an integer >= 0");
       }
     }
-    if (ctx.threads > 0) omp_set_num_threads(ctx.threads);
+    // One threading policy for the whole run (core/threading.h): OpenMP threads, BLAS on one.
+    snaprom::applyThreadingPolicy(ctx.threads);
     for (auto& [sub, run] : runners) {
       if (!sub->parsed()) continue;
       applyConfig(*sub, ctx.config, ctx.config_file);

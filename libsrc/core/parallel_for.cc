@@ -3,7 +3,7 @@
 #include <exception>
 #include <vector>
 
-#include "core/serial_blas.h"
+#include "core/threading.h"
 
 namespace snaprom {
 

@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "core/parallel_for.h"
+#include "core/threading.h"
 #include "gramian/dense_numerics.h"
 
 namespace snaprom {
@@ -180,6 +181,7 @@ bool datasetHasGramianRuns(const Dataset& dataset) {
 
 DatasetGramians gramiansForDataset(const Dataset& dataset, const std::vector<SnapshotSet>& snapshots,
                                    const DatasetGramianOptions& options) {
+  const SerialBlas serial_blas;  // the threading policy (core/threading.h)
   options.validate();
   if (snapshots.size() != dataset.points.size())
     throw InputError("gramians: " + std::to_string(snapshots.size()) + " snapshot sets for " +

@@ -5,7 +5,7 @@
 #include <Eigen/Dense>
 #include <string>
 
-#include "core/serial_blas.h"
+#include "core/threading.h"
 #include "linalg/exact_svd.h"
 #include "linalg/regression.h"
 
@@ -19,7 +19,7 @@ ExactSvdOptions bdcSvdOptions(bool want_v);
 // + bidiagonalization, dqds values; BDCSVD without LAPACKE), the same factorization to round-off.
 ExactSvdOptions leadingSvdOptions(Eigen::Index vectors, bool want_u = true, bool want_v = false);
 
-// One OpenBLAS thread for parallel per-point loops (core/serial_blas.h).
+// One OpenBLAS thread for parallel per-point loops (core/threading.h).
 using snaprom::SerialBlas;
 
 // Options of linalg's leastSquares (linalg/regression.h) with the pinv tolerance `rtol` of the

@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/parallel_for.h"
+#include "core/threading.h"
 #include "gramian/dense_numerics.h"
 
 namespace snaprom {
@@ -87,6 +88,7 @@ std::vector<std::unique_ptr<DmdcPoint>> factorAll(const RomData& data, const Dmd
 }  // namespace
 
 AdmdcSweep fitAdmdcSweep(const RomData& data, const DmdcOptions& options, const std::vector<int>& orders) {
+  const SerialBlas serial_blas;  // the threading policy (core/threading.h)
   options.validate();
   internal::checkOrders(orders);
   data.validate();
@@ -102,6 +104,7 @@ AdmdcSweep fitAdmdcSweep(const RomData& data, const DmdcOptions& options, const 
 }
 
 AdmdcFit fitAdmdc(const RomData& data, const DmdcOptions& options) {
+  const SerialBlas serial_blas;  // the threading policy (core/threading.h)
   options.validate();
   data.validate();
   Timings shared;

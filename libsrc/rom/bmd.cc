@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/parallel_for.h"
+#include "core/threading.h"
 #include "gramian/dense_numerics.h"
 
 namespace snaprom {
@@ -196,6 +197,7 @@ BmdProjection bmdProjection(const std::vector<GramianFactors>& gramians, int nz,
 
 RomSweep fitBmdSweep(const RomData& data, const std::vector<GramianFactors>& gramians,
                      const BmdOptions& options, const std::vector<int>& orders) {
+  const SerialBlas serial_blas;  // the threading policy (core/threading.h)
   options.validate();
   internal::checkOrders(orders);
   data.validate();
@@ -214,6 +216,7 @@ RomSweep fitBmdSweep(const RomData& data, const std::vector<GramianFactors>& gra
 }
 
 RomFit fitBmd(const RomData& data, const std::vector<GramianFactors>& gramians, const BmdOptions& options) {
+  const SerialBlas serial_blas;  // the threading policy (core/threading.h)
   options.validate();
   int nz = options.order;
   if (nz == 0) {

@@ -13,7 +13,7 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "core/serial_blas.h"
+#include "core/threading.h"
 #include "gramian/dense_numerics.h"
 #include "io/memory_usage.h"
 #include "io/streamed_operator.h"
@@ -195,6 +195,7 @@ long streamImpulseFactor(const DatasetReader& reader, const std::vector<const Ru
 RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
                          const DatasetGramianOptions& gramian, const std::vector<int>& orders,
                          const OutOfCoreOptions& ooc, OutOfCoreReport* report) {
+  const SerialBlas serial_blas;  // the threading policy (core/threading.h)
   options.validate();
   ooc.validate();
   gramian.validate();

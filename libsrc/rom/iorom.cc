@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/parallel_for.h"
+#include "core/threading.h"
 #include "gramian/dense_numerics.h"
 
 namespace snaprom {
@@ -159,6 +160,7 @@ RomFit fitWithBasis(const RomData& data, const IoromOptions& o, const Basis& b, 
 }  // namespace
 
 RomSweep fitIoromSweep(const RomData& data, const IoromOptions& options, const std::vector<int>& orders) {
+  const SerialBlas serial_blas;  // the threading policy (core/threading.h)
   options.validate();
   internal::checkOrders(orders);
   data.validate();
@@ -187,6 +189,7 @@ RomSweep fitIoromSweep(const RomData& data, const IoromOptions& options, const s
 }
 
 RomFit fitIorom(const RomData& data, const IoromOptions& options) {
+  const SerialBlas serial_blas;  // the threading policy (core/threading.h)
   RomSweep s = fitIoromSweep(data, options, {options.order});
   RomFit f = std::move(s.fits.front());
   f.result.timings.insert(f.result.timings.begin(), s.timings.begin(), s.timings.end());

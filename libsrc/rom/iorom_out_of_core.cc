@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "core/threading.h"
 #include "io/memory_usage.h"
 #include "io/streamed_operator.h"
 #include "rom/out_of_core.h"
@@ -54,6 +55,7 @@ RomFit ioromFromProjections(const Grid& grid, const std::vector<SnapshotSet>& se
 RomSweep fitIoromOutOfCore(const DatasetReader& reader, const IoromOptions& options,
                            const std::vector<int>& orders, const OutOfCoreOptions& ooc,
                            OutOfCoreReport* report) {
+  const SerialBlas serial_blas;  // the threading policy (core/threading.h)
   options.validate();
   ooc.validate();
   internal::checkOrders(orders);

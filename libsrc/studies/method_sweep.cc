@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/threading.h"
 #include "lpv/lpv_simulator.h"
 
 namespace snaprom {
@@ -107,6 +108,7 @@ void collect(Method method, Sweep& sweep, MethodSweep& out, Attach attach) {
 
 MethodSweep fitMethodSweep(Method method, const RomData& data, const std::vector<GramianFactors>* gramians,
                            const std::vector<int>& orders, const MethodOptions& options) {
+  const SerialBlas serial_blas;  // the threading policy (core/threading.h)
   options.validate();
   if (orders.empty()) throw OptionError("orders", "(empty)", "give at least one order");
   MethodSweep out;

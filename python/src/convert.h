@@ -14,6 +14,7 @@
 #include "core/diagnostics.h"
 #include "core/error.h"
 #include "core/progress.h"
+#include "core/threading.h"
 
 namespace snaprom::python {
 
@@ -56,11 +57,19 @@ class ProgressBridge {
   std::shared_ptr<State> state_;
 };
 
-// Runs f() with the GIL released and the bridge's exception restored afterwards.
+// Library work called from Python: without the GIL, and under the library's threading policy
+// (core/threading.h: BLAS on one thread while OpenMP runs; the host's own OpenBLAS threading, e.g.
+// NumPy's, is restored when the call returns).
+struct ComputeScope {
+  py::gil_scoped_release release;
+  SerialBlas serial;
+};
+
+// Runs f() in a ComputeScope and restores the bridge's exception afterwards.
 template <typename F>
 auto withoutGil(const ProgressBridge& bridge, F&& f) -> decltype(f()) {
   try {
-    py::gil_scoped_release release;
+    const ComputeScope compute;
     return f();
   } catch (const snaprom::Error&) {
     bridge.rethrow();  // the callback's own exception takes precedence

@@ -189,7 +189,7 @@ The dataset is validated as the file writer does (InputError naming the path and
           [](const Dataset& d, const std::string& path, int compression) {
             WriteOptions wo;
             wo.compression = compression;
-            py::gil_scoped_release release;
+            const ComputeScope compute;
             writeDataset(d, path, wo);
           },
           py::arg("path"), py::arg("compression") = 0,
@@ -264,7 +264,7 @@ The dataset is validated as the file writer does (InputError naming the path and
       "load_dataset",
       [](const std::string& path) {
         auto d = std::make_shared<Dataset>();
-        py::gil_scoped_release release;
+        const ComputeScope compute;
         *d = readDataset(path);
         return d;
       },

@@ -101,7 +101,7 @@ py::list fitModels(const DatasetArg& data_arg, const FitArgs& a, const ProgressB
   nlohmann::json opts;
   double dt = 0.0;
   {
-    py::gil_scoped_release release;
+    const ComputeScope compute;
     std::unique_ptr<DatasetReader> reader;
     bool stream = a.out_of_core;
     if (!data_arg.path.empty() && (stream || limit > 0)) {
@@ -342,7 +342,7 @@ py::object simulateModel(const Model& model, const py::object& rho, const py::ob
     bo.out_of_grid = policy;
     bo.lift_states = lift_states && b.nx() > 0;
     bo.initial_state = x0v;
-    py::gil_scoped_release release;
+    const ComputeScope compute;
     BankSimulationResult res = simulateBank(b, r, u.map, bo);
     y = std::move(res.y);
     x = std::move(res.x);
@@ -365,7 +365,7 @@ py::object simulateModel(const Model& model, const py::object& rho, const py::ob
     }
     LpvSimulationOptions so;
     so.lift_states = lift_states && mm.hasBasis();
-    py::gil_scoped_release release;
+    const ComputeScope compute;
     LpvSimulationResult res = simulate(mm, r, u.map, zs, so);
     y = std::move(res.y);
     x = std::move(res.x);
@@ -468,7 +468,7 @@ DatasetArg toDatasetArg(const py::object& obj) {
 
 std::shared_ptr<const Dataset> materialize(const DatasetArg& d, const ReadOptions& ro) {
   if (d.dataset) return d.dataset;
-  py::gil_scoped_release release;
+  const ComputeScope compute;
   return std::make_shared<Dataset>(readDataset(d.path, ro));
 }
 
@@ -582,7 +582,7 @@ u~_{k+1}. A bank is refused between grid points. standard_form() also returns ub
             if (!basis)
               for (auto& e : c.bank) e.arrays.erase("Uhat");
             {
-              py::gil_scoped_release release;
+              const ComputeScope compute;
               writeModelFile(c, path, wo);
             }
             x.file = path;
@@ -609,7 +609,7 @@ u~_{k+1}. A bank is refused between grid points. standard_form() also returns ub
       [](const std::string& path) {
         auto pm = std::make_shared<Model>();
         {
-          py::gil_scoped_release release;
+          const ComputeScope compute;
           pm->content = readModelFileContent(path);
         }
         if (!pm->content.hasLpv()) throw FileError(path, "points", "model file holds no local models");

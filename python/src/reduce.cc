@@ -63,7 +63,7 @@ void bindReduce(py::module_& m) {
             std::tie(o.input_filter_order, o.input_filter_cutoff) = pairOf(input_filter, "input_filter");
           if (!output_filter.is_none())
             std::tie(o.output_filter_order, o.output_filter_cutoff) = pairOf(output_filter, "output_filter");
-          py::gil_scoped_release release;
+          const ComputeScope compute;
           ObliqueProjectionResult r = obliqueProjection(full, grid, o);
           warnings = r.warnings;
           pm->summary_text = r.summary();
@@ -77,7 +77,7 @@ void bindReduce(py::module_& m) {
           o.residualize = residualize;
           if (!band.is_none()) std::tie(o.band_low, o.band_high) = band.cast<std::pair<double, double>>();
           for (long k : keep) o.keep.push_back(k);
-          py::gil_scoped_release release;
+          const ComputeScope compute;
           const ModalMatchingResult r = modalMatching(full, grid, o);
           warnings = r.warnings;
           LpvModel model = r.reduced;
