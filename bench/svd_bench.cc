@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/npy_writer.h"
 #include "linalg/exact_svd.h"
 #include "linalg/gaussian_sketch.h"
 #include "linalg/randomized_svd.h"
@@ -128,22 +129,6 @@ double triadGBs() {
   }
   if (a[n / 2] != 7.0) std::printf("triad check failed\n");
   return 24.0 * double(n) / best / 1e9;
-}
-
-void writeNpy(const std::filesystem::path& file, const MatrixXd& A) {
-  std::ostringstream h;
-  h << "{'descr': '<f8', 'fortran_order': True, 'shape': (" << A.rows() << ", " << A.cols() << "), }";
-  std::string header = h.str();
-  const std::size_t total = 10 + header.size() + 1;
-  header.append((64 - total % 64) % 64, ' ');
-  header.push_back('\n');
-  std::ofstream out(file, std::ios::binary);
-  out.write("\x93NUMPY\x01\x00", 8);
-  const unsigned short len = static_cast<unsigned short>(header.size());
-  out.put(char(len & 0xff));
-  out.put(char(len >> 8));
-  out << header;
-  out.write(reinterpret_cast<const char*>(A.data()), std::streamsize(sizeof(double) * A.size()));
 }
 
 bool pythonAvailable() {
@@ -270,7 +255,7 @@ int main(int argc, char** argv) {
     if (python) {
       const std::filesystem::path npy =
           tmp / ("snaprom_svd_bench_" + std::to_string(m) + "x" + std::to_string(n) + ".npy");
-      writeNpy(npy, A);
+      snaprom::bench::writeNpy(npy, A);
       py = runPython(npy, k, p, q, 1.0, repeat);  // absolute errors; divided by σ_{k+1} below
       std::filesystem::remove(npy);
       std::filesystem::remove(npy.string() + ".txt");
