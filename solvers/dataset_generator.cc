@@ -16,6 +16,7 @@
 
 #include "core/error.h"
 #include "core/memory_budget.h"
+#include "core/parallel_for.h"
 #include "core/threading.h"
 #include "signals/chirp.h"
 #include "signals/impulse_sequence.h"
@@ -432,22 +433,17 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
   // Plants at the grid speeds (assembly in parallel), stability check.
   std::vector<std::unique_ptr<FrozenPlant>> plants(static_cast<std::size_t>(ng));
   res.points.resize(static_cast<std::size_t>(ng));
-  std::vector<std::string> errors(static_cast<std::size_t>(ng));
-#pragma omp parallel for schedule(dynamic)
-  for (int j = 0; j < ng; ++j) {
+  // core/parallel_for.h carries exceptions out of the OpenMP region with their types: a plant that
+  // cannot be built at a speed is an option error naming it, a numerical failure stays numerical.
+  parallelFor(static_cast<std::size_t>(ng), [&](std::size_t j) {
     try {
-      plants[static_cast<std::size_t>(j)] = makePlant(opt, speeds[static_cast<std::size_t>(j)]);
-      res.points[static_cast<std::size_t>(j)].speed = speeds[static_cast<std::size_t>(j)];
-      res.points[static_cast<std::size_t>(j)].spectral_radius =
-          plants[static_cast<std::size_t>(j)]->spectralRadius();
-    } catch (const std::exception& e) {
-      errors[static_cast<std::size_t>(j)] = e.what();
+      plants[j] = makePlant(opt, speeds[j]);
+    } catch (const InputError& e) {
+      throw OptionError("speeds[" + std::to_string(j) + "]", num(speeds[j]), e.what());
     }
-  }
-  for (int j = 0; j < ng; ++j)
-    if (!errors[static_cast<std::size_t>(j)].empty())
-      throw OptionError("speeds[" + std::to_string(j) + "]", num(speeds[static_cast<std::size_t>(j)]),
-                        errors[static_cast<std::size_t>(j)]);
+    res.points[j].speed = speeds[j];
+    res.points[j].spectral_radius = plants[j]->spectralRadius();
+  });
   res.timings.emplace_back("assembly",
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   for (int j = 0; j < ng; ++j) {
@@ -474,9 +470,9 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
   const Eigen::Index nx = plants[0]->nx();
   const int ntrain = opt.samples + 1, ngram = opt.gramian_samples + 1;
   const auto t1 = std::chrono::steady_clock::now();
-#pragma omp parallel for schedule(dynamic)
-  for (int j = 0; j < ng; ++j) {
-    try {
+  parallelFor(static_cast<std::size_t>(ng), [&](std::size_t jj) {
+    const int j = static_cast<int>(jj);
+    {
       const FrozenPlant& p = *plants[static_cast<std::size_t>(j)];
       const double V = speeds[static_cast<std::size_t>(j)];
       const std::uint64_t sj = opt.seed * 1000003u + static_cast<std::uint64_t>(j);
@@ -611,12 +607,8 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
       g.attributes["spectral_radius"] = num(diag.spectral_radius);
       g.attributes["impulse_decay"] = num(diag.impulse_decay);
       for (auto& [k, v] : p.pointInfo()) g.attributes[k] = num(v);
-    } catch (const std::exception& e) {
-      errors[static_cast<std::size_t>(j)] = e.what();
     }
-  }
-  for (auto& e : errors)
-    if (!e.empty()) throw NumericalError("plant generate: " + e);
+  });
   res.timings.emplace_back("point runs",
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
   reportProgress(progress, "points", static_cast<std::size_t>(ng), static_cast<std::size_t>(ng));
@@ -638,10 +630,9 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
     const int T = static_cast<int>(std::lround(opt.sweep_duration / dt));
     const double fr = signals::reducedFrequency(vlo, cbar);  // authors' code: f_r at the lowest speed
     std::vector<Trajectory> sw(opt.sweep_signals.size());
-    std::vector<std::string> serr(sw.size());
-#pragma omp parallel for schedule(dynamic)
-    for (int s = 0; s < static_cast<int>(sw.size()); ++s) {
-      try {
+    parallelFor(sw.size(), [&](std::size_t si) {
+      const int s = static_cast<int>(si);
+      {
         const std::string& kind = opt.sweep_signals[static_cast<std::size_t>(s)];
         const Eigen::MatrixXd U = kind == "sine"    ? seedSine(amp, fr, T + 1, dt)
                                   : kind == "chirp" ? seedChirp(amp, fr, T + 1, dt)
@@ -679,12 +670,8 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
             t.x.col(k + 1) = (1.0 - w) * xa + w * xb;
           }
         }
-      } catch (const std::exception& e) {
-        serr[static_cast<std::size_t>(s)] = e.what();
       }
-    }
-    for (auto& e : serr)
-      if (!e.empty()) throw NumericalError("plant generate, sweeps: " + e);
+    });
     d.sweeps = std::move(sw);
     res.timings.emplace_back("sweeps",
                              std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count());
@@ -728,12 +715,10 @@ void addLinearModels(Dataset& d, const Progress& progress) {
   }
   const int n = static_cast<int>(d.points.size());
   const SerialBlas serial_blas;  // as above
-  std::vector<std::string> errors(static_cast<std::size_t>(n));
   std::size_t done = 0;
-#pragma omp parallel for schedule(dynamic)
-  for (int j = 0; j < n; ++j) {
-    GridPoint& g = d.points[static_cast<std::size_t>(j)];
-    try {
+  parallelFor(static_cast<std::size_t>(n), [&](std::size_t j) {
+    GridPoint& g = d.points[j];
+    {
       if (g.rho.size() != 1)
         throw InputError("points/" + g.id + ": rho has " + std::to_string(g.rho.size()) +
                          " entries, expected 1 (V)");
@@ -750,14 +735,10 @@ void addLinearModels(Dataset& d, const Progress& progress) {
       lm.D = m.D;
       lm.P = m.P;
       g.model = std::move(lm);
-    } catch (const std::exception& e) {
-      errors[static_cast<std::size_t>(j)] = e.what();
     }
 #pragma omp critical
     reportProgress(progress, "operators", ++done, static_cast<std::size_t>(n));
-  }
-  for (auto& e : errors)
-    if (!e.empty()) throw InputError(e);
+  });
 }
 
 }  // namespace snaprom
