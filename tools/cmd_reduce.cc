@@ -31,6 +31,7 @@
 #include "mor/oblique_projection.h"
 #include "mor/rate_stability.h"
 #include "reduce_report.h"
+#include "stage_progress.h"
 #include "rom/rom_common.h"
 
 namespace snaprom::cli {
@@ -192,6 +193,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
     if (!a->report.empty())
       checkReduceReportOptions(a->report, a->wmin, a->wmax);  // before any file is written
     ctx.info("reading " + a->input);
+    // One bar over the long phases: the oblique Gramians and the report's frequency sweeps.
+    StageProgress stages(ctx.progress(), "reduce",
+                         std::max<std::size_t>(1, (a->method == "oblique") + !a->report.empty()));
     ReadOptions ro;
     ro.sweeps = false;
     ro.states = false;
@@ -244,8 +248,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
       } else {
         info["gramian"] = "lyapunov";
       }
-      const ObliqueProjectionResult r =
-          obliqueProjection(full, grid, o, a->gramian != "lyapunov" ? &given : nullptr);
+      const ObliqueProjectionResult r = obliqueProjection(
+          full, grid, o, a->gramian != "lyapunov" ? &given : nullptr, stages.stage("Gramians"));
+      stages.next();
       for (const auto& w : r.warnings) ctx.warn(w.message);
       model = r.reduced;
       summary = r.summary();
@@ -454,7 +459,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
         std::stringstream ss(a->bode_points);
         for (std::string t; std::getline(ss, t, ',');) ri.bode_points.push_back(t);
       }
+      ri.progress = stages.stage("report");
       const nlohmann::json rj = writeReduceReport(ri, a->report);
+      stages.done();
       for (const auto& [k, v] : rj.items()) info[k] = v;
       ctx.info("report written to " + a->report);
     }

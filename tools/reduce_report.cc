@@ -55,7 +55,7 @@ nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesys
     throw OptionError("wmin", std::to_string(in.wmin),
                       "need 0 < wmin < wmax = " + std::to_string(wmax) + (dt > 0 ? " (capped at π/dt)" : ""));
   const Eigen::VectorXd w = logspace(in.wmin, wmax, in.frequencies);
-  const ReductionCheck chk = checkReduction(in.full, in.grid, in.model, w);
+  const ReductionCheck chk = checkReduction(in.full, in.grid, in.model, w, in.progress);
   const bool oneD = in.grid.dimension() == 1;
   auto rho = [&](std::size_t k) { return oneD ? in.grid.value(static_cast<Eigen::Index>(k)) : double(k); };
   const std::string rhoName = oneD ? in.grid.parameterNames().at(0) : "grid point index";
@@ -95,15 +95,12 @@ nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesys
     bodes << "omega";
     for (const auto& id : in.ids) bodes << ",full_" << id << ",reduced_" << id;
     bodes << "\n";
-    std::vector<FrequencyResponse> ff, fr;
-    for (std::size_t k = 0; k < ng; ++k) {
-      ff.emplace_back(in.full[k]);
-      fr.emplace_back(fromLocalModel(in.model.points[k], in.model.dt));
-    }
+    // The responses of the ν-gap check, evaluated once.
     for (Eigen::Index q = 0; q < w.size(); ++q) {
       bodes << w(q);
+      const std::size_t qq = static_cast<std::size_t>(q);
       for (std::size_t k = 0; k < ng; ++k)
-        bodes << "," << ff[k].sigmaMax(w(q)) << "," << fr[k].sigmaMax(w(q));
+        bodes << "," << sigmaMax(chk.response_full[k][qq]) << "," << sigmaMax(chk.response_reduced[k][qq]);
       bodes << "\n";
     }
     report::writeFileAtomic(dir / "poles.csv", poles.str());
@@ -330,7 +327,6 @@ nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesys
   }
   rep.heading("Frequency response at chosen points");
   for (std::size_t k : chosen) {
-    const FrequencyResponse ff(in.full[k]), fr(fromLocalModel(in.model.points[k], in.model.dt));
     Series a, b, e;
     a.label = "full";
     b.label = "reduced";
@@ -338,10 +334,11 @@ nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesys
     e.label = "σ_max(G − G_r)";
     e.color = "#009E73";
     for (Eigen::Index q = 0; q < w.size(); ++q) {
-      const Eigen::MatrixXcd gf = ff.at(w(q)), gr = fr.at(w(q));
+      const Eigen::MatrixXcd& gf = chk.response_full[k][static_cast<std::size_t>(q)];
+      const Eigen::MatrixXcd& gr = chk.response_reduced[k][static_cast<std::size_t>(q)];
       for (Series* s : {&a, &b, &e}) s->x.push_back(w(q));
-      a.y.push_back(ff.sigmaMax(w(q)));
-      b.y.push_back(fr.sigmaMax(w(q)));
+      a.y.push_back(sigmaMax(gf));
+      b.y.push_back(sigmaMax(gr));
       e.y.push_back(Eigen::JacobiSVD<Eigen::MatrixXcd>(gf - gr).singularValues()(0));
     }
     PlotOptions o;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/grid.h"
+#include "core/progress.h"
 #include "lpv/lpv_model.h"
 #include "mor/rate_stability.h"
 #include "mor/state_space.h"
@@ -30,6 +31,7 @@ struct ReduceReportInput {
   Eigen::Index frequencies = 200;
   std::vector<std::string> bode_points;            // ids; empty: first, middle and last point
   const RateStabilityResult* stability = nullptr;  // seed 002 Sec. III-C test of the reduced model
+  Progress progress;                               // the frequency sweeps (mor/reduction_check.h)
 };
 
 // Writes the report into `dir` and returns its headline figures (max ν-gap at grid points and

@@ -159,6 +159,11 @@ MatrixXd solveQuasiTriangular(Kind kind, const MatrixXd& T, const MatrixXd& C, c
   return Y;
 }
 
+// Bartels–Stewart on a given real Schur form A = U T Uᵀ (the residual is checked against A itself).
+LyapunovResult solveOnSchur(Kind kind, const Eigen::Ref<const MatrixXd>& A, const MatrixXd& T,
+                            const MatrixXd& U, const Eigen::Ref<const MatrixXd>& Q,
+                            const LyapunovOptions& options, LyapunovResult res);
+
 LyapunovResult solve(Kind kind, const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const MatrixXd>& Q,
                      const LyapunovOptions& options) {
   options.validate();
@@ -181,6 +186,36 @@ LyapunovResult solve(Kind kind, const Eigen::Ref<const MatrixXd>& A, const Eigen
     T = schur.matrixT();
     U = schur.matrixU();
   }
+  return solveOnSchur(kind, A, T, U, Q, options, std::move(res));
+}
+
+LyapunovResult solveGivenSchur(Kind kind, const RealSchurForm& schur, const Eigen::Ref<const MatrixXd>& A,
+                               const Eigen::Ref<const MatrixXd>& Q, bool transposed,
+                               const LyapunovOptions& options) {
+  options.validate();
+  checkInputs(kind, A, Q);
+  const Index n = A.rows();
+  if (schur.T.rows() != n || schur.T.cols() != n || schur.U.rows() != n || schur.U.cols() != n)
+    throw InputError(std::string(name(kind)) + ": the Schur form is " + std::to_string(schur.T.rows()) + " x " +
+                     std::to_string(schur.T.cols()) + " for A of size " + std::to_string(n));
+  LyapunovResult res;
+  if (n == 0) {
+    res.X.resize(0, 0);
+    return res;
+  }
+  if (!transposed) return solveOnSchur(kind, A, schur.T, schur.U, Q, options, std::move(res));
+  // Aᵀ = U Tᵀ Uᵀ = (U J)(J Tᵀ J)(U J)ᵀ with J the flip: J Tᵀ J is quasi-upper-triangular again.
+  const MatrixXd Tf = schur.T.transpose().reverse();
+  const MatrixXd Uf = schur.U.rowwise().reverse();
+  const MatrixXd At = A.transpose();
+  return solveOnSchur(kind, At, Tf, Uf, Q, options, std::move(res));
+}
+
+LyapunovResult solveOnSchur(Kind kind, const Eigen::Ref<const MatrixXd>& A, const MatrixXd& T,
+                            const MatrixXd& U, const Eigen::Ref<const MatrixXd>& Q,
+                            const LyapunovOptions& options, LyapunovResult res) {
+  const Index n = A.rows();
+  const std::string who = name(kind);
   const Blocks blk = schurBlocks(T);
   const std::vector<std::complex<double>> ev = blockEigenvalues(T, blk);
 
@@ -305,6 +340,44 @@ LyapunovResult solveDiscreteLyapunov(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                      const Eigen::Ref<const Eigen::MatrixXd>& Q,
                                      const LyapunovOptions& options) {
   return internal::solve(internal::Kind::kDiscrete, A, Q, options);
+}
+
+RealSchurForm realSchurForm(const Eigen::Ref<const Eigen::MatrixXd>& A) {
+  if (A.rows() != A.cols())
+    throw InputError("realSchurForm: A must be square, got " + std::to_string(A.rows()) + " x " +
+                     std::to_string(A.cols()));
+  if (!A.allFinite()) throw InputError("realSchurForm: A has a NaN or Inf entry");
+  RealSchurForm s;
+  if (A.rows() == 0) {
+    s.T.resize(0, 0);
+    s.U.resize(0, 0);
+    return s;
+  }
+  Eigen::RealSchur<Eigen::MatrixXd> schur(A, true);
+  if (schur.info() != Eigen::Success)
+    throw NumericalError("realSchurForm: the real Schur decomposition of A (n = " + std::to_string(A.rows()) +
+                         ") did not converge");
+  s.T = schur.matrixT();
+  s.U = schur.matrixU();
+  return s;
+}
+
+Eigen::VectorXcd RealSchurForm::eigenvalues() const {
+  const auto ev = internal::blockEigenvalues(T, internal::schurBlocks(T));
+  Eigen::VectorXcd v(static_cast<Eigen::Index>(ev.size()));
+  for (std::size_t i = 0; i < ev.size(); ++i) v(static_cast<Eigen::Index>(i)) = ev[i];
+  return v;
+}
+
+LyapunovResult solveContinuousLyapunov(const RealSchurForm& schur, const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                       const Eigen::Ref<const Eigen::MatrixXd>& Q, bool transposed,
+                                       const LyapunovOptions& options) {
+  return internal::solveGivenSchur(internal::Kind::kContinuous, schur, A, Q, transposed, options);
+}
+LyapunovResult solveDiscreteLyapunov(const RealSchurForm& schur, const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& Q, bool transposed,
+                                     const LyapunovOptions& options) {
+  return internal::solveGivenSchur(internal::Kind::kDiscrete, schur, A, Q, transposed, options);
 }
 
 PsdFactorResult psdFactorDetailed(const Eigen::Ref<const Eigen::MatrixXd>& X, double rel_tol) {

@@ -58,6 +58,28 @@ LyapunovResult solveDiscreteLyapunov(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                      const Eigen::Ref<const Eigen::MatrixXd>& Q,
                                      const LyapunovOptions& options);
 
+// A real Schur form A = U T Uᵀ (U orthogonal, T quasi-upper-triangular) computed once and shared by
+// several equations with the same A, e.g. the controllability and observability Gramians of one model.
+struct RealSchurForm {
+  Eigen::MatrixXd T, U;
+  // Eigenvalues of A from the diagonal blocks of T, in the order of the blocks.
+  Eigen::VectorXcd eigenvalues() const;
+};
+// Throws InputError for a non-square or non-finite A, NumericalError when the QR algorithm fails.
+RealSchurForm realSchurForm(const Eigen::Ref<const Eigen::MatrixXd>& A);
+
+// The same equations on a given Schur form of A (A itself is used for the checks and the residual):
+//   transposed = false:  A X + X Aᵀ + Q = 0,  A X Aᵀ − X + Q = 0
+//   transposed = true:   Aᵀ X + X A + Q = 0,  Aᵀ X A − X + Q = 0  (observability forms)
+// The transposed forms use Aᵀ = (U J)(J Tᵀ J)(U J)ᵀ with J the flip (J Tᵀ J is quasi-upper-triangular),
+// so no second Schur form is needed. Same errors as above; InputError when the sizes disagree.
+LyapunovResult solveContinuousLyapunov(const RealSchurForm& schur, const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                       const Eigen::Ref<const Eigen::MatrixXd>& Q, bool transposed,
+                                       const LyapunovOptions& options);
+LyapunovResult solveDiscreteLyapunov(const RealSchurForm& schur, const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& Q, bool transposed,
+                                     const LyapunovOptions& options);
+
 struct PsdFactorResult {
   Eigen::MatrixXd L;            // n × r, columns ordered by decreasing eigenvalue, X ≈ L Lᵀ
   Eigen::VectorXd eigenvalues;  // all eigenvalues of (X + Xᵀ)/2, decreasing

@@ -245,12 +245,26 @@ NuGapResult nuGapPerFrequency(const StateSpace& p1, const StateSpace& p2,
                               const Eigen::Ref<const Eigen::VectorXd>& omega) {
   if (p1.nu() != p2.nu() || p1.ny() != p2.ny() || p1.dt != p2.dt)
     throw InputError("ν-gap: systems differ in n_u, n_y or dt");
-  FrequencyResponse f1(p1), f2(p2);
+  const FrequencyResponse f1(p1), f2(p2);
+  return nuGapPerFrequency(f1.at(omega), f2.at(omega), omega);
+}
+
+NuGapResult nuGapPerFrequency(const std::vector<Eigen::MatrixXcd>& p1, const std::vector<Eigen::MatrixXcd>& p2,
+                              const Eigen::Ref<const Eigen::VectorXd>& omega) {
+  const std::size_t nw = static_cast<std::size_t>(omega.size());
+  if (p1.size() != nw || p2.size() != nw)
+    throw InputError("ν-gap: " + std::to_string(p1.size()) + " and " + std::to_string(p2.size()) +
+                     " responses for " + std::to_string(nw) + " frequencies");
   NuGapResult r;
   r.omega = omega;
   r.kappa.resize(omega.size());
   for (Eigen::Index k = 0; k < omega.size(); ++k) {
-    r.kappa(k) = chordalDistance(f1.at(omega(k)), f2.at(omega(k)));
+    const auto& a = p1[static_cast<std::size_t>(k)];
+    const auto& b = p2[static_cast<std::size_t>(k)];
+    if (a.rows() != b.rows() || a.cols() != b.cols())
+      throw InputError("ν-gap: responses of " + std::to_string(a.rows()) + " x " + std::to_string(a.cols()) +
+                       " and " + std::to_string(b.rows()) + " x " + std::to_string(b.cols()));
+    r.kappa(k) = chordalDistance(a, b);
     if (r.kappa(k) > r.max) {
       r.max = r.kappa(k);
       r.argmax = omega(k);

@@ -10,6 +10,7 @@
 //  * the pointwise ν-gap (chordal distance) per frequency (seed 000 eq. 33). The winding-number
 //    condition of Vinnicombe's ν-gap is not checked: the result is the chordal distance only.
 #include <Eigen/Dense>
+#include <vector>
 #include <string>
 
 #include "core/diagnostics.h"
@@ -52,6 +53,10 @@ struct NuGapResult {
   double max = 0, argmax = 0;  // largest κ and its frequency
 };
 NuGapResult nuGapPerFrequency(const StateSpace& p1, const StateSpace& p2,
+                              const Eigen::Ref<const Eigen::VectorXd>& omega);
+// The same from responses already evaluated at omega (FrequencyResponse::at), one matrix per frequency.
+// Throws InputError when the counts or sizes disagree.
+NuGapResult nuGapPerFrequency(const std::vector<Eigen::MatrixXcd>& p1, const std::vector<Eigen::MatrixXcd>& p2,
                               const Eigen::Ref<const Eigen::VectorXd>& omega);
 double chordalDistance(const Eigen::Ref<const Eigen::MatrixXcd>& P1,
                        const Eigen::Ref<const Eigen::MatrixXcd>& P2);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <sstream>
 
 #include "core/error.h"
@@ -59,6 +60,8 @@ struct PointFactors {
   Eigen::MatrixXd Ubasis;  // n_x × n_u,k: unstable right invariant subspace (orthonormal)
   Eigen::MatrixXd Uleft;   // n_x × n_u,k: rows of T⁻¹ for the unstable part, transposed
   double residual = 0;
+  Eigen::VectorXcd poles;  // eigenvalues of A when the shared Schur form was used, else empty
+  bool has_poles = false;
   Warnings warnings;
 };
 
@@ -66,8 +69,40 @@ double lyapResidual(const LyapunovResult& r) {
   return r.relative_residual;
 }
 
+// Unweighted Gramians of a model without unstable or marginal modes: one Schur form of A serves the
+// stability test, both Stein/Lyapunov equations (the observability one through the flipped form, see
+// linalg/lyapunov.h) and the pole report. Returns false (and leaves f alone) when A has modes outside
+// the stable region of opt.split, which go through stableSplit.
+bool stableGramianFactors(const StateSpace& g, const ObliqueProjectionOptions& opt, PointFactors& f) {
+  const Eigen::Index n = g.nx();
+  const RealSchurForm sf = realSchurForm(g.A);
+  const Eigen::VectorXcd ev = sf.eigenvalues();
+  // The stable-mode rule of stableSplit (mor/stable_split.cc).
+  for (Eigen::Index i = 0; i < ev.size(); ++i)
+    if (!(g.continuous() ? ev(i).real() < -opt.split.margin : std::abs(ev(i)) < 1.0 - opt.split.margin))
+      return false;
+  LyapunovOptions lo;
+  const bool cont = g.continuous();
+  const Eigen::MatrixXd Qc = g.B * g.B.transpose(), Qo = g.C.transpose() * g.C;
+  const LyapunovResult rc = cont ? solveContinuousLyapunov(sf, g.A, Qc, false, lo)
+                                 : solveDiscreteLyapunov(sf, g.A, Qc, false, lo);
+  const LyapunovResult ro = cont ? solveContinuousLyapunov(sf, g.A, Qo, true, lo)
+                                 : solveDiscreteLyapunov(sf, g.A, Qo, true, lo);
+  f.residual = std::max(lyapResidual(rc), lyapResidual(ro));
+  for (const auto& w : rc.warnings) f.warnings.push_back(w);
+  for (const auto& w : ro.warnings) f.warnings.push_back(w);
+  f.Lc = psdFactor(rc.X);
+  f.Lo = psdFactor(ro.X);
+  f.Ubasis.resize(n, 0);
+  f.Uleft.resize(n, 0);
+  f.poles = ev;
+  f.has_poles = true;
+  return true;
+}
+
 PointFactors gramianFactors(const StateSpace& g, const ObliqueProjectionOptions& opt) {
   PointFactors f;
+  if (opt.input_filter_order == 0 && opt.output_filter_order == 0 && stableGramianFactors(g, opt, f)) return f;
   const StableSplitResult sp = stableSplit(g, opt.split);
   for (const auto& w : sp.warnings) f.warnings.push_back(w);
   const Eigen::Index n = g.nx(), ns = sp.n_stable;
@@ -123,7 +158,7 @@ PointFactors gramianFactors(const StateSpace& g, const ObliqueProjectionOptions&
 
 ObliqueProjectionResult obliqueProjection(const std::vector<StateSpace>& points0, const Grid& grid,
                                           const ObliqueProjectionOptions& opt,
-                                          const ObliqueGramianFactors* given) {
+                                          const ObliqueGramianFactors* given, const Progress& progress) {
   opt.validate();
   ObliqueProjectionResult res;
   const std::size_t ng = points0.size();
@@ -163,6 +198,9 @@ ObliqueProjectionResult obliqueProjection(const std::vector<StateSpace>& points0
     ScopedTimer t(res.timings, "gramians");
     // Exceptions (InputError, NumericalError of the Lyapunov solvers) leave the OpenMP region through
     // core/parallel_for.h with their types.
+    std::mutex m;
+    std::size_t done = 0;
+    reportProgress(progress, "Gramians", 0, ng);
     parallelFor(ng, [&](std::size_t k) {
       if (given) {
         F[k].Lc = given->Lc[k];
@@ -172,6 +210,8 @@ ObliqueProjectionResult obliqueProjection(const std::vector<StateSpace>& points0
       } else {
         F[k] = gramianFactors(pts[k], opt);
       }
+      std::lock_guard<std::mutex> lock(m);
+      reportProgress(progress, "Gramians", ++done, ng);
     });
   }
   std::vector<Eigen::MatrixXd> Uk(ng);
@@ -327,12 +367,11 @@ ObliqueProjectionResult obliqueProjection(const std::vector<StateSpace>& points0
       lm.hsv = res.points[k].hsv;
       // Frozen-point stability report (seed 002 Sec. III-C).
       auto& rep = res.points[k];
-      auto measure = [&](const Eigen::MatrixXd& A, Eigen::Index& unstable) {
-        Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+      auto measure = [&](const Eigen::VectorXcd& ev, Eigen::Index& unstable) {
         double m = cont ? -INFINITY : 0.0;
         unstable = 0;
-        for (Eigen::Index i = 0; i < A.rows(); ++i) {
-          const auto l = es.eigenvalues()(i);
+        for (Eigen::Index i = 0; i < ev.size(); ++i) {
+          const auto l = ev(i);
           const double v = cont ? l.real() : std::abs(l);
           m = std::max(m, v);
           if (cont ? v >= -opt.stability_margin : v >= 1.0 - opt.stability_margin) ++unstable;
@@ -340,8 +379,12 @@ ObliqueProjectionResult obliqueProjection(const std::vector<StateSpace>& points0
         return m;
       };
       Eigen::Index dummy = 0;
-      rep.max_real_reduced = measure(lm.F, rep.n_unstable_reduced);
-      rep.max_real_full = measure(pts[k].A, dummy);
+      auto eigenvalues = [](const Eigen::MatrixXd& A) {
+        Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+        return Eigen::VectorXcd(es.eigenvalues());
+      };
+      rep.max_real_reduced = measure(eigenvalues(lm.F), rep.n_unstable_reduced);
+      rep.max_real_full = measure(F[k].has_poles ? F[k].poles : eigenvalues(pts[k].A), dummy);
       if (rep.n_unstable_reduced > rep.n_unstable_full)
         res.warnings.push_back({"unstable_reduced", "point " + std::to_string(k) + ": reduced model has " +
                                                         std::to_string(rep.n_unstable_reduced) +

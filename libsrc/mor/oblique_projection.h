@@ -19,6 +19,7 @@
 
 #include "core/diagnostics.h"
 #include "core/grid.h"
+#include "core/progress.h"
 #include "lpv/lpv_model.h"
 #include "mor/stable_split.h"
 #include "mor/state_space.h"
@@ -81,9 +82,11 @@ struct ObliqueProjectionResult {
 };
 
 // `points` in grid order, same sizes and dt (0 = continuous). Throws InputError for bad sizes/options.
+// Progress reports ("Gramians", done, n_g) count the points whose Gramian factors are done.
 ObliqueProjectionResult obliqueProjection(const std::vector<StateSpace>& points, const Grid& grid,
                                           const ObliqueProjectionOptions& options = {},
-                                          const ObliqueGramianFactors* factors = nullptr);
+                                          const ObliqueGramianFactors* factors = nullptr,
+                                          const Progress& progress = {});
 
 // Square-root balanced truncation of one LTI system (the one-point case), convenience wrapper.
 ObliqueProjectionResult balancedTruncation(const StateSpace& g, const ObliqueProjectionOptions& options = {});

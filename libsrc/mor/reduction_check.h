@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/grid.h"
+#include "core/progress.h"
 #include "lpv/lpv_model.h"
 #include "mor/state_space.h"
 
@@ -22,10 +23,14 @@ struct ReductionCheck {
   Eigen::VectorXd max_nu_gap_grid, max_nu_gap_mid;  // max over ω
   Eigen::VectorXd entry_jump;                       // per step: max |Δ[F G; H D]| / max |[F G; H D]|
   std::vector<Eigen::VectorXcd> poles_full, poles_reduced;  // per grid point
+  // Per grid point, per ω: the frequency responses the grid ν-gap was computed from (for Bode plots).
+  std::vector<std::vector<Eigen::MatrixXcd>> response_full, response_reduced;
   std::string summary() const;
 };
 
+// The grid points and midpoints run in parallel (core/parallel_for.h; results independent of the
+// thread count); progress reports ("reduction check", done, total) count finished models.
 ReductionCheck checkReduction(const std::vector<StateSpace>& full, const Grid& grid, const LpvModel& reduced,
-                              const Eigen::Ref<const Eigen::VectorXd>& omega);
+                              const Eigen::Ref<const Eigen::VectorXd>& omega, const Progress& progress = {});
 
 }  // namespace snaprom

@@ -134,13 +134,20 @@ FrequencyResponse::FrequencyResponse(const StateSpace& g) : D_(g.D), dt_(g.dt) {
 
 Eigen::MatrixXcd FrequencyResponse::atPoint(std::complex<double> s) const {
   using C = std::complex<double>;
-  const Eigen::Index n = H_.rows(), m = Bt_.cols();
+  const Eigen::Index n = H_.rows();
   Eigen::MatrixXcd G = D_.cast<C>();
   if (n == 0) return G;
-  // (sI − H) X = B̃ by Gaussian elimination with partial pivoting on the Hessenberg structure.
-  Eigen::MatrixXcd M = -H_.cast<C>();
-  M.diagonal().array() += s;
-  Eigen::MatrixXcd X = Bt_.cast<C>();
+  // (sI − H) X = B̃ by Gaussian elimination with partial pivoting on the Hessenberg structure. Row-major
+  // storage: every update below runs along a contiguous row. Only the Hessenberg part of M is set
+  // and read.
+  using RowMatrix = Eigen::Matrix<C, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMatrix M(n, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Index j0 = i > 0 ? i - 1 : 0;
+    M.row(i).segment(j0, n - j0) = -H_.row(i).segment(j0, n - j0).cast<C>();
+    M(i, i) += s;
+  }
+  RowMatrix X = Bt_.cast<C>();
   for (Eigen::Index k = 0; k + 1 < n; ++k) {
     if (std::abs(M(k + 1, k)) > std::abs(M(k, k))) {
       M.row(k).segment(k, n - k).swap(M.row(k + 1).segment(k, n - k));
@@ -158,7 +165,6 @@ Eigen::MatrixXcd FrequencyResponse::atPoint(std::complex<double> s) const {
                            ", " + std::to_string(s.imag()) + ")");
     X.row(k) /= M(k, k);
   }
-  (void)m;
   G.noalias() += Ct_.cast<C>() * X;
   return G;
 }
@@ -168,12 +174,22 @@ Eigen::MatrixXcd FrequencyResponse::at(double omega) const {
   return atPoint(std::polar(1.0, omega * dt_));
 }
 
-double FrequencyResponse::sigmaMax(double omega) const {
-  const Eigen::MatrixXcd G = at(omega);
+std::vector<Eigen::MatrixXcd> FrequencyResponse::at(const Eigen::Ref<const Eigen::VectorXd>& omega) const {
+  std::vector<Eigen::MatrixXcd> g;
+  g.reserve(static_cast<std::size_t>(omega.size()));
+  for (Eigen::Index q = 0; q < omega.size(); ++q) g.push_back(at(omega(q)));
+  return g;
+}
+
+double sigmaMax(const Eigen::Ref<const Eigen::MatrixXcd>& G) {
   if (G.size() == 0) return 0.0;
   if (G.rows() == 1 || G.cols() == 1) return G.norm();
   Eigen::JacobiSVD<Eigen::MatrixXcd> svd(G);
   return svd.singularValues()(0);
+}
+
+double FrequencyResponse::sigmaMax(double omega) const {
+  return snaprom::sigmaMax(at(omega));
 }
 
 BodeData bode(const StateSpace& g, const Eigen::Ref<const Eigen::VectorXd>& omega) {

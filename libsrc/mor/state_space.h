@@ -56,13 +56,20 @@ class FrequencyResponse {
   Eigen::MatrixXcd atPoint(std::complex<double> s) const;
   // G at angular frequency ω [rad/s] (continuous: s = jω; discrete: z = e^{jω dt}).
   Eigen::MatrixXcd at(double omega) const;
+  // G at each of the frequencies [rad/s], in their order (the Hessenberg form is shared).
+  std::vector<Eigen::MatrixXcd> at(const Eigen::Ref<const Eigen::VectorXd>& omega) const;
   // Largest singular value of G at ω.
   double sigmaMax(double omega) const;
 
  private:
-  Eigen::MatrixXd H_, Bt_, Ct_, D_;
+  // Row-major: the elimination in atPoint works along rows.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> H_;
+  Eigen::MatrixXd Bt_, Ct_, D_;
   double dt_ = 0.0;
 };
+
+// Largest singular value of a frequency-response value G (0 for an empty G).
+double sigmaMax(const Eigen::Ref<const Eigen::MatrixXcd>& G);
 
 // Bode data: magnitude |G_ij| and phase arg G_ij [rad] per frequency; entry (i, j) of output i,
 // input j is stored in column i + n_y · j.
