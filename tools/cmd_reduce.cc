@@ -194,6 +194,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       checkReduceReportOptions(a->report, a->wmin, a->wmax);  // before any file is written
     ctx.info("reading " + a->input);
     // One bar over the long phases: the oblique Gramians and the report's frequency sweeps.
+    std::vector<Eigen::VectorXcd> polesFull;  // oblique: the full models' eigenvalues, for the report
     StageProgress stages(ctx.progress(), "reduce",
                          std::max<std::size_t>(1, (a->method == "oblique") + !a->report.empty()));
     ReadOptions ro;
@@ -254,6 +255,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       for (const auto& w : r.warnings) ctx.warn(w.message);
       model = r.reduced;
       summary = r.summary();
+      for (const auto& p : r.points) polesFull.push_back(p.poles_full);
       info["order"] = r.order;
       info["n_unstable_kept"] = r.n_unstable;
       info["order_reason"] = r.order_reason;
@@ -460,6 +462,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
         for (std::string t; std::getline(ss, t, ',');) ri.bode_points.push_back(t);
       }
       ri.progress = stages.stage("report");
+      if (polesFull.size() == fullUsed.size()) ri.poles_full = polesFull;
       const nlohmann::json rj = writeReduceReport(ri, a->report);
       stages.done();
       for (const auto& [k, v] : rj.items()) info[k] = v;

@@ -55,7 +55,8 @@ nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesys
     throw OptionError("wmin", std::to_string(in.wmin),
                       "need 0 < wmin < wmax = " + std::to_string(wmax) + (dt > 0 ? " (capped at π/dt)" : ""));
   const Eigen::VectorXd w = logspace(in.wmin, wmax, in.frequencies);
-  const ReductionCheck chk = checkReduction(in.full, in.grid, in.model, w, in.progress);
+  const ReductionCheck chk = checkReduction(in.full, in.grid, in.model, w, in.progress,
+                                            in.poles_full.empty() ? nullptr : &in.poles_full);
   const bool oneD = in.grid.dimension() == 1;
   auto rho = [&](std::size_t k) { return oneD ? in.grid.value(static_cast<Eigen::Index>(k)) : double(k); };
   const std::string rhoName = oneD ? in.grid.parameterNames().at(0) : "grid point index";

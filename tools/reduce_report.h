@@ -32,6 +32,7 @@ struct ReduceReportInput {
   std::vector<std::string> bode_points;            // ids; empty: first, middle and last point
   const RateStabilityResult* stability = nullptr;  // seed 002 Sec. III-C test of the reduced model
   Progress progress;                               // the frequency sweeps (mor/reduction_check.h)
+  std::vector<Eigen::VectorXcd> poles_full;        // optional: eigenvalues of `full`, one per point
 };
 
 // Writes the report into `dir` and returns its headline figures (max ν-gap at grid points and

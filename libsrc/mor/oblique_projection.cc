@@ -384,7 +384,8 @@ ObliqueProjectionResult obliqueProjection(const std::vector<StateSpace>& points0
         return Eigen::VectorXcd(es.eigenvalues());
       };
       rep.max_real_reduced = measure(eigenvalues(lm.F), rep.n_unstable_reduced);
-      rep.max_real_full = measure(F[k].has_poles ? F[k].poles : eigenvalues(pts[k].A), dummy);
+      rep.poles_full = F[k].has_poles ? F[k].poles : eigenvalues(pts[k].A);
+      rep.max_real_full = measure(rep.poles_full, dummy);
       if (rep.n_unstable_reduced > rep.n_unstable_full)
         res.warnings.push_back({"unstable_reduced", "point " + std::to_string(k) + ": reduced model has " +
                                                         std::to_string(rep.n_unstable_reduced) +

@@ -63,6 +63,7 @@ struct ObliquePointReport {
   double bt_error_bound = 0;         // 2 Σ_{i>r} σ_i (valid for the single-point BT)
   double max_real_reduced = 0;       // max Re λ (continuous) or max |λ| (discrete) of the reduced model
   double max_real_full = 0;
+  Eigen::VectorXcd poles_full;  // eigenvalues of the full model (the reports reuse them)
   Eigen::Index n_unstable_reduced = 0;
   double lyapunov_residual = 0;  // worst relative residual of the two Lyapunov equations
 };

@@ -19,12 +19,16 @@ std::string ReductionCheck::summary() const {
 }
 
 ReductionCheck checkReduction(const std::vector<StateSpace>& full, const Grid& grid, const LpvModel& red,
-                              const Eigen::Ref<const Eigen::VectorXd>& omega, const Progress& progress) {
+                              const Eigen::Ref<const Eigen::VectorXd>& omega, const Progress& progress,
+                              const std::vector<Eigen::VectorXcd>* poles_full) {
   const std::size_t ng = full.size();
   if (static_cast<Eigen::Index>(ng) != grid.size() || red.points.size() != ng)
     throw InputError("reduction check: " + std::to_string(ng) + " full models, " +
                      std::to_string(red.points.size()) + " reduced models, " + std::to_string(grid.size()) +
                      " grid points");
+  if (poles_full && poles_full->size() != ng)
+    throw InputError("reduction check: " + std::to_string(poles_full->size()) + " pole sets for " +
+                     std::to_string(ng) + " full models");
   ReductionCheck c;
   c.omega = omega;
   c.nu_gap_grid.resize(omega.size(), ng);
@@ -59,7 +63,7 @@ ReductionCheck checkReduction(const std::vector<StateSpace>& full, const Grid& g
       const NuGapResult g = nuGapPerFrequency(c.response_full[k], c.response_reduced[k], omega);
       c.nu_gap_grid.col(k) = g.kappa;
       c.max_nu_gap_grid(k) = g.max;
-      c.poles_full[k] = eig(full[k].A);
+      c.poles_full[k] = poles_full ? (*poles_full)[k] : eig(full[k].A);
       c.poles_reduced[k] = eig(r.A);
     } else {
       const std::size_t k = t - ng;

@@ -29,8 +29,11 @@ struct ReductionCheck {
 };
 
 // The grid points and midpoints run in parallel (core/parallel_for.h; results independent of the
-// thread count); progress reports ("reduction check", done, total) count finished models.
+// thread count); progress reports ("reduction check", done, total) count finished models. poles_full,
+// when given (one vector per grid point, e.g. from the reduction), saves the eigenvalue problems of
+// the full models. Throws InputError for mismatched counts.
 ReductionCheck checkReduction(const std::vector<StateSpace>& full, const Grid& grid, const LpvModel& reduced,
-                              const Eigen::Ref<const Eigen::VectorXd>& omega, const Progress& progress = {});
+                              const Eigen::Ref<const Eigen::VectorXd>& omega, const Progress& progress = {},
+                              const std::vector<Eigen::VectorXcd>* poles_full = nullptr);
 
 }  // namespace snaprom

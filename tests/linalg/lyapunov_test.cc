@@ -113,6 +113,36 @@ TEST_P(LyapunovRandom, NonsymmetricRightHandSide) {
   EXPECT_LE(rd.relative_residual, kResidualTol) << rd.summary();
 }
 
+TEST_P(LyapunovRandom, SharedSchurFormBothGramians) {
+  // One Schur form of A serves A X Aᵀ − X + BBᵀ = 0 and Aᵀ Y A − Y + CᵀC = 0 (flipped form J Tᵀ J),
+  // and the continuous pair likewise; each is checked by its own residual.
+  const int n = GetParam();
+  std::mt19937_64 g(test::testSeed() + 3000 + n);
+  const Eigen::MatrixXd Ad = stableDiscrete(n, g), Ac = stableContinuous(n, g);
+  const Eigen::MatrixXd B = gaussian(n, 2, g), C = gaussian(3, n, g);
+  const Eigen::MatrixXd Qc = B * B.transpose(), Qo = C.transpose() * C;
+  const RealSchurForm sd = realSchurForm(Ad), sc = realSchurForm(Ac);
+  EXPECT_LE((sd.U * sd.T * sd.U.transpose() - Ad).norm(), 1e-12 * Ad.norm());
+  const LyapunovOptions o;
+  const LyapunovResult xd = solveDiscreteLyapunov(sd, Ad, Qc, false, o);
+  const LyapunovResult yd = solveDiscreteLyapunov(sd, Ad, Qo, true, o);
+  EXPECT_LE((Ad * xd.X * Ad.transpose() - xd.X + Qc).norm() / Qc.norm(), kResidualTol) << xd.summary();
+  EXPECT_LE((Ad.transpose() * yd.X * Ad - yd.X + Qo).norm() / Qo.norm(), kResidualTol) << yd.summary();
+  const LyapunovResult xc = solveContinuousLyapunov(sc, Ac, Qc, false, o);
+  const LyapunovResult yc = solveContinuousLyapunov(sc, Ac, Qo, true, o);
+  EXPECT_LE((Ac * xc.X + xc.X * Ac.transpose() + Qc).norm() / Qc.norm(), kResidualTol) << xc.summary();
+  EXPECT_LE((Ac.transpose() * yc.X + yc.X * Ac + Qo).norm() / Qo.norm(), kResidualTol) << yc.summary();
+  for (const LyapunovResult* r : {&xd, &yd, &xc, &yc}) {
+    EXPECT_LE(r->relative_residual, kResidualTol);
+    EXPECT_TRUE(r->warnings.empty()) << r->summary();
+  }
+  // The eigenvalues of the Schur form are those of A (continuous: every Re λ < −margin).
+  EXPECT_LT(sc.eigenvalues().real().maxCoeff(), -0.49);
+  EXPECT_LT(sd.eigenvalues().cwiseAbs().maxCoeff(), 0.9 + 1e-10);
+  EXPECT_THROW(solveDiscreteLyapunov(sd, Ad.topLeftCorner(n - 1, n - 1), Qc.topLeftCorner(n - 1, n - 1), true, o),
+               InputError);
+}
+
 INSTANTIATE_TEST_SUITE_P(Sizes, LyapunovRandom, ::testing::Values(5, 50, 300));
 
 // Independent reference: the n² × n² Kronecker form (I⊗A + A⊗I) vec X = −vec Q solved by LU.
@@ -135,6 +165,23 @@ TEST(Lyapunov, MatchesKroneckerForm) {
                                  Eigen::Map<const Eigen::MatrixXd>(xc.data(), n, n), 1e-11, "continuous X"));
   EXPECT_TRUE(test::matricesNear(solveDiscreteLyapunov(Ad, Q),
                                  Eigen::Map<const Eigen::MatrixXd>(xd.data(), n, n), 1e-11, "discrete X"));
+}
+
+// The flipped (observability) form on a shared Schur form against the Kronecker form of
+// Aᵀ X A − X = −Q, (Aᵀ ⊗ Aᵀ − I) vec X = −vec Q, solved by LU.
+TEST(Lyapunov, SharedSchurTransposedMatchesKroneckerForm) {
+  std::mt19937_64 g(test::testSeed() + 8);
+  const int n = 6;
+  const Eigen::MatrixXd Ad = stableDiscrete(n, g, 0.95);
+  const Eigen::MatrixXd B = gaussian(n, n, g), Q = B * B.transpose();
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n), At = Ad.transpose();
+  Eigen::MatrixXd K(n * n, n * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) K.block(i * n, j * n, n, n) = At(i, j) * At - I(i, j) * I;
+  const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(Q.data(), n * n);
+  const Eigen::VectorXd x = K.fullPivLu().solve(-q);
+  const LyapunovResult r = solveDiscreteLyapunov(realSchurForm(Ad), Ad, Q, true, LyapunovOptions{});
+  EXPECT_TRUE(test::matricesNear(r.X, Eigen::Map<const Eigen::MatrixXd>(x.data(), n, n), 1e-11, "X"));
 }
 
 TEST(Lyapunov, ScalarAndRealBlocks) {
