@@ -134,38 +134,63 @@ FrequencyResponse::FrequencyResponse(const StateSpace& g) : D_(g.D), dt_(g.dt) {
 
 Eigen::MatrixXcd FrequencyResponse::atPoint(std::complex<double> s) const {
   using C = std::complex<double>;
-  const Eigen::Index n = H_.rows();
+  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  using RowMap = Eigen::Map<Eigen::RowVectorXd>;
+  const Eigen::Index n = H_.rows(), m = Bt_.cols();
   Eigen::MatrixXcd G = D_.cast<C>();
   if (n == 0) return G;
-  // (sI − H) X = B̃ by Gaussian elimination with partial pivoting on the Hessenberg structure. Row-major
-  // storage: every update below runs along a contiguous row. Only the Hessenberg part of M is set
-  // and read.
-  using RowMatrix = Eigen::Matrix<C, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  RowMatrix M(n, n);
+  // (sI − H) X = B̃ by Gaussian elimination with partial pivoting on the Hessenberg structure, in real
+  // arithmetic on split real/imaginary parts (vectorizes; the complex product of std::complex does
+  // not). M is row-major (the elimination runs along rows) and only its Hessenberg part is set and
+  // read; X is column-major (the back substitution takes dot products down its columns).
+  RowMatrix Mr(n, n), Mi(n, n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Index j0 = i > 0 ? i - 1 : 0;
-    M.row(i).segment(j0, n - j0) = -H_.row(i).segment(j0, n - j0).cast<C>();
-    M(i, i) += s;
+    Mr.row(i).segment(j0, n - j0) = -H_.row(i).segment(j0, n - j0);
+    Mi.row(i).segment(j0, n - j0).setZero();
+    Mr(i, i) += s.real();
+    Mi(i, i) += s.imag();
   }
-  RowMatrix X = Bt_.cast<C>();
+  Eigen::MatrixXd Xr = Bt_, Xi = Eigen::MatrixXd::Zero(n, m);
   for (Eigen::Index k = 0; k + 1 < n; ++k) {
-    if (std::abs(M(k + 1, k)) > std::abs(M(k, k))) {
-      M.row(k).segment(k, n - k).swap(M.row(k + 1).segment(k, n - k));
-      X.row(k).swap(X.row(k + 1));
+    const Eigen::Index len = n - k;
+    RowMap ar(&Mr(k, k), len), ai(&Mi(k, k), len), br(&Mr(k + 1, k), len), bi(&Mi(k + 1, k), len);
+    if (std::abs(C(br(0), bi(0))) > std::abs(C(ar(0), ai(0)))) {
+      ar.swap(br);
+      ai.swap(bi);
+      Xr.row(k).swap(Xr.row(k + 1));
+      Xi.row(k).swap(Xi.row(k + 1));
     }
-    if (M(k + 1, k) == C(0.0)) continue;
-    const C l = M(k + 1, k) / M(k, k);
-    M.row(k + 1).segment(k, n - k) -= l * M.row(k).segment(k, n - k);
-    X.row(k + 1) -= l * X.row(k);
+    if (br(0) == 0.0 && bi(0) == 0.0) continue;
+    const C l = C(br(0), bi(0)) / C(ar(0), ai(0));
+    const double lr = l.real(), li = l.imag();
+    br -= lr * ar - li * ai;
+    bi -= lr * ai + li * ar;
+    Xr.row(k + 1) -= lr * Xr.row(k) - li * Xi.row(k);
+    Xi.row(k + 1) -= lr * Xi.row(k) + li * Xr.row(k);
   }
   for (Eigen::Index k = n - 1; k >= 0; --k) {
-    if (k + 1 < n) X.row(k) -= M.row(k).segment(k + 1, n - k - 1) * X.bottomRows(n - k - 1);
-    if (M(k, k) == C(0.0))
+    if (k + 1 < n) {
+      const Eigen::Index len = n - k - 1;
+      const RowMap ar(&Mr(k, k + 1), len), ai(&Mi(k, k + 1), len);
+      for (Eigen::Index c = 0; c < m; ++c) {
+        const auto xr = Xr.col(c).segment(k + 1, len), xi = Xi.col(c).segment(k + 1, len);
+        Xr(k, c) -= ar.dot(xr.transpose()) - ai.dot(xi.transpose());
+        Xi(k, c) -= ar.dot(xi.transpose()) + ai.dot(xr.transpose());
+      }
+    }
+    const C d(Mr(k, k), Mi(k, k));
+    if (d == C(0.0))
       throw NumericalError("frequency response: sI − A is singular at s = (" + std::to_string(s.real()) +
                            ", " + std::to_string(s.imag()) + ")");
-    X.row(k) /= M(k, k);
+    for (Eigen::Index c = 0; c < m; ++c) {
+      const C x = C(Xr(k, c), Xi(k, c)) / d;
+      Xr(k, c) = x.real();
+      Xi(k, c) = x.imag();
+    }
   }
-  G.noalias() += Ct_.cast<C>() * X;
+  G.real() += Ct_ * Xr;
+  G.imag() += Ct_ * Xi;
   return G;
 }
 
