@@ -394,29 +394,11 @@ PsdFactorResult psdFactorDetailed(const Eigen::Ref<const Eigen::MatrixXd>& X, do
     return res;
   }
   const Eigen::MatrixXd S = 0.5 * (X + X.transpose());
-  Eigen::MatrixXd V;
-#ifdef EIGEN_USE_LAPACKE
-  // Divide and conquer (dsyevd): the same decomposition as the QR iteration of dsyev behind Eigen's
-  // SelfAdjointEigenSolver, with the eigenvector work in matrix products.
-  {
-    Eigen::MatrixXd Z = S;
-    Eigen::VectorXd w(n);
-    const lapack_int info = LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', 'L', static_cast<lapack_int>(n), Z.data(),
-                                           static_cast<lapack_int>(n), w.data());
-    if (info != 0)
-      throw NumericalError("psdFactor: eigen-decomposition did not converge (dsyevd info " +
-                           std::to_string(info) + ")");
-    // LAPACK orders ascending; reverse to decreasing.
-    res.eigenvalues = w.reverse();
-    V = Z.rowwise().reverse();
-  }
-#else
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
   if (es.info() != Eigen::Success) throw NumericalError("psdFactor: eigen-decomposition did not converge");
   // Eigen orders ascending; reverse to decreasing.
   res.eigenvalues = es.eigenvalues().reverse();
-  V = es.eigenvectors().rowwise().reverse();
-#endif
+  const Eigen::MatrixXd V = es.eigenvectors().rowwise().reverse();
   const double lmax = res.eigenvalues(0);
   res.most_negative = std::min(0.0, res.eigenvalues(n - 1));
   Eigen::Index r = 0;
