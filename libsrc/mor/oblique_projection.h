@@ -19,6 +19,7 @@
 
 #include "core/diagnostics.h"
 #include "core/grid.h"
+#include "core/progress.h"
 #include "lpv/lpv_model.h"
 #include "mor/stable_split.h"
 #include "mor/state_space.h"
@@ -62,6 +63,7 @@ struct ObliquePointReport {
   double bt_error_bound = 0;         // 2 Σ_{i>r} σ_i (valid for the single-point BT)
   double max_real_reduced = 0;       // max Re λ (continuous) or max |λ| (discrete) of the reduced model
   double max_real_full = 0;
+  Eigen::VectorXcd poles_full;  // eigenvalues of the full model (the reports reuse them)
   Eigen::Index n_unstable_reduced = 0;
   double lyapunov_residual = 0;  // worst relative residual of the two Lyapunov equations
 };
@@ -81,9 +83,11 @@ struct ObliqueProjectionResult {
 };
 
 // `points` in grid order, same sizes and dt (0 = continuous). Throws InputError for bad sizes/options.
+// Progress reports ("Gramians", done, n_g) count the points whose Gramian factors are done.
 ObliqueProjectionResult obliqueProjection(const std::vector<StateSpace>& points, const Grid& grid,
                                           const ObliqueProjectionOptions& options = {},
-                                          const ObliqueGramianFactors* factors = nullptr);
+                                          const ObliqueGramianFactors* factors = nullptr,
+                                          const Progress& progress = {});
 
 // Square-root balanced truncation of one LTI system (the one-point case), convenience wrapper.
 ObliqueProjectionResult balancedTruncation(const StateSpace& g, const ObliqueProjectionOptions& options = {});
