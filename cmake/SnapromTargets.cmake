@@ -11,6 +11,11 @@ function(snaprom_warnings target)
                                                -Wno-error=stringop-overflow -Wno-error=maybe-uninitialized)
     endif()
   endif()
+  snaprom_instrument(${target})
+endfunction()
+
+# Sanitizer / fuzzer instrumentation of one target (SNAPROM_SANITIZE, SNAPROM_FUZZ).
+function(snaprom_instrument target)
   if(SNAPROM_SANITIZE)
     # Any UBSan report fails the run (no recovery); ASan's leak check is on by default on Linux.
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=all

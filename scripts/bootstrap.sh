@@ -18,10 +18,10 @@ packages=(cmake g++ make pkg-config ccache
           chromium fonts-dejavu-core)
 # Only the test suite needs these (scripts/test.sh sets SNAPROM_TEST_DEPS=1): the Python module's
 # build and tests, Octave for the MATLAB export, an SDP solver for LPV stability certificates,
-# clang's libFuzzer for the fuzz harnesses.
+# clang's libFuzzer for the fuzz harnesses, libomp for clang's OpenMP, lld to link the instrumented build.
 if [ "${SNAPROM_TEST_DEPS:-0}" = "1" ]; then
   packages+=(python3-dev pybind11-dev python3-pybind11 python3-pytest python3-matplotlib
-             octave octave-control coinor-csdp libdsdp-dev clang libfuzzer-14-dev)
+             octave octave-control coinor-csdp libdsdp-dev clang libfuzzer-14-dev libomp-dev lld)
 fi
 
 no_build=0

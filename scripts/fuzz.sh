@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Runs every libFuzzer harness of fuzz/ for SECONDS each (default 30; CI uses 30, longer runs on demand:
-# scripts/fuzz.sh 3600). Needs a clang build with -DSNAPROM_FUZZ=ON -DSNAPROM_SANITIZE=ON (scripts/test.sh
-# makes one in build-asan; SNAPROM_FUZZ_BUILD_DIR overrides). Inputs that crash, leak, time out (> 10 s)
-# or exceed 2 GB are written to fuzz/findings/<harness>/ and fail the run. New interesting inputs go to
+# scripts/fuzz.sh 3600). Needs the clang build with -DSNAPROM_FUZZ=ON -DSNAPROM_SANITIZE=ON that
+# scripts/asan_configure.sh configures (build-asan; SNAPROM_FUZZ_BUILD_DIR overrides). Inputs that
+# crash, leak, time out (> 10 s) or exceed 2 GB are written to fuzz/findings/<harness>/ and fail the run. New interesting inputs go to
 # a scratch corpus. The seed corpus is written at each run by our own writers (fuzz_make_seeds), so no
 # binary files are kept in the repository.
 # Prints per harness: executions, seconds, executions per second, findings.
@@ -11,10 +11,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"
 seconds=${1:-30}
 build=${SNAPROM_FUZZ_BUILD_DIR:-build-asan}
-if [ ! -f "$build/CMakeCache.txt" ]; then
-  CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSNAPROM_SANITIZE=ON \
-    -DSNAPROM_FUZZ=ON -DSNAPROM_BUILD_BENCH=OFF >&2
-fi
+bash scripts/asan_configure.sh "$build"
 cmake --build "$build" -j "${SNAPROM_JOBS:-$(nproc)}" --target fuzz_mat fuzz_csv fuzz_npy fuzz_dataset fuzz_model fuzz_make_seeds >&2
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"

@@ -3,16 +3,21 @@
 # realdata — which skip when ../shared/data is absent — and finally the `slow` label).
 # Usage: scripts/test.sh [extra ctest args]      (SNAPROM_SKIP_SLOW=1 leaves out the slow label)
 #
-# Under CI=true also (issue 20):
-#  * warnings are errors, and the realdata tests must run: a missing ../shared/data (or
-#    $SNAPROM_DATA_DIR) fails the job, and so does any realdata test that would skip
-#    (SNAPROM_DATA_REQUIRED=1);
-#  * (advisory until validated, SNAPROM_SANITIZE_GATING=1 makes it fatal) an ASan + UBSan build with
-#    clang in build-asan (SNAPROM_SANITIZE=ON, SNAPROM_FUZZ=ON) runs the unit
-#    and integration labels (any sanitizer report, including a leak, fails);
-#  * the libFuzzer harnesses run for SNAPROM_FUZZ_SECONDS (default 30) each on seeds written by fuzz_make_seeds
-#    (scripts/fuzz.sh): a crash, a leak, a timeout or an out-of-memory fails.
-# SNAPROM_SKIP_SANITIZE=1 / SNAPROM_SKIP_FUZZ=1 leave those jobs out.
+# Under CI=true (.ci/run) also (issue 20), in this order, all of it within SNAPROM_CI_MINUTES (60):
+#  1. warnings are errors; the gcc Release build in build/ (everything: library, CLI, all tests,
+#     benchmarks, Python module); ctest without the slow and realdata labels;
+#  2. the realdata label, which must run: a missing ../shared/data (or $SNAPROM_DATA_DIR) fails the
+#     job, and so does any realdata test that would skip (SNAPROM_DATA_REQUIRED=1);
+#  3. the slow label (SNAPROM_SKIP_SLOW=1 leaves it out);
+#  4. gating: an ASan + UBSan clang build in build-asan (scripts/asan_configure.sh: -O1, line tables,
+#     no recovery, leak check; only the library, the CLI, the unit and integration tests and the fuzz
+#     harnesses) runs the unit and integration labels except tests/install — any failed test or
+#     sanitizer report, including a leak, fails CI;
+#  5. gating: the libFuzzer harnesses run for SNAPROM_FUZZ_SECONDS (default 30) each on seeds written
+#     by fuzz_make_seeds (scripts/fuzz.sh): a crash, a leak, a timeout or an out-of-memory fails CI
+#     (except one whose faulting frame lies in libhdf5/libmatio: kept in fuzz/findings/third_party/).
+#  Steps 4 and 5 get what is left of the 60 minutes; running out of time fails CI too.
+# SNAPROM_SKIP_SANITIZE=1 / SNAPROM_SKIP_FUZZ=1 leave steps 4 / 5 out.
 set -euo pipefail
 script_start=$(date +%s)
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -31,16 +36,19 @@ if [ "${CI:-}" = "true" ]; then
 fi
 SNAPROM_TEST_DEPS=1 bash scripts/bootstrap.sh
 start=$(date +%s)
-ctest --test-dir "$build" --output-on-failure -j "${SNAPROM_JOBS:-$(nproc)}" -LE slow "$@"
 if [ "$ci" = true ]; then
+  ctest --test-dir "$build" --output-on-failure -j "${SNAPROM_JOBS:-$(nproc)}" -LE "slow|realdata" "$@"
   # Every realdata test must have run (none skipped): ctest lists skipped tests as "Not Run"/"Skipped".
   realdata_log=$(mktemp)
-  ctest --test-dir "$build" -L realdata -j "${SNAPROM_JOBS:-$(nproc)}" --no-tests=error "$@" | tee "$realdata_log"
+  ctest --test-dir "$build" --output-on-failure -L realdata -j "${SNAPROM_JOBS:-$(nproc)}" --no-tests=error \
+      "$@" | tee "$realdata_log"
   if grep -Eq "Skipped|Not Run" "$realdata_log"; then
     echo "snaprom: realdata tests were skipped under CI=true" >&2
     exit 1
   fi
   rm -f "$realdata_log"
+else
+  ctest --test-dir "$build" --output-on-failure -j "${SNAPROM_JOBS:-$(nproc)}" -LE slow "$@"
 fi
 if [ "${SNAPROM_SKIP_SLOW:-0}" != "1" ]; then
   ctest --test-dir "$build" --output-on-failure -L slow --no-tests=ignore "$@"
@@ -48,47 +56,40 @@ fi
 echo "snaprom: test suite finished in $(( $(date +%s) - start )) s (after the build)"
 
 if [ "$ci" = true ] && [ "${SNAPROM_SKIP_SANITIZE:-0}" != "1" ]; then
-  # The sanitizer + fuzz job is advisory until its first complete run has been checked: a failure is
-  # printed loudly and reported, but does not fail CI. SNAPROM_SANITIZE_GATING=1 makes it fatal.
-  sanitize_status=0
+  # The sanitizer + fuzz job (gating): any sanitizer report, leak, failed test, fuzz finding, or running
+  # out of the time budget fails CI.
   asan_start=$(date +%s)
   asan=${SNAPROM_ASAN_BUILD_DIR:-build-asan}
-  if [ ! -f "$asan/CMakeCache.txt" ]; then
-    # No Python module here: an ASan-instrumented extension cannot load into the uninstrumented python3.
-    CC=clang CXX=clang++ cmake -S . -B "$asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSNAPROM_WERROR=ON \
-      -DSNAPROM_SANITIZE=ON -DSNAPROM_FUZZ=ON -DSNAPROM_BUILD_BENCH=OFF -DSNAPROM_BUILD_PYTHON=OFF >&2
-  fi
+  bash scripts/asan_configure.sh "$asan"
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   export LSAN_OPTIONS="suppressions=$here/fuzz/lsan.supp:print_suppressions=0"
-  # CI has 90 minutes for the whole script: the advisory job gets what is left of 80 (a cold clang
-  # build takes about half an hour on the 2-core machine), then stops with a message.
-  budget=$(( ${SNAPROM_CI_MINUTES:-80} * 60 - ($(date +%s) - script_start) ))
-  if [ "$budget" -lt 600 ]; then
-    echo "snaprom: WARNING: no time left for the sanitizer job ($budget s)" >&2
-    sanitize_status=1
-  elif timeout "$budget" cmake --build "$asan" -j "${SNAPROM_JOBS:-$(nproc)}" >&2; then
-    budget=$(( ${SNAPROM_CI_MINUTES:-80} * 60 - ($(date +%s) - script_start) ))
-    if [ "$budget" -lt 60 ] ||
-       ! timeout "$budget" ctest --test-dir "$asan" --output-on-failure -j "${SNAPROM_JOBS:-$(nproc)}" \
-           -L "unit|integration" "$@"; then
-      sanitize_status=1
-    fi
-  else
-    sanitize_status=1
+  # Two ctest jobs on two cores: OpenMP threads that spin while waiting would starve each other.
+  export OMP_WAIT_POLICY=PASSIVE
+  # The whole script must end within SNAPROM_CI_MINUTES (default 60): every step of this job gets what
+  # is left, keeping the fuzz time (5 harnesses) plus a margin in reserve.
+  fuzz_seconds=${SNAPROM_FUZZ_SECONDS:-30}
+  [ "${SNAPROM_SKIP_FUZZ:-0}" = "1" ] && fuzz_seconds=0
+  reserve=$(( 5 * fuzz_seconds + 120 ))
+  left() { echo $(( ${SNAPROM_CI_MINUTES:-60} * 60 - ($(date +%s) - script_start) - $1 )); }
+  fail() { echo "snaprom: the sanitizer/fuzz job FAILED: $*" >&2; exit 1; }
+  budget=$(left "$reserve")
+  [ "$budget" -gt 0 ] || fail "no time left for the instrumented build"
+  timeout "$budget" cmake --build "$asan" -j "${SNAPROM_JOBS:-$(nproc)}" >&2 ||
+    fail "the instrumented build failed or ran out of time ($budget s)"
+  echo "snaprom: ASan + UBSan build finished in $(( $(date +%s) - asan_start )) s"
+  suite_start=$(date +%s)
+  budget=$(left "$reserve")
+  [ "$budget" -gt 0 ] || fail "no time left for the instrumented suite"
+  timeout "$budget" ctest --test-dir "$asan" --output-on-failure -j "${SNAPROM_JOBS:-$(nproc)}" \
+      -L "unit|integration" --no-tests=error "$@" ||
+    fail "ASan + UBSan unit/integration suite (a failed test, a sanitizer report or the time budget)"
+  echo "snaprom: ASan + UBSan suite finished in $(( $(date +%s) - suite_start )) s"
+  if [ "$fuzz_seconds" -gt 0 ]; then
+    budget=$(left 0)
+    timeout "$budget" env SNAPROM_FUZZ_BUILD_DIR="$asan" bash scripts/fuzz.sh "$fuzz_seconds" ||
+      fail "fuzzing (a finding, see fuzz/findings/, or the time budget)"
   fi
-  echo "snaprom: ASan + UBSan build and suite finished in $(( $(date +%s) - asan_start )) s (status $sanitize_status)"
-  budget=$(( ${SNAPROM_CI_MINUTES:-80} * 60 - ($(date +%s) - script_start) ))
-  if [ "${SNAPROM_SKIP_FUZZ:-0}" != "1" ] && [ "$budget" -gt 300 ]; then
-    timeout "$budget" env SNAPROM_FUZZ_BUILD_DIR="$asan" bash scripts/fuzz.sh "${SNAPROM_FUZZ_SECONDS:-30}" ||
-      sanitize_status=1
-  elif [ "${SNAPROM_SKIP_FUZZ:-0}" != "1" ]; then
-    echo "snaprom: WARNING: no time left for the fuzz job ($budget s)" >&2
-    sanitize_status=1
-  fi
-  if [ "$sanitize_status" -ne 0 ]; then
-    echo "snaprom: WARNING: the sanitizer/fuzz job FAILED (see above); advisory until validated" >&2
-    if [ "${SNAPROM_SANITIZE_GATING:-0}" = "1" ]; then exit 1; fi
-  fi
+  echo "snaprom: sanitizer + fuzz job finished in $(( $(date +%s) - asan_start )) s"
 fi
-exit 0
+echo "snaprom: CI script finished in $(( $(date +%s) - script_start )) s"

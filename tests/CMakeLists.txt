@@ -10,6 +10,9 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(SNAPROM_DEFAULT_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Third-party reference data")
+# Which labels get their test executables built; the sanitizer build (scripts/asan-configure.sh) sets
+# "unit;integration" so that it compiles only what it runs.
+set(SNAPROM_TEST_LABELS "unit;integration;realdata;slow" CACHE STRING "Labels whose tests are built")
 
 # $<TARGET_FILE:...> is evaluated even in an untaken $<IF:...> branch, so pick the path here:
 # with SNAPROM_BUILD_TOOLS=OFF there is no snaprom_cli target and the CLI tests (tests/tools) are skipped.
@@ -22,6 +25,7 @@ endif()
 add_library(snaprom_test_support STATIC support/test_support.cc)
 target_include_directories(snaprom_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(snaprom_test_support PUBLIC snaprom_core GTest::gtest)
+snaprom_instrument(snaprom_test_support)
 target_compile_definitions(snaprom_test_support PUBLIC
     SNAPROM_DEFAULT_DATA_DIR="${SNAPROM_DEFAULT_DATA_DIR}"
     SNAPROM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -40,6 +44,11 @@ foreach(_dir ${_area_dirs})
   if(_area STREQUAL "tools" AND NOT TARGET snaprom_cli)
     continue()  # every test there runs the snaprom program
   endif()
+  if(_area STREQUAL "install" AND SNAPROM_SANITIZE)
+    # The downstream consumer is built without the sanitizer runtime and cannot link instrumented
+    # static libraries; the normal build runs this test.
+    continue()
+  endif()
   if(TARGET snaprom_${_area})
     set(_lib snaprom_${_area})
   else()
@@ -56,6 +65,9 @@ foreach(_dir ${_area_dirs})
     elseif(_name MATCHES "_slow_test$")
       set(_label slow)
     endif()
+    if(NOT _label IN_LIST SNAPROM_TEST_LABELS)
+      continue()
+    endif()
     set(_exe test_${_area}_${_name})
     add_executable(${_exe} ${_src})
     target_link_libraries(${_exe} PRIVATE ${_lib} snaprom_test_support GTest::gtest_main GTest::gmock)
@@ -66,6 +78,9 @@ foreach(_dir ${_area_dirs})
     set(_timeout 300)
     if(_label STREQUAL "slow")
       set(_timeout 1800)
+    endif()
+    if(SNAPROM_SANITIZE)
+      math(EXPR _timeout "${_timeout} * 3")  # ASan + UBSan at -O1 run a few times slower
     endif()
     gtest_discover_tests(${_exe} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${_area}."
         PROPERTIES LABELS "${_label};${_area}" TIMEOUT ${_timeout}
