@@ -481,7 +481,7 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
       const double V = speeds[static_cast<std::size_t>(j)];
       const std::uint64_t sj = opt.seed * 1000003u + static_cast<std::uint64_t>(j);
       GridPoint& g = d.points[static_cast<std::size_t>(j)];
-      PointDiagnostics& diag = res.points[static_cast<std::size_t>(j)];
+      GeneratedPointDiagnostics& diag = res.points[static_cast<std::size_t>(j)];
       char id[16];
       std::snprintf(id, sizeof id, "P%03d", j);
       g.id = id;

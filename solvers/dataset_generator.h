@@ -58,7 +58,10 @@ struct DatasetGeneratorOptions {
   nlohmann::json toJson() const;
 };
 
-struct PointDiagnostics {
+// (Not "PointDiagnostics": lpv/lpv_diagnostics.h has that name in the same namespace, and two
+// definitions of one class break the one-definition rule — std::vector<> of either then runs the
+// other's destructor.)
+struct GeneratedPointDiagnostics {
   double speed = 0.0;
   double spectral_radius = 0.0;      // ρ(A) from eigenvalues (Arnoldi on the structured step for the wing)
   double impulse_decay = 0.0;        // max over impulse runs of ‖x_T‖ / max_k ‖x_k‖
@@ -67,7 +70,7 @@ struct PointDiagnostics {
 
 struct DatasetGeneratorResult {
   Dataset dataset;
-  std::vector<PointDiagnostics> points;
+  std::vector<GeneratedPointDiagnostics> points;
   Warnings warnings;
   Timings timings;
   std::string summary() const;
