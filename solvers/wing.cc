@@ -132,6 +132,7 @@ double sgn(double y) {
 // γ = D_ch Γ, γ_{i,j} = Γ_{i,j} − Γ_{i−1,j} (PLANT.md §2.4).
 Eigen::MatrixXd chordDiffTransposed(const Eigen::MatrixXd& Y, int M, int Ny) {
   Eigen::MatrixXd Z = Y;
+  if (Y.cols() == 0) return Z;  // a rigid wing: row(k) of an empty matrix offsets a null pointer (UB)
   for (int i = 0; i + 1 < M; ++i)
     for (int j = 0; j < Ny; ++j) Z.row(i * Ny + j) -= Y.row((i + 1) * Ny + j);
   return Z;
