@@ -61,7 +61,7 @@ if [ "$ci" = true ] && [ "${SNAPROM_SKIP_SANITIZE:-0}" != "1" ]; then
   asan_start=$(date +%s)
   asan=${SNAPROM_ASAN_BUILD_DIR:-build-asan}
   bash scripts/asan_configure.sh "$asan"
-  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:handle_abort=1:strict_string_checks=1:detect_stack_use_after_return=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   export LSAN_OPTIONS="suppressions=$here/fuzz/lsan.supp:print_suppressions=0"
   # Two ctest jobs on two cores: OpenMP threads that spin while waiting would starve each other.
