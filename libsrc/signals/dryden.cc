@@ -29,7 +29,7 @@ double drydenPsd(DrydenComponent c, double sigma, double L, double V, double ome
   return sigma * sigma * L / (M_PI * V) * (1.0 + 3.0 * r * r) / ((1.0 + r * r) * (1.0 + r * r));
 }
 
-Eigen::RowVectorXd dryden(const DrydenOptions& o) {
+DrydenFilter drydenFilter(const DrydenOptions& o) {
   o.validate();
   const double tau = o.length / o.speed;
   // Continuous shaping filter x' = A x + B n, y = C x, n white with two-sided PSD S0 = π, which makes
@@ -56,9 +56,10 @@ Eigen::RowVectorXd dryden(const DrydenOptions& o) {
   M.topRightCorner(n, n) = B * S0 * B.transpose() * o.dt;
   M.bottomRightCorner(n, n) = A.transpose() * o.dt;
   const Eigen::MatrixXd E = M.exp();
-  const Eigen::MatrixXd Phi = E.bottomRightCorner(n, n).transpose();
-  Eigen::MatrixXd Qd = Phi * E.topRightCorner(n, n);
-  Qd = 0.5 * (Qd + Qd.transpose());
+  DrydenFilter f;
+  f.Phi = E.bottomRightCorner(n, n).transpose();
+  f.Qd = f.Phi * E.topRightCorner(n, n);
+  f.Qd = 0.5 * (f.Qd + f.Qd.transpose());
   // Stationary covariance: A P + P Aᵀ + B S0 Bᵀ = 0 (Kronecker form, n ≤ 2).
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
   Eigen::MatrixXd K(n * n, n * n);
@@ -69,8 +70,19 @@ Eigen::RowVectorXd dryden(const DrydenOptions& o) {
   const Eigen::MatrixXd Q = B * S0 * B.transpose();
   Eigen::VectorXd vq = Eigen::Map<const Eigen::VectorXd>(Q.data(), n * n);
   Eigen::VectorXd vp = K.fullPivLu().solve(-vq);
-  Eigen::MatrixXd P = Eigen::Map<Eigen::MatrixXd>(vp.data(), n, n);
-  P = 0.5 * (P + P.transpose());
+  f.P = Eigen::Map<Eigen::MatrixXd>(vp.data(), n, n);
+  f.P = 0.5 * (f.P + f.P.transpose());
+  f.C = C.row(0);
+  return f;
+}
+
+Eigen::RowVectorXd dryden(const DrydenOptions& o) {
+  const DrydenFilter f = drydenFilter(o);
+  const Eigen::Index n = f.Phi.rows();
+  const Eigen::MatrixXd& Phi = f.Phi;
+  const Eigen::MatrixXd& P = f.P;
+  const Eigen::MatrixXd& Qd = f.Qd;
+  const Eigen::MatrixXd C = f.C;
   auto factor = [](const Eigen::MatrixXd& S) {  // S = L Lᵀ for PSD S (eigen-based, tolerates rank loss)
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
     return Eigen::MatrixXd(es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal());

@@ -28,6 +28,14 @@ struct DrydenOptions {
   void validate() const;
 };
 
+// The exactly discretised shaping filter of the chosen component (samples and seed unused):
+//   x_{k+1} = Φ x_k + w_k,  w_k ~ N(0, Qd),  y_k = C x_k,  stationary covariance P (C P Cᵀ = σ²).
+struct DrydenFilter {
+  Eigen::MatrixXd Phi, Qd, P;
+  Eigen::RowVectorXd C;
+};
+DrydenFilter drydenFilter(const DrydenOptions& options);
+
 // 1 × samples gust velocity (m/s); divide by V for a gust angle of attack.
 Eigen::RowVectorXd dryden(const DrydenOptions& options);
 
