@@ -64,17 +64,57 @@ ClosedLoopResult runClosedLoop(ClosedLoopPlant& plant, MpcController& mpc, const
   Eigen::VectorXd x = sc.x0.size() ? sc.x0 : Eigen::VectorXd::Zero(plant.nx()), xn(plant.nx());
   Eigen::VectorXd z(pr.stateSize()), r(N * nt), u0(nc), y(ny);
   Eigen::MatrixXd rho_h(1, options.known_schedule ? N + 1 : 1), d;
-  if (options.disturbance_preview) d.setZero(nu, N + 1);
+  if (options.disturbance_preview || options.forecast) d.setZero(nu, N + 1);
+  // d̂ innovation from the applied inputs: the last estimator states z_{t−1}, z_{t−2}, z_{t−3} (ring).
+  PredictionModel* rm = options.disturbance_gain > 0.0 ? options.residual_model.get() : nullptr;
+  const int Nr = rm ? rm->horizon() : 0;
+  Eigen::MatrixXd zring, rho_r, d_r;
+  Eigen::VectorXd V_r, yf_r;
+  if (rm) {
+    if (rm->stateSize() != pr.stateSize() || rm->nu() != nu || rm->nc() != nc ||
+        rm->controlled() != pr.controlled() || Nr < 2)
+      throw InputError(
+          "runClosedLoop: residual_model must predict the controller's model over the same channels "
+          "with horizon >= 2 (state size " +
+          std::to_string(rm->stateSize()) + " vs " + std::to_string(pr.stateSize()) + ", horizon " +
+          std::to_string(Nr) + ")");
+    zring.setZero(pr.stateSize(), 4);
+    rho_r.setZero(1, Nr + 1);
+    d_r.setZero(nu, Nr + 1);
+    V_r.setZero(Nr * nc);
+    yf_r.setZero(Nr * rm->ny());
+  }
   std::vector<double> times;
   Eigen::VectorXd dhat = Eigen::VectorXd::Zero(nt);
   int on_bound = 0, last_bound = 0;
   for (Eigen::Index t = 1; t <= T; ++t) {
     estimate(sc.rho(t - 1), x, z);
     if (options.record_states) res.states.col(t - 1) = z;
-    if (options.disturbance_gain > 0.0 && t >= 3)
-      for (Eigen::Index o = 0; o < nt; ++o)
-        dhat(o) += options.disturbance_gain *
-                   (res.y(tracked[static_cast<std::size_t>(o)], t - 2) - res.predicted(o, t - 2));
+    if (rm) zring.col((t - 1) % 4) = z;
+    if (options.disturbance_gain > 0.0 && t >= 3) {
+      if (rm) {
+        // One step of the model from z_{t−3} with the applied inputs (held after u_{t−1}) along ρ.
+        // Schedule columns ρ_{t−3}, ρ_{t−2}, ρ_{t−1}, …; input columns u_{t−2}, u_{t−1}, u_{t−1}, ….
+        for (int k = 0; k <= Nr; ++k) {
+          rho_r(0, k) = sc.rho(std::min<Eigen::Index>(t - 3 + k, t - 1));
+          d_r.col(k) = res.u.col(std::min<Eigen::Index>(t - 2 + k, t - 1));
+        }
+        rm->schedule(rho_r);
+        for (int k = 0; k < Nr; ++k)
+          for (Eigen::Index c = 0; c < nc; ++c)
+            V_r(k * nc + c) = d_r(pr.controlled()[static_cast<std::size_t>(c)], k) - rm->ubar()(k * nc + c);
+        rm->freeResponse(zring.col((t - 3) % 4), res.u.col(t - 3), d_r, yf_r);
+        for (Eigen::Index o = 0; o < nt; ++o) {
+          const int out = tracked[static_cast<std::size_t>(o)];
+          const double y1 = rm->theta().row(out).dot(V_r) + yf_r(out) + rm->ybar()(out);
+          dhat(o) += options.disturbance_gain * (res.y(out, t - 2) - y1 - res.disturbance(o, t - 2));
+        }
+      } else {
+        for (Eigen::Index o = 0; o < nt; ++o)
+          dhat(o) += options.disturbance_gain *
+                     (res.y(tracked[static_cast<std::size_t>(o)], t - 2) - res.predicted(o, t - 2));
+      }
+    }
     res.disturbance.col(t) = dhat;
     for (int k = 0; k < N; ++k)
       for (Eigen::Index o = 0; o < nt; ++o)
@@ -85,6 +125,8 @@ ClosedLoopResult runClosedLoop(ClosedLoopPlant& plant, MpcController& mpc, const
       rho_h(0, 0) = sc.rho(t - 1);
     if (options.disturbance_preview)
       for (int k = 0; k <= N; ++k) d.col(k) = sc.inputs.col(std::min<Eigen::Index>(t + k, T));
+    else if (options.forecast)
+      options.forecast->forecast(t, res.u.col(t - 1), sc.rho(t - 1), d);
     const auto& info = mpc.step(rho_h, z, res.u.col(t - 1), d, r, u0);
     res.step_ms(t) = 1e3 * info.seconds;
     for (Eigen::Index o = 0; o < nt; ++o)

@@ -9,6 +9,7 @@
 // Plant and estimator are interfaces so that this library does not depend on solvers/.
 #include <Eigen/Dense>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "core/diagnostics.h"
@@ -36,6 +37,17 @@ class ClosedLoopPlant {
 using StateEstimator = std::function<void(double rho, const Eigen::Ref<const Eigen::VectorXd>& x,
                                           Eigen::Ref<Eigen::VectorXd> z)>;
 
+// Forecast of the non-controlled input channels (disturbances whose past values the controller
+// sees) over the horizon, e.g. the conditional mean of a turbulence model. runClosedLoop calls it at
+// t = 1, 2, … T in order (t = 1 starts a new run: forget the previous one) with the inputs applied
+// at t − 1 and ρ_{t−1}; it writes d (n_u × (N+1)), columns u_t … u_{t+N} (controlled rows ignored).
+class DisturbanceForecast {
+ public:
+  virtual ~DisturbanceForecast() = default;
+  virtual void forecast(Eigen::Index t, const Eigen::Ref<const Eigen::VectorXd>& u_prev, double rho_prev,
+                        Eigen::Ref<Eigen::MatrixXd> d) = 0;
+};
+
 struct ClosedLoopScenario {
   Eigen::RowVectorXd rho;     // ρ_t, t = 0 … T (e.g. the speed schedule)
   Eigen::MatrixXd inputs;     // n_u × (T+1) plant inputs; controlled rows are overwritten by the MPC
@@ -53,9 +65,18 @@ struct ClosedLoopOptions {
   // controller tracks r − d̂ with the model. A constant model mismatch or disturbance then leaves
   // no steady-state offset. 0: off (seed 003); (0, 1]: filter gain per sample.
   double disturbance_gain = 0.0;
+  // Innovation of d̂ from the inputs actually applied: when set (a fresh predictor of the controller's
+  // model over the same channels, horizon ≥ 2), y_{t−2} is compared with this model's one-step output
+  // from z_{t−3} driven by the applied u_{t−3}, u_{t−2}, u_{t−1} (all channels) along the actual
+  // ρ_{t−3}, ρ_{t−2}, instead of the controller's prediction (which used the disturbance forecast, the
+  // planned next input and the frozen ρ). d̂ then absorbs only the model's own error; with the exact
+  // operators the innovation is zero and d̂ stays 0, so the estimator is optimal for them.
+  std::shared_ptr<PredictionModel> residual_model;
   // The controller knows the disturbance inputs over the horizon (the scenario's non-controlled
-  // channels at t … t+N, e.g. a gust and turbulence preview); off: it holds their last value u_{t−1}.
+  // channels at t … t+N, e.g. a gust and turbulence preview); off: `forecast`, else it holds their
+  // last value u_{t−1}.
   bool disturbance_preview = false;
+  std::shared_ptr<DisturbanceForecast> forecast;
   // Keep the estimator's states (ClosedLoopResult::states) for predictionErrorAlongLoop().
   bool record_states = false;
   void validate() const;

@@ -227,5 +227,91 @@ TEST(ClosedLoop, DisturbanceStateRemovesTheSteadyStateOffset) {
   EXPECT_THROW(bad.validate(), OptionError);
 }
 
+// d̂'s innovation from the applied inputs (ClosedLoopOptions::residual_model): with the plant's own
+// model, the one-step output driven by the applied inputs along the actual ρ is the plant's output,
+// so under an unmeasured disturbance and a moving ρ d̂ stays 0 (the exact-operator loop equals the one
+// without d̂), while the innovation from the controller's prediction (held disturbance, frozen ρ)
+// moves d̂. With a 20 % output-gain error the applied-input innovation still removes the offset.
+TEST(ClosedLoop, AppliedInputInnovationIsZeroForTheExactModelAndStillOffsetFree) {
+  std::mt19937_64 rng(test::testSeed() + 5);
+  TwoPointPlant plant = makePlant(rng);
+  const auto sc = scenario(300, true, rng);
+  const StateEstimator identity = [](double, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     Eigen::Ref<Eigen::VectorXd> z) { z = x; };
+  auto opt = options(QpBackend::own);
+  PredictionOptions po = opt.prediction;
+  po.horizon = 2;
+  MpcController m0(plant.m, opt), m1(plant.m, opt), m2(plant.m, opt);
+  const auto none = runClosedLoop(plant, m0, identity, sc, opt);
+  ClosedLoopOptions clo;
+  clo.disturbance_gain = 0.3;
+  const auto planned = runClosedLoop(plant, m1, identity, sc, opt, clo);
+  clo.residual_model = std::make_shared<Predictor>(plant.m, po);
+  const auto applied = runClosedLoop(plant, m2, identity, sc, opt, clo);
+  const double scale = none.y.row(0).cwiseAbs().maxCoeff();
+  // One step of O(1) products: 1e-10 of the output range is far above round-off.
+  EXPECT_LT(applied.disturbance.cwiseAbs().maxCoeff(), 1e-10 * scale);
+  EXPECT_TRUE(test::matricesNear(applied.u, none.u, 1e-8, "applied-input d̂ vs no d̂"));
+  EXPECT_GT(planned.disturbance.cwiseAbs().maxCoeff(), 1e-3 * scale) << "the disturbance must move d̂";
+
+  auto rest = scenario(600, false, rng);
+  rest.rho.setConstant(35.0);
+  LpvModel model = plant.m;
+  for (auto& p : model.points) p.H *= 0.8;
+  opt.weights = MpcWeights::scalar({0}, 1300.0, 0.0, 0.1, 1, 1);
+  opt.u_min = Eigen::VectorXd::Constant(1, -1e3);
+  opt.u_max = Eigen::VectorXd::Constant(1, 1e3);
+  MpcController mw(model, opt);
+  ClosedLoopOptions cw;
+  cw.disturbance_gain = 0.2;
+  cw.residual_model = std::make_shared<Predictor>(model, po);
+  const auto res = runClosedLoop(plant, mw, identity, rest, opt, cw);
+  EXPECT_LT(std::abs(res.y(0, 600) - rest.reference(0, 600)), 1e-8) << "offset-free";
+  PredictionOptions bad = po;
+  bad.horizon = 1;
+  cw.residual_model = std::make_shared<Predictor>(model, bad);
+  MpcController mb(model, opt);
+  EXPECT_THROW(runClosedLoop(plant, mb, identity, rest, opt, cw), InputError);
+}
+
+// A DisturbanceForecast that returns the scenario's true future gives exactly the preview loop (the
+// forecast reaches the controller as the disturbance channels over the horizon); it is called once
+// per step, in order.
+struct TrueFuture final : DisturbanceForecast {
+  const ClosedLoopScenario* sc = nullptr;
+  Eigen::Index calls = 0, last_t = 0;
+  void forecast(Eigen::Index t, const Eigen::Ref<const Eigen::VectorXd>& u_prev, double,
+                Eigen::Ref<Eigen::MatrixXd> d) override {
+    EXPECT_EQ(t, last_t + 1);
+    EXPECT_DOUBLE_EQ(u_prev(0), sc->inputs(0, t - 1));
+    last_t = t;
+    ++calls;
+    const Eigen::Index T = sc->rho.size() - 1;
+    for (Eigen::Index k = 0; k < d.cols(); ++k) d.col(k) = sc->inputs.col(std::min<Eigen::Index>(t + k, T));
+  }
+};
+
+TEST(ClosedLoop, ForecastHookReachesThePrediction) {
+  std::mt19937_64 rng(test::testSeed() + 6);
+  TwoPointPlant plant = makePlant(rng);
+  const auto sc = scenario(200, true, rng);
+  const StateEstimator identity = [](double, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     Eigen::Ref<Eigen::VectorXd> z) { z = x; };
+  const auto opt = options(QpBackend::own);
+  MpcController m1(plant.m, opt), m2(plant.m, opt), m3(plant.m, opt);
+  ClosedLoopOptions preview;
+  preview.disturbance_preview = true;
+  const auto rp = runClosedLoop(plant, m1, identity, sc, opt, preview);
+  auto f = std::make_shared<TrueFuture>();
+  f->sc = &sc;
+  ClosedLoopOptions fo;
+  fo.forecast = f;
+  const auto rf = runClosedLoop(plant, m2, identity, sc, opt, fo);
+  EXPECT_EQ(f->calls, 200);
+  EXPECT_TRUE(test::matricesNear(rf.u, rp.u, 1e-12, "forecast hook vs preview"));
+  const auto rh = runClosedLoop(plant, m3, identity, sc, opt);
+  EXPECT_GT((rh.u - rp.u).cwiseAbs().maxCoeff(), 1e-6) << "hold must differ from the preview";
+}
+
 }  // namespace
 }  // namespace snaprom
