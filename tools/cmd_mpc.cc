@@ -41,7 +41,7 @@ struct Args {
   int horizon = 0;
   double output_weight = 0.0, input_weight = 0.0, rate_weight = 0.0, disturbance_gain = 0.0;
   bool no_exact = false, seeds_given = false, known_schedule = false;
-  std::string disturbance = "";
+  std::string disturbance = "", disturbance_residual = "";
   // --study
   bool study = false;
   std::string dataset, generator_config, methods = "admdc,iorom,bmd", orders = "6,8,10,14,20,30,40",
@@ -105,7 +105,8 @@ int runSingle(const Args& a, Context& ctx) {
                         " inputs, the wing has n_x = " + std::to_string(plant.nx()) +
                         ", n_u = " + std::to_string(plant.nu()) +
                         (bank && rows == 0 ? " (bank stored without bases: refit without --no-basis)" : ""));
-  checkMpcSize(a.scenario.tuning().horizon, a.scenario.duration, plant.dt(), plant.nx(), plant.nu(), plant.ny());
+  checkMpcSize(a.scenario.tuning().horizon, a.scenario.duration, plant.dt(), plant.nx(), plant.nu(),
+               plant.ny());
   const MpcCase c = makeMpcCase(a.scenario, plant);
   ctx.info("closed loop with " + method + " (n_z = " + std::to_string(nz) +
            (bank ? ", bank of " + std::to_string(b.members.size()) + " members" : "") + ")");
@@ -196,7 +197,8 @@ int runSingle(const Args& a, Context& ctx) {
        {"preset", a.scenario.preset},
        {"horizon", c.tuning.horizon},
        {"known_schedule", c.tuning.known_schedule},
-       {"disturbance_preview", c.tuning.disturbance_preview},
+       {"disturbance", toString(c.tuning.disturbance)},
+       {"applied_residual", c.tuning.applied_residual},
        {"disturbance_gain", c.tuning.disturbance_gain},
        {"weights", {{"N", c.N_weight}, {"M", c.tuning.input_weight}, {"M_delta", c.tuning.rate_weight}}}});
   if (!a.no_exact) {
@@ -292,7 +294,8 @@ int runStudy(const Args& a, Context& ctx) {
   stages.next();
   reportProgress(stages.stage("wing"), "assembling the closed-loop plant", 0, 1);
   InterpolatedWing plant(wing);
-  checkMpcSize(a.scenario.tuning().horizon, a.scenario.duration, plant.dt(), plant.nx(), plant.nu(), plant.ny());
+  checkMpcSize(a.scenario.tuning().horizon, a.scenario.duration, plant.dt(), plant.nx(), plant.nu(),
+               plant.ny());
   const MpcStudyResult r = runMpcStudy(d, plant, o, stages.stage("fits and closed loops"), name);
   stages.next();
   reportProgress(stages.stage("report"), "writing", 0, 1);
@@ -378,8 +381,14 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("--cases", a->cases, "study: comma-separated cases (default lift,bending)");
   sub.add_option(
          "--disturbance", a->disturbance,
-         "what the controller knows of gust + turbulence over the horizon: preview or hold (last value)")
-      ->check(CLI::IsMember({"preview", "hold"}));
+         "what the controller assumes for gust + turbulence over the horizon: hold (last value), dryden "
+         "(conditional mean of the Dryden model) or preview (the true future)")
+      ->check(CLI::IsMember({"preview", "hold", "dryden"}));
+  sub.add_option(
+         "--disturbance-residual", a->disturbance_residual,
+         "innovation of the output-disturbance state: applied (the model driven by the applied inputs; "
+         "zero for the exact operators) or prediction (the controller's own one-step prediction)")
+      ->check(CLI::IsMember({"applied", "prediction"}));
   auto* seeds =
       sub.add_option("--seeds", a->seeds,
                      "study: comma-separated turbulence seeds (default 1,2,3; preset seed: --seed only)");
@@ -391,7 +400,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
     if (input_weight->count()) a->scenario.input_weight = a->input_weight;
     if (rate_weight->count()) a->scenario.rate_weight = a->rate_weight;
     if (disturbance_gain->count()) a->scenario.disturbance_gain = a->disturbance_gain;
-    if (!a->disturbance.empty()) a->scenario.disturbance_preview = a->disturbance == "preview";
+    if (!a->disturbance.empty()) a->scenario.disturbance = disturbanceModelFromString(a->disturbance);
+    if (!a->disturbance_residual.empty()) a->scenario.applied_residual = a->disturbance_residual == "applied";
     a->scenario.validate();
     checkOutputFolder(a->output);
     checkMpcSize(a->scenario.tuning().horizon, a->scenario.duration, 0.0, 0, 1, 0);

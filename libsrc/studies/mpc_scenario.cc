@@ -8,6 +8,7 @@
 #include "lpv/lpv_simulator.h"
 #include "mpc/bank_prediction.h"
 #include "signals/dryden.h"
+#include "signals/dryden_predictor.h"
 #include "signals/gust.h"
 #include "solvers/wing_config.h"
 
@@ -75,6 +76,45 @@ LpvModel InterpolatedWing::exactModel() const {
   return m;
 }
 
+const char* toString(DisturbanceModel m) {
+  switch (m) {
+    case DisturbanceModel::dryden:
+      return "dryden";
+    case DisturbanceModel::preview:
+      return "preview";
+    default:
+      return "hold";
+  }
+}
+
+DisturbanceModel disturbanceModelFromString(const std::string& s) {
+  if (s == "hold") return DisturbanceModel::hold;
+  if (s == "dryden") return DisturbanceModel::dryden;
+  if (s == "preview") return DisturbanceModel::preview;
+  throw OptionError("disturbance", s, "expected hold, dryden or preview");
+}
+
+// The α channel's forecast from the Dryden model: the turbulence is generated as a gust velocity w at
+// the filter speed and enters as w / V, so the measured α_{t−1}·V_{t−1} feeds the Kalman predictor and
+// α̂_{t+k} = ŵ_{t+k} / V_{t−1} (frozen, as the prediction). The gust is not in the model: the
+// predictor treats it as turbulence. Other non-controlled channels are held.
+DrydenAlphaForecast::DrydenAlphaForecast(const signals::DrydenOptions& filter, int channel)
+    : predictor_(std::make_unique<signals::DrydenPredictor>(filter)), channel_(channel) {}
+
+DrydenAlphaForecast::~DrydenAlphaForecast() = default;
+
+void DrydenAlphaForecast::forecast(Eigen::Index t, const Eigen::Ref<const Eigen::VectorXd>& u_prev,
+                                   double rho_prev, Eigen::Ref<Eigen::MatrixXd> d) {
+  if (t == 1) predictor_->reset();
+  predictor_->update(u_prev(channel_) * rho_prev);
+  w_.resize(d.cols());
+  predictor_->forecast(w_);
+  for (Eigen::Index k = 0; k < d.cols(); ++k) {
+    d.col(k) = u_prev;
+    d(channel_, k) = w_(k) / rho_prev;
+  }
+}
+
 MpcTuning MpcTuning::seed() {
   return MpcTuning{};
 }
@@ -134,7 +174,8 @@ MpcTuning MpcScenarioOptions::tuning() const {
   if (input_weight) t.input_weight = *input_weight;
   if (rate_weight) t.rate_weight = *rate_weight;
   if (disturbance_gain) t.disturbance_gain = *disturbance_gain;
-  if (disturbance_preview) t.disturbance_preview = *disturbance_preview;
+  if (applied_residual) t.applied_residual = *applied_residual;
+  if (disturbance) t.disturbance = *disturbance;
   if (known_schedule) t.known_schedule = *known_schedule;
   return t;
 }
@@ -179,10 +220,20 @@ struct TimedEstimator {
   }
 };
 
-ClosedLoopOptions loopOptions(const MpcCase& c, int prediction_stride) {
+ClosedLoopOptions loopOptions(const MpcCase& c, int prediction_stride,
+                              std::shared_ptr<PredictionModel> residual_model = nullptr) {
   ClosedLoopOptions o = c.loop;
   o.record_states = prediction_stride > 0;
+  if (c.tuning.applied_residual && c.tuning.disturbance_gain > 0.0)
+    o.residual_model = std::move(residual_model);
   return o;
+}
+
+// The one-step model of d̂'s innovation (ClosedLoopOptions::residual_model): horizon 2.
+PredictionOptions residualPrediction(const MpcCase& c) {
+  PredictionOptions po = c.controller.prediction;
+  po.horizon = 2;
+  return po;
 }
 
 // The prediction options of the N_c-step error evaluation: one step longer than the controller's.
@@ -265,7 +316,12 @@ MpcCase makeMpcCase(const MpcScenarioOptions& options, const InterpolatedWing& p
   opt.backend = qpBackendFromString(options.backend);
   c.loop.known_schedule = c.tuning.known_schedule;
   c.loop.disturbance_gain = c.tuning.disturbance_gain;
-  c.loop.disturbance_preview = c.tuning.disturbance_preview;
+  c.loop.disturbance_preview = c.tuning.disturbance == DisturbanceModel::preview;
+  if (c.tuning.disturbance == DisturbanceModel::dryden) {
+    signals::DrydenOptions fo = dry;
+    fo.sigma = 1.0;  // the conditional mean does not depend on σ (also forecast the gust with σ = 0)
+    c.loop.forecast = std::make_shared<DrydenAlphaForecast>(fo, 0);
+  }
   return c;
 }
 
@@ -289,7 +345,8 @@ ClosedLoopResult runLpvLoop(InterpolatedWing& plant, const LpvModel& model, cons
       },
       {}};
   ClosedLoopResult r =
-      runClosedLoop(plant, mpc, est.fn(), c.scenario, c.controller, loopOptions(c, prediction_stride));
+      runClosedLoop(plant, mpc, est.fn(), c.scenario, c.controller,
+                    loopOptions(c, prediction_stride, std::make_shared<Predictor>(m, residualPrediction(c))));
   est.report(extras);
   if (prediction_stride > 0) {
     Predictor evaluator(m, evaluationPrediction(c));
@@ -325,8 +382,11 @@ ClosedLoopResult runBankLoop(InterpolatedWing& plant, const AdmdcBank& bank, con
         }
       },
       {}};
-  ClosedLoopResult r =
-      runClosedLoop(plant, mpc, est.fn(), c.scenario, c.controller, loopOptions(c, prediction_stride));
+  ClosedLoopResult r = runClosedLoop(
+      plant, mpc, est.fn(), c.scenario, c.controller,
+      loopOptions(
+          c, prediction_stride,
+          std::make_shared<BankPredictor>(bank.grid, members, residualPrediction(c), OutOfGrid::clamp)));
   est.report(extras);
   if (prediction_stride > 0) {
     BankPredictor evaluator(bank.grid, members, evaluationPrediction(c), OutOfGrid::clamp);
@@ -340,8 +400,9 @@ ClosedLoopResult runExactLoop(InterpolatedWing& plant, const LpvModel& exact, co
   MpcController mx(exact, c.controller);
   const StateEstimator identity = [](double, const Eigen::Ref<const Eigen::VectorXd>& x,
                                      Eigen::Ref<Eigen::VectorXd> z) { z = x; };
-  ClosedLoopResult r =
-      runClosedLoop(plant, mx, identity, c.scenario, c.controller, loopOptions(c, prediction_stride));
+  ClosedLoopResult r = runClosedLoop(
+      plant, mx, identity, c.scenario, c.controller,
+      loopOptions(c, prediction_stride, std::make_shared<Predictor>(exact, residualPrediction(c))));
   if (prediction_stride > 0) {
     Predictor evaluator(exact, evaluationPrediction(c));
     predictionError(evaluator, r, c, prediction_stride, extras);

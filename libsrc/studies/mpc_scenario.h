@@ -61,7 +61,34 @@ class InterpolatedWing final : public ClosedLoopPlant {
   Eigen::VectorXd xa_;
 };
 
-// Horizon, weights (on the normalised output and input) and disturbance state of the MPC.
+// What the controller assumes for gust + turbulence (the α channel) over the horizon: its last value
+// held (seed 003), the conditional mean of the Dryden model the turbulence comes from
+// (signals/dryden_predictor.h, fed with the measured α_{t−1}·V_{t−1}), or the true future (preview).
+enum class DisturbanceModel { hold, dryden, preview };
+const char* toString(DisturbanceModel m);
+DisturbanceModel disturbanceModelFromString(const std::string& s);  // OptionError otherwise
+
+namespace signals {
+struct DrydenOptions;
+class DrydenPredictor;
+}  // namespace signals
+
+// DisturbanceModel::dryden for the closed loop: the Kalman predictor of the Dryden filter fed with the
+// measured gust velocity α_{t−1}·V_{t−1} of channel `channel`; α̂_{t+k} = ŵ_{t+k} / V_{t−1}.
+class DrydenAlphaForecast final : public DisturbanceForecast {
+ public:
+  DrydenAlphaForecast(const signals::DrydenOptions& filter, int channel);
+  ~DrydenAlphaForecast() override;
+  void forecast(Eigen::Index t, const Eigen::Ref<const Eigen::VectorXd>& u_prev, double rho_prev,
+                Eigen::Ref<Eigen::MatrixXd> d) override;
+
+ private:
+  std::unique_ptr<signals::DrydenPredictor> predictor_;
+  int channel_;
+  Eigen::RowVectorXd w_;
+};
+
+// Horizon, weights (on the normalised output and input) and disturbance handling of the MPC.
 struct MpcTuning {
   int horizon = 10;                        // N_c
   double output_weight_lift = 1300.0;      // N, lift case
@@ -69,8 +96,11 @@ struct MpcTuning {
   double input_weight = 10.0;              // M on ũ (absolute input deviation)
   double rate_weight = 0.1;                // MΔ on Δũ
   double disturbance_gain = 0.0;           // output-disturbance state (ClosedLoopOptions); 0: none
-  bool disturbance_preview = false;        // gust + turbulence known over the horizon (ClosedLoopOptions)
-  bool known_schedule = false;             // predict along the known speed schedule (else frozen ρ)
+  // d̂'s innovation from the model driven by the applied inputs (ClosedLoopOptions::residual_model:
+  // zero for the exact operators) instead of the controller's own prediction.
+  bool applied_residual = false;
+  DisturbanceModel disturbance = DisturbanceModel::hold;  // forecast of gust + turbulence
+  bool known_schedule = false;                            // predict along the known speed schedule
   // Seed 003 Sec. 4.4: N_c = 10, N = 1300 / 13000, M = 10, MΔ = 0.1 (the preset "seed").
   static MpcTuning seed();
   // The preset "default" (see the definition for the reasoning from the plant's time scales).
@@ -91,7 +121,8 @@ struct MpcScenarioOptions {
   std::optional<int> horizon;
   std::optional<double> output_weight;  // N of the case
   std::optional<double> input_weight, rate_weight, disturbance_gain;
-  std::optional<bool> disturbance_preview, known_schedule;
+  std::optional<bool> applied_residual, known_schedule;
+  std::optional<DisturbanceModel> disturbance;
   std::string backend = "own";  // own or ceres
   // The preset with the overrides applied (output weight: the lift one is used for both cases when
   // output_weight is set).

@@ -232,7 +232,8 @@ MpcStudyResult runMpcStudy(const Dataset& d, InterpolatedWing& plant, const MpcS
         so.input_weight.reset();
         so.rate_weight.reset();
         so.disturbance_gain.reset();
-        so.disturbance_preview.reset();
+        so.disturbance.reset();
+        so.applied_residual.reset();
         so.known_schedule.reset();
       }
       {
@@ -423,7 +424,15 @@ report::Report mpcStudyReport(const MpcStudyResult& r) {
       os << "N_c = " << t.horizon << ", N = " << formatNumber(t.output_weight_lift, 5) << " (lift) / "
          << formatNumber(t.output_weight_bending, 5) << " (bending), M = " << formatNumber(t.input_weight, 4)
          << ", MΔ = " << formatNumber(t.rate_weight, 4) << ", output-disturbance state "
-         << (t.disturbance_gain > 0 ? "gain " + formatNumber(t.disturbance_gain, 3) : std::string("off"));
+         << (t.disturbance_gain > 0
+                 ? "gain " + formatNumber(t.disturbance_gain, 3) +
+                       (t.applied_residual ? " (innovation from the applied inputs)"
+                                           : " (innovation from the controller's prediction)")
+                 : std::string("off"))
+         << ", gust + turbulence over the horizon: "
+         << (t.disturbance == DisturbanceModel::dryden
+                 ? "Dryden conditional mean"
+                 : (t.disturbance == DisturbanceModel::preview ? "previewed" : "last value held"));
       return os.str();
     };
     std::string line = "Tuning (preset `" + o.scenario.preset + "`): " + describe(r.tuning) + "; " +
@@ -715,7 +724,10 @@ nlohmann::json tuningJson(const MpcTuning& t) {
           {"output_weight_bending", t.output_weight_bending},
           {"input_weight", t.input_weight},
           {"rate_weight", t.rate_weight},
-          {"disturbance_gain", t.disturbance_gain}};
+          {"disturbance_gain", t.disturbance_gain},
+          {"applied_residual", t.applied_residual},
+          {"disturbance", toString(t.disturbance)},
+          {"known_schedule", t.known_schedule}};
 }
 
 }  // namespace
