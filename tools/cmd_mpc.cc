@@ -39,7 +39,8 @@ struct Args {
   MpcScenarioOptions scenario;
   // Tuning overrides as parsed (moved into scenario's optionals when given).
   int horizon = 0;
-  double output_weight = 0.0, input_weight = 0.0, rate_weight = 0.0, disturbance_gain = 0.0;
+  double output_weight = 0.0, input_weight = 0.0, rate_weight = 0.0, disturbance_gain = 0.0,
+         equivalence_horizon_factor = 1.5;
   bool no_exact = false, seeds_given = false, known_schedule = false;
   std::string disturbance = "", disturbance_residual = "";
   // --study
@@ -248,6 +249,7 @@ int runStudy(const Args& a, Context& ctx) {
   }
   if (o.scenario.preset == "seed" && !a.seeds_given) o.seeds = {a.scenario.seed};  // one run, as published
   o.exact = !a.no_exact;
+  o.equivalence_horizon_factor = a.equivalence_horizon_factor;
   o.validate();
   const std::filesystem::path out(a.output);
   report::checkFolderPath(out);
@@ -389,6 +391,10 @@ Runner setup(CLI::App& sub, Context& ctx) {
          "innovation of the output-disturbance state: applied (the model driven by the applied inputs; "
          "zero for the exact operators) or prediction (the controller's own one-step prediction)")
       ->check(CLI::IsMember({"applied", "prediction"}));
+  sub.add_option(
+      "--equivalence-horizon-factor", a->equivalence_horizon_factor,
+      "study: the exact-operator MPC also runs with this times N_c; its relative J_CL change is the "
+      "practical-equivalence band of the verdict (default 1.5; <= 1: band 0, no extra run)");
   auto* seeds =
       sub.add_option("--seeds", a->seeds,
                      "study: comma-separated turbulence seeds (default 1,2,3; preset seed: --seed only)");

@@ -131,7 +131,13 @@ std::string MpcTuning::wellPosedRationale() {
          "MΔ = 1 or 10 the exact-operator loop at 50 m/s sustains or grows a 15 Hz oscillation (the "
          "torsion-like least-damped root) in bending even without turbulence; MΔ = 100 keeps it damped. An "
          "output-disturbance state (gain 0.1 per sample, about 60 ms) removes the offset a model's static "
-         "error leaves; gust and turbulence are held at their last value over the horizon.";
+         "error leaves; its innovation is the model's one-step error with the inputs actually applied "
+         "(including the measured α), so it absorbs model error only and stays exactly 0 for the exact "
+         "operators (fed with the controller's own prediction error it integrated the unpredictable "
+         "turbulence into a held output offset, which cost the exact-operator MPC 4 % of J_CL in lift). "
+         "Over the horizon α is forecast by the conditional mean of the Dryden model the turbulence comes "
+         "from (L/V = 0.2 s correlation time), fed with the measured α·V, instead of holding its last "
+         "value for 0.6 s; the 1 − cos gust is not in that model.";
 }
 
 MpcTuning MpcTuning::wellPosed() {
@@ -143,6 +149,8 @@ MpcTuning MpcTuning::wellPosed() {
   t.input_weight = 0.0;
   t.rate_weight = 100.0;
   t.disturbance_gain = 0.1;
+  t.applied_residual = true;
+  t.disturbance = DisturbanceModel::dryden;
   return t;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <functional>
 #include <set>
 #include <sstream>
@@ -80,17 +81,41 @@ const MpcStudyEntry* referenceEntry(const MpcStudyResult& r, const std::string& 
 
 }  // namespace
 
-MpcCaseVerdict judgeCase(const std::vector<MpcStudyEntry>& entries, const MpcStudyEntry& x) {
+double studentT95(int dof) {
+  if (dof < 1) throw InputError("studentT95: dof = " + std::to_string(dof) + ", must be >= 1");
+  // One-sided 95 % quantiles of Student's t (e.g. NIST/SEMATECH e-Handbook, Table 1.4.2.5.3.3.1).
+  static const double table[30] = {6.314, 2.920, 2.353, 2.132, 2.015, 1.943, 1.895, 1.860, 1.833, 1.812,
+                                   1.796, 1.782, 1.771, 1.761, 1.753, 1.746, 1.740, 1.734, 1.729, 1.725,
+                                   1.721, 1.717, 1.714, 1.711, 1.708, 1.706, 1.703, 1.701, 1.699, 1.697};
+  if (dof <= 30) return table[dof - 1];
+  const double z = 1.6448536269514722, n = double(dof);
+  return z + (z * z * z + z) / (4.0 * n) + (5 * std::pow(z, 5) + 16 * z * z * z + 3 * z) / (96.0 * n * n);
+}
+
+double pairedUpperBound(const std::vector<double>& f) {
+  if (f.empty()) return 0.0;
+  const double n = double(f.size());
+  double mean = 0.0;
+  for (double v : f) mean += v;
+  mean /= n;
+  if (f.size() < 2) return mean;
+  double ss = 0.0;
+  for (double v : f) ss += (v - mean) * (v - mean);
+  return mean + studentT95(static_cast<int>(f.size()) - 1) * std::sqrt(ss / (n - 1.0) / n);
+}
+
+MpcCaseVerdict judgeCase(const std::vector<MpcStudyEntry>& entries, const MpcStudyEntry& x, double band) {
   MpcCaseVerdict v;
+  v.band = band;
   const MpcStudyEntry* worst = nullptr;
   for (const auto& e : entries) {
     if (e.case_name != x.case_name || e.factor_seeds.empty()) continue;
-    if (e.factor_exact < 1.0 - e.factor_spread &&
-        *std::max_element(e.factor_seeds.begin(), e.factor_seeds.end()) < 1.0) {
+    const double upper = pairedUpperBound(e.factor_seeds);
+    if (upper < 1.0 - band) {
       v.exact_lowest = false;
       v.beaten_by.push_back(methodLabel(e.method) + " n_z = " + std::to_string(e.order) + " (" +
-                            report::formatNumber(e.factor_exact, 4) + " ± " +
-                            report::formatNumber(0.5 * e.factor_spread, 2) + ")");
+                            report::formatNumber(e.factor_exact, 6) + ", 95 % upper bound " +
+                            report::formatNumber(upper, 6) + " < 1 − " + report::formatNumber(band, 2) + ")");
       if (!worst || e.factor_exact < worst->factor_exact) worst = &e;
     }
   }
@@ -133,8 +158,9 @@ MpcStudyResult runMpcStudy(const Dataset& d, InterpolatedWing& plant, const MpcS
   const std::size_t n_orders = options.orders.size();
   // Progress units: one per method fit, one per closed loop (models + exact).
   const bool two_tunings = options.beside_seed_preset && options.scenario.preset != "seed";
-  const std::size_t total =
-      nm + (two_tunings ? 2 : 1) * ncase * (nm * n_orders + (options.exact ? 1 : 0)) + 1;
+  const bool long_exact = options.exact && options.equivalence_horizon_factor > 1.0;
+  const std::size_t total = nm + (two_tunings ? 2 : 1) * ncase * (nm * n_orders + (options.exact ? 1 : 0)) +
+                            (long_exact ? ncase : 0) + 1;
   std::size_t done = 0;
   auto tick = [&](const std::string& what) { reportProgress(progress, what, done, total); };
 
@@ -288,6 +314,31 @@ MpcStudyResult runMpcStudy(const Dataset& d, InterpolatedWing& plant, const MpcS
     }
   };
   runTuning(options.scenario.preset, options.seeds, res.entries, res.exact, "");
+  // Practical-equivalence band per case: the exact-operator MPC with a longer horizon, same seeds.
+  if (options.exact && options.equivalence_horizon_factor > 1.0)
+    for (const auto& cn : options.cases) {
+      const auto ex = res.exact.find(cn);
+      if (ex == res.exact.end()) continue;
+      MpcScenarioOptions so = options.scenario;
+      so.case_name = cn;
+      so.horizon = static_cast<int>(std::lround(options.equivalence_horizon_factor * res.tuning.horizon));
+      tick(cn + ": exact operators, N_c = " + std::to_string(*so.horizon) + " (equivalence band)");
+      MpcStudyEntry e;
+      e.case_name = cn;
+      e.method = "exact";
+      e.order = static_cast<int>(plant.nx());
+      runEntry(e, so, options.seeds,
+               [&](const MpcCase& c, MpcRunExtras* x, int) { return runExactLoop(plant, exact, c, x, 0); });
+      double band = 0.0;
+      for (std::size_t i = 0; i < e.J_seeds.size(); ++i) {
+        e.factor_seeds.push_back(e.J_seeds[i] / ex->second.J_seeds[i]);
+        band += std::abs(e.factor_seeds.back() - 1.0);
+      }
+      e.factor_exact = e.J_CL / ex->second.J_CL;
+      res.equivalence_band[cn] = band / double(e.J_seeds.size());
+      res.exact_long[cn] = std::move(e);
+      ++done;
+    }
   if (beside) runTuning("seed", {options.seeds.front()}, res.seed_entries, res.seed_exact, " (seed tuning)");
   res.timings.emplace_back("closed loops", secondsSince(t1));
 
@@ -302,6 +353,10 @@ MpcStudyResult runMpcStudy(const Dataset& d, InterpolatedWing& plant, const MpcS
         e.factor_seeds.push_back(e.J_seeds[i] / ex->second.J_seeds[i]);
       const auto [lo, hi] = std::minmax_element(e.factor_seeds.begin(), e.factor_seeds.end());
       e.factor_spread = e.factor_seeds.empty() ? 0.0 : *hi - *lo;
+      double ss = 0.0;
+      for (double f : e.factor_seeds) ss += (f - e.factor_exact) * (f - e.factor_exact);
+      e.factor_sd = e.factor_seeds.size() > 1 ? std::sqrt(ss / double(e.factor_seeds.size() - 1)) : 0.0;
+      e.factor_upper = pairedUpperBound(e.factor_seeds);
     }
   };
   factors(res.entries, res.exact);
@@ -330,7 +385,8 @@ MpcStudyResult runMpcStudy(const Dataset& d, InterpolatedWing& plant, const MpcS
   // --- verdicts: does any model beat the exact operators beyond the seed spread, and why
   for (const auto& cn : options.cases) {
     const auto ex = res.exact.find(cn);
-    MpcCaseVerdict v = ex == res.exact.end() ? MpcCaseVerdict{} : judgeCase(res.entries, ex->second);
+    const double band = res.equivalence_band.count(cn) ? res.equivalence_band.at(cn) : 0.0;
+    MpcCaseVerdict v = ex == res.exact.end() ? MpcCaseVerdict{} : judgeCase(res.entries, ex->second, band);
     v.best = res.best(cn);
     if (ex != res.exact.end()) {
       if (!v.exact_lowest)
@@ -390,17 +446,21 @@ report::Report mpcStudyReport(const MpcStudyResult& r) {
          << " % of the steps";
       if (const auto* b = r.best(cn))
         os << "; best model " << label(b->method) << " n_z = " << b->order
-           << ", J_CL / J_CL(exact) = " << formatNumber(b->factor_exact, 4) << " (seed spread "
-           << formatNumber(b->factor_spread, 2) << ")";
+           << ", J_CL / J_CL(exact) = " << formatNumber(b->factor_exact, 6) << " (sd over the seeds "
+           << formatNumber(b->factor_sd, 2) << ")";
       if (const auto* b14 = r.find(cn, "bmd", 14))
         os << "; BMD n_z = 14: J_CL / J_CL(exact) = " << formatNumber(b14->factor_exact, 4);
       const auto v = r.verdict.find(cn);
       if (v != r.verdict.end()) {
+        os << ". Practical-equivalence band " << formatNumber(v->second.band, 2)
+           << " (|J_CL(1.5 N_c)/J_CL(N_c) − 1| of the exact operators, mean over the seeds)";
         if (v->second.exact_lowest)
-          os << ". **The exact-operator MPC has the lowest J_CL** (no model below it beyond the seed spread)";
+          os << ". **The exact-operator MPC has the lowest J_CL** (no model's one-sided 95 % upper bound of "
+                "the "
+                "paired factor below 1 − band)";
         else
-          os << ". **Warning: the exact-operator MPC is not the lowest J_CL**: beaten beyond the seed spread "
-                "by ";
+          os << ". **Warning: the exact-operator MPC is not the lowest J_CL**: significantly below it beyond "
+                "the band: ";
         for (std::size_t i = 0; i < v->second.beaten_by.size(); ++i)
           os << (i ? ", " : "") << v->second.beaten_by[i];
         if (!v->second.exact_lowest) os << "; likely cause: " << v->second.cause;
@@ -578,11 +638,9 @@ report::Report mpcStudyReport(const MpcStudyResult& r) {
   report::Table ft;
   ft.name = "jcl_vs_exact";
   ft.caption =
-      "J_CL / J_CL(exact operators) per case and method: mean over the turbulence seeds ± half the seed "
-      "spread "
-      "(max − min), and with the seed-003 tuning (first seed); below 1 beyond the spread = the model beats "
-      "the "
-      "exact-operator MPC";
+      "J_CL / J_CL(exact operators) per case and method: mean of the paired factors over the turbulence "
+      "seeds ± their standard deviation (≤ one-sided 95 % upper confidence bound of the mean), and with the "
+      "seed-003 tuning (first seed); an upper bound below 1 − band = the model beats the exact-operator MPC";
   ft.header = {"n_z"};
   for (const auto& [cn, m] : cols) {
     ft.header.push_back(cn + " " + label(m));
@@ -592,9 +650,11 @@ report::Report mpcStudyReport(const MpcStudyResult& r) {
     std::vector<std::string> row = {std::to_string(ord)};
     for (const auto& [cn, m] : cols) {
       const auto* e = r.find(cn, m, ord);
-      row.push_back(e && !e->factor_seeds.empty()
-                        ? formatNumber(e->factor_exact, 4) + " ± " + formatNumber(0.5 * e->factor_spread, 2)
-                        : "");
+      row.push_back(
+          e && !e->factor_seeds.empty()
+              ? formatNumber(e->factor_exact, 6) + " ± " + formatNumber(e->factor_sd, 2) +
+                    (e->factor_seeds.size() > 1 ? " (≤ " + formatNumber(e->factor_upper, 6) + ")" : "")
+              : "");
       if (!r.seed_entries.empty()) {
         const auto* se = r.findSeedPreset(cn, m, ord);
         row.push_back(se && se->factor_exact > 0 ? formatNumber(se->factor_exact, 4) : "");
@@ -605,9 +665,10 @@ report::Report mpcStudyReport(const MpcStudyResult& r) {
   if (!r.exact.empty()) {
     rep.heading("Closed-loop cost against the exact-operator MPC");
     rep.paragraph(
-        "A model is said to beat the exact operators only when its factor is below 1 in every seed and by "
-        "more "
-        "than its spread over the seeds; the summary names such models and the likely cause.");
+        "Every controller sees the same turbulence per seed, so the factors are paired. A model is said to "
+        "beat the exact operators only when the one-sided 95 % upper confidence bound (Student t) of its "
+        "mean factor lies below 1 − band, the band being the exact-operator MPC's own cost change when its "
+        "horizon is made 1.5 times longer; the summary names such models and the likely cause.");
     rep.table(ft);
   }
 
@@ -643,6 +704,8 @@ report::Report mpcStudyReport(const MpcStudyResult& r) {
   };
   for (const auto& e : r.entries) detailRow(e, o.scenario.preset);
   for (const auto& [cn, x] : r.exact) detailRow(x, o.scenario.preset);
+  for (const auto& [cn, x] : r.exact_long)
+    detailRow(x, o.scenario.preset + ", N_c × " + formatNumber(o.equivalence_horizon_factor, 3));
   for (const auto& e : r.seed_entries) detailRow(e, "seed");
   for (const auto& [cn, x] : r.seed_exact) detailRow(x, "seed");
   rep.heading("Details");
@@ -710,6 +773,8 @@ nlohmann::json entryJson(const MpcStudyEntry& e) {
              {"factor_vs_exact", e.factor_exact},
              {"factor_seeds", e.factor_seeds},
              {"factor_spread", e.factor_spread},
+             {"factor_sd", e.factor_sd},
+             {"factor_upper95", e.factor_upper},
              {"bound_fraction", e.bound_fraction},
              {"reversals_per_s", e.reversals_per_s},
              {"limit_cycle", e.limitCycle()},
@@ -746,11 +811,21 @@ nlohmann::json mpcStudyJson(const MpcStudyResult& r) {
   for (const auto& [cn, x] : r.exact) ex[cn] = entryJson(x);
   for (const auto& [cn, v] : r.verdict)
     verdict[cn] = {{"exact_lowest", v.exact_lowest},
+                   {"equivalence_band", v.band},
                    {"best", v.best ? v.best->method + " " + std::to_string(v.best->order) : std::string()},
                    {"beaten_by", v.beaten_by},
                    {"cause", v.cause}};
   j["exact"] = ex;
   j["verdict"] = verdict;
+  nlohmann::json xl = nlohmann::json::object();
+  for (const auto& [cn, x] : r.exact_long)
+    xl[cn] = {
+        {"horizon", static_cast<int>(std::lround(r.options.equivalence_horizon_factor * r.tuning.horizon))},
+        {"J_CL", x.J_CL},
+        {"J_CL_seeds", x.J_seeds},
+        {"factor_seeds", x.factor_seeds},
+        {"band", r.equivalence_band.at(cn)}};
+  j["exact_long_horizon"] = xl;
   nlohmann::json es = nlohmann::json::array();
   for (const auto& e : r.entries) es.push_back(entryJson(e));
   j["entries"] = es;

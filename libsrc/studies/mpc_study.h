@@ -28,9 +28,16 @@ struct MpcStudyOptions {
   std::vector<int> orders = {6, 8, 10, 14, 20, 30, 40};
   std::vector<std::string> cases = {"lift", "bending"};
   MpcScenarioOptions scenario;  // case_name and seed are set per run; preset: the tuning
-  // Turbulence seeds: every closed loop is repeated per seed; J_CL is the mean, and a ratio to the
-  // exact-operator MPC is called different from 1 only beyond its spread over the seeds.
+  // Turbulence seeds: every closed loop is repeated per seed (paired: every controller sees the same
+  // turbulence); J_CL is the mean, and a model is said to beat the exact-operator MPC only when the
+  // one-sided 95 % upper confidence bound of its mean paired factor J_CL(model)/J_CL(exact) (Student t
+  // over the seeds) lies below 1 − band (judgeCase).
   std::vector<unsigned long> seeds = {1, 2, 3};
+  // Practical-equivalence band: the exact-operator MPC is also run with the horizon
+  // round(equivalence_horizon_factor · N_c) on every seed, and band = mean over the seeds of
+  // |J_CL(longer)/J_CL(N_c) − 1|: a measured part of its own sub-optimality (finite horizon), below which
+  // a cost difference says nothing about the prediction model. ≤ 1: no such run, band 0.
+  double equivalence_horizon_factor = 1.5;
   bool exact = true;         // also run the MPC with the plant's exact operators
   int reference_order = 40;  // normalisation: BMD at this order
   // Also run every model and the exact operators with the seed-003 tuning (preset "seed", first
@@ -54,6 +61,8 @@ struct MpcStudyEntry {
   double ratio = 0.0;                // J_CL / J_CL(reference)
   double factor_exact = 0.0;         // J_CL / J_CL(exact) (means), 0 without the exact run
   double factor_spread = 0.0;        // max − min over the seeds of J_CL / J_CL(exact)
+  double factor_sd = 0.0;            // sample standard deviation over the seeds of J_CL / J_CL(exact)
+  double factor_upper = 0.0;         // one-sided 95 % upper confidence bound of the mean factor
   double bound_fraction = 0.0;       // mean over seeds: share of steps with the input on a bound
   double reversals_per_s = 0.0;      // first seed: bound-to-opposite-bound moves per second
   double estimate_ms = 0.0;          // median state-estimator time per step
@@ -61,20 +70,28 @@ struct MpcStudyEntry {
   bool limitCycle() const;           // bound_fraction > 0.2 and ≥ 2 reversals per second
 };
 
+// One-sided 95 % Student-t quantile t_{0.95}(dof) (table for dof ≤ 30, Cornish–Fisher beyond); dof ≥ 1.
+double studentT95(int dof);
+// Mean + t_{0.95}(n−1)·sd/√n of the paired factors (n ≥ 2); the single value for n = 1.
+double pairedUpperBound(const std::vector<double>& factors);
+
 // Per case: is the exact-operator MPC the lowest J_CL, and if not, why.
 struct MpcCaseVerdict {
-  bool exact_lowest = true;             // no model below the exact-operator J_CL by more than its seed spread
+  bool exact_lowest = true;             // no model significantly below the exact operators beyond the band
+  double band = 0.0;                    // practical-equivalence band used
   const MpcStudyEntry* best = nullptr;  // lowest J_CL among the models
   std::vector<std::string> beaten_by;   // models below the exact operators beyond the spread
   std::string cause;                    // likely cause when beaten (limit cycle, constraint activity)
 };
 
-// The verdict of one case from its entries (factor_exact, factor_seeds, factor_spread and
-// bound_fraction set) and the exact-operator entry: a model beats the exact operators when its factor
-// is below 1 in every seed and the mean factor is below 1 − (max − min over the seeds); the cause
-// named is a limit cycle of the exact-operator MPC (limitCycle()), else its constraint activity (5
-// points more steps on the bound than the best such model), else detuning by the model's error.
-MpcCaseVerdict judgeCase(const std::vector<MpcStudyEntry>& entries, const MpcStudyEntry& exact);
+// The verdict of one case from its entries (factor_exact, factor_seeds and bound_fraction set) and
+// the exact-operator entry: a model beats the exact operators when the one-sided 95 % upper confidence
+// bound of its mean paired factor (pairedUpperBound of factor_seeds) is below 1 − band (a paired
+// t-test against the practical-equivalence band; with one seed, the factor itself); the cause named
+// is a limit cycle of the exact-operator MPC (limitCycle()), else its constraint activity (5 points
+// more steps on the bound than the best such model), else detuning by the model's error.
+MpcCaseVerdict judgeCase(const std::vector<MpcStudyEntry>& entries, const MpcStudyEntry& exact,
+                         double band = 0.0);
 
 struct MpcStudyResult {
   std::string dataset;
@@ -84,6 +101,9 @@ struct MpcStudyResult {
   std::map<std::string, std::string> reference;   // per case: "bmd 40"
   std::map<std::string, double> reference_J;      // per case
   std::map<std::string, MpcCaseVerdict> verdict;  // per case
+  // Per case: the exact-operator MPC with the longer horizon (equivalence_horizon_factor) and the band.
+  std::map<std::string, MpcStudyEntry> exact_long;
+  std::map<std::string, double> equivalence_band;
   // The seed-003 tuning beside it (beside_seed_preset): one seed, same models.
   std::vector<MpcStudyEntry> seed_entries;
   std::map<std::string, MpcStudyEntry> seed_exact;

@@ -1,8 +1,11 @@
 // The MPC study's options and verdict logic (studies/mpc_study.h) on synthetic entries: a model is
-// said to beat the exact-operator MPC only below 1 in every seed and beyond its seed spread, and the
-// cause named follows the exact-operator run's constraint activity; the presets carry seed 003's
-// published tuning (Sec. 4.4) and the well-posed default; bad options throw naming the field.
+// said to beat the exact-operator MPC only when the one-sided 95 % upper confidence bound of its mean
+// paired factor lies below 1 − band (Student t quantiles against the published table), and the cause
+// named follows the exact-operator run's constraint activity; the presets carry seed 003's published
+// tuning (Sec. 4.4) and the well-posed default; bad options throw naming the field.
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "core/error.h"
 #include "studies/mpc_study.h"
@@ -36,6 +39,43 @@ TEST(MpcStudyVerdict, ExactIsLowestWhenNoModelIsBelowItBeyondTheSpread) {
   EXPECT_TRUE(v.exact_lowest);
   EXPECT_TRUE(v.beaten_by.empty());
   EXPECT_TRUE(v.cause.empty());
+}
+
+TEST(MpcStudyVerdict, StudentQuantilesAreThePublishedOnes) {
+  // One-sided 95 % points of Student's t (any printed table): 6.314, 2.920, 2.353 (dof 1, 2, 3), 1.697
+  // (30), 1.684 (40), 1.660 (100), → 1.645.
+  EXPECT_NEAR(studentT95(1), 6.314, 5e-4);
+  EXPECT_NEAR(studentT95(2), 2.920, 5e-4);
+  EXPECT_NEAR(studentT95(3), 2.353, 5e-4);
+  EXPECT_NEAR(studentT95(30), 1.697, 5e-4);
+  EXPECT_NEAR(studentT95(40), 1.684, 1e-3);
+  EXPECT_NEAR(studentT95(100), 1.660, 1e-3);
+  EXPECT_NEAR(studentT95(100000), 1.6449, 1e-4);
+  EXPECT_THROW(studentT95(0), InputError);
+  // Mean 0.99, sd 0.02, n = 3 (2 degrees of freedom): 0.99 + 2.920 · 0.02 / √3.
+  EXPECT_NEAR(pairedUpperBound({0.97, 1.01, 0.99}), 0.99 + 2.920 * 0.02 / std::sqrt(3.0), 1e-6);
+  EXPECT_DOUBLE_EQ(pairedUpperBound({0.9}), 0.9);
+}
+
+// Issue 21's lift figures for BMD n_z = 40 (factors 0.99978, 0.99976, 0.99975 over seeds 1–3): far
+// below 1 relative to their scatter, so with band 0 the paired test calls it (the strict verdict of
+// the issue); with a band of 1e-3 (a measured cost change of the exact-operator MPC itself) it is
+// practically equivalent and the exact operators stay the lowest.
+TEST(MpcStudyVerdict, PairedTestAgainstTheEquivalenceBand) {
+  MpcStudyEntry exact = entry("exact", 565, {1, 1, 1}, 0.0);
+  exact.case_name = "lift";
+  MpcStudyEntry b40 = entry("bmd", 40, {0.9997808, 0.9997588, 0.9997538}, 0.0);
+  b40.case_name = "lift";
+  MpcCaseVerdict v = judgeCase({b40}, exact, 0.0);
+  EXPECT_FALSE(v.exact_lowest);
+  EXPECT_NE(v.cause.find("detunes"), std::string::npos) << v.cause;
+  v = judgeCase({b40}, exact, 1e-3);
+  EXPECT_TRUE(v.exact_lowest) << v.beaten_by.front();
+  EXPECT_DOUBLE_EQ(v.band, 1e-3);
+  // Scattered around 1 (mean 0.99995, sd 4e-5): not significant even with band 0.
+  MpcStudyEntry noisy = entry("bmd", 40, {0.9999955, 0.9999221, 0.9999276}, 0.0);
+  noisy.case_name = "lift";
+  EXPECT_TRUE(judgeCase({noisy}, exact, 0.0).exact_lowest);
 }
 
 TEST(MpcStudyVerdict, LimitCycleIsNamedAsTheCause) {
