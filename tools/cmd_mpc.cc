@@ -41,7 +41,7 @@ struct Args {
   int horizon = 0;
   double output_weight = 0.0, input_weight = 0.0, rate_weight = 0.0, disturbance_gain = 0.0,
          equivalence_horizon_factor = 1.5;
-  bool no_exact = false, seeds_given = false, known_schedule = false;
+  bool no_exact = false, seeds_given = false, known_schedule = false, band_in_verdict = false;
   std::string disturbance = "", disturbance_residual = "";
   // --study
   bool study = false;
@@ -250,6 +250,7 @@ int runStudy(const Args& a, Context& ctx) {
   if (o.scenario.preset == "seed" && !a.seeds_given) o.seeds = {a.scenario.seed};  // one run, as published
   o.exact = !a.no_exact;
   o.equivalence_horizon_factor = a.equivalence_horizon_factor;
+  o.band_in_verdict = a.band_in_verdict;
   o.validate();
   const std::filesystem::path out(a.output);
   report::checkFolderPath(out);
@@ -394,7 +395,10 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option(
       "--equivalence-horizon-factor", a->equivalence_horizon_factor,
       "study: the exact-operator MPC also runs with this times N_c; its relative J_CL change is the "
-      "practical-equivalence band of the verdict (default 1.5; <= 1: band 0, no extra run)");
+      "practical-equivalence band (default 1.5; <= 1: no extra run)");
+  sub.add_flag("--band-in-verdict", a->band_in_verdict,
+               "study: a model beats the exact operators only beyond the measured band (default: the strict "
+               "paired one-sided 95 % test, band 0)");
   auto* seeds =
       sub.add_option("--seeds", a->seeds,
                      "study: comma-separated turbulence seeds (default 1,2,3; preset seed: --seed only)");

@@ -385,7 +385,8 @@ MpcStudyResult runMpcStudy(const Dataset& d, InterpolatedWing& plant, const MpcS
   // --- verdicts: does any model beat the exact operators beyond the seed spread, and why
   for (const auto& cn : options.cases) {
     const auto ex = res.exact.find(cn);
-    const double band = res.equivalence_band.count(cn) ? res.equivalence_band.at(cn) : 0.0;
+    const double band =
+        options.band_in_verdict && res.equivalence_band.count(cn) ? res.equivalence_band.at(cn) : 0.0;
     MpcCaseVerdict v = ex == res.exact.end() ? MpcCaseVerdict{} : judgeCase(res.entries, ex->second, band);
     v.best = res.best(cn);
     if (ex != res.exact.end()) {
@@ -452,8 +453,13 @@ report::Report mpcStudyReport(const MpcStudyResult& r) {
         os << "; BMD n_z = 14: J_CL / J_CL(exact) = " << formatNumber(b14->factor_exact, 4);
       const auto v = r.verdict.find(cn);
       if (v != r.verdict.end()) {
-        os << ". Practical-equivalence band " << formatNumber(v->second.band, 2)
-           << " (|J_CL(1.5 N_c)/J_CL(N_c) − 1| of the exact operators, mean over the seeds)";
+        if (r.equivalence_band.count(cn))
+          os << ". The exact-operator MPC's own J_CL changes by "
+             << formatNumber(100.0 * r.equivalence_band.at(cn), 2) << " % with a "
+             << formatNumber(o.equivalence_horizon_factor, 3)
+             << " times longer horizon (mean over the seeds; the measured practical-equivalence band)";
+        os << ". Verdict band " << formatNumber(v->second.band, 2)
+           << (o.band_in_verdict ? " (the measured band)" : " (strict paired test)");
         if (v->second.exact_lowest)
           os << ". **The exact-operator MPC has the lowest J_CL** (no model's one-sided 95 % upper bound of "
                 "the "
@@ -667,8 +673,9 @@ report::Report mpcStudyReport(const MpcStudyResult& r) {
     rep.paragraph(
         "Every controller sees the same turbulence per seed, so the factors are paired. A model is said to "
         "beat the exact operators only when the one-sided 95 % upper confidence bound (Student t) of its "
-        "mean factor lies below 1 − band, the band being the exact-operator MPC's own cost change when its "
-        "horizon is made 1.5 times longer; the summary names such models and the likely cause.");
+        "mean factor lies below 1 − band (band 0 unless the measured band — the exact-operator MPC's own "
+        "cost change with a longer horizon — is asked for); the summary names such models and the likely "
+        "cause.");
     rep.table(ft);
   }
 

@@ -36,8 +36,11 @@ struct MpcStudyOptions {
   // Practical-equivalence band: the exact-operator MPC is also run with the horizon
   // round(equivalence_horizon_factor · N_c) on every seed, and band = mean over the seeds of
   // |J_CL(longer)/J_CL(N_c) − 1|: a measured part of its own sub-optimality (finite horizon), below which
-  // a cost difference says nothing about the prediction model. ≤ 1: no such run, band 0.
+  // a cost difference says little about the prediction model. ≤ 1: no such run, band 0. Reported; the
+  // verdict uses it only with band_in_verdict (default: the strict paired test, band 0 — a wide band,
+  // e.g. where the horizon is not converged, would hide real differences).
   double equivalence_horizon_factor = 1.5;
+  bool band_in_verdict = false;
   bool exact = true;         // also run the MPC with the plant's exact operators
   int reference_order = 40;  // normalisation: BMD at this order
   // Also run every model and the exact operators with the seed-003 tuning (preset "seed", first

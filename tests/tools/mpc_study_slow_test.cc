@@ -1,11 +1,12 @@
 // `snaprom mpc --study` on the standard plant set generated in-process (REF wing, n_x = 565, 16
 // speeds), BMD at n_z = 8, 14 and 40, both cases, three turbulence seeds, with the exact-operator MPC
-// and the seed-003 tuning beside the default. Checks:
+// (also at 1.5 N_c for the equivalence band) and the seed-003 tuning beside the default. Checks:
 //  * the seed preset reproduces the published-tuning figures of issue 21 (exact-operator J_CL 45 288
 //    lift, 4.16e6 bending; BMD 8 lift 0.62 × exact) and its bending limit cycle is detected;
 //  * with the default preset there is no limit cycle (input on the bound in < 5 % of the steps), the
-//    bending verdict is "exact lowest", and BMD's factor to the exact operators approaches 1 as n_z
-//    grows: |f − 1| at 40 within 1 % (measured 0.02 % lift, 0.01 % bending) and no larger than at 8.
+//    verdict is "exact lowest" in both cases (strict paired one-sided 95 % test, band 0; the measured
+//    band is reported), and BMD's factor to the exact operators approaches 1 as n_z grows:
+//    |f − 1| at 40 within 1 % and no larger than at 8.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -45,7 +46,13 @@ TEST(MpcStudySlow, DefaultRanksBmdTowardsTheExactOperatorsAndSeedPresetReproduce
     EXPECT_NEAR(f40, 1.0, 0.01) << c;
     EXPECT_LE(std::abs(f40 - 1.0), std::abs(f8 - 1.0)) << c;
   }
-  EXPECT_TRUE(j["verdict"]["bending"]["exact_lowest"].get<bool>()) << j["verdict"].dump();
+  for (const char* c : {"lift", "bending"}) {
+    EXPECT_TRUE(j["verdict"][c]["exact_lowest"].get<bool>()) << j["verdict"].dump();
+    // Strict paired test (band 0); the exact-operator MPC's own cost change at 1.5 N_c is measured and
+    // reported (2.8e-4 lift, 0.12 bending: the bending loop is not converged in the horizon).
+    EXPECT_EQ(j["verdict"][c]["equivalence_band"].get<double>(), 0.0) << c;
+    EXPECT_GT(j["exact_long_horizon"][c]["band"].get<double>(), 0.0) << c;
+  }
 }
 
 }  // namespace
