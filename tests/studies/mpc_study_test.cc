@@ -121,6 +121,13 @@ TEST(MpcStudyOptions, PresetsAndValidation) {
   EXPECT_EQ(s.disturbance_gain, 0.0);
   const MpcTuning d = MpcTuning::preset("default");
   EXPECT_GT(d.horizon * 0.006, 0.3) << "the default horizon must cover several bending periods (0.1 s)";
+  // Issue 21: d̂'s innovation from the applied inputs (zero for the exact operators) and the Dryden
+  // conditional-mean forecast of α; the seed preset holds α as published.
+  EXPECT_TRUE(d.applied_residual);
+  EXPECT_EQ(d.disturbance, DisturbanceModel::dryden);
+  EXPECT_EQ(s.disturbance, DisturbanceModel::hold);
+  EXPECT_EQ(disturbanceModelFromString("preview"), DisturbanceModel::preview);
+  EXPECT_THROW(disturbanceModelFromString("kalman"), OptionError);
   EXPECT_NO_THROW(d.validate());
   EXPECT_THROW(MpcTuning::preset("aggressive"), OptionError);
   MpcScenarioOptions so;
