@@ -39,9 +39,10 @@ struct Args {
   MpcScenarioOptions scenario;
   // Tuning overrides as parsed (moved into scenario's optionals when given).
   int horizon = 0;
-  double output_weight = 0.0, input_weight = 0.0, rate_weight = 0.0, disturbance_gain = 0.0;
-  bool no_exact = false, seeds_given = false, known_schedule = false;
-  std::string disturbance = "";
+  double output_weight = 0.0, input_weight = 0.0, rate_weight = 0.0, disturbance_gain = 0.0,
+         equivalence_horizon_factor = 1.5;
+  bool no_exact = false, seeds_given = false, known_schedule = false, band_in_verdict = false;
+  std::string disturbance = "", disturbance_residual = "";
   // --study
   bool study = false;
   std::string dataset, generator_config, methods = "admdc,iorom,bmd", orders = "6,8,10,14,20,30,40",
@@ -105,7 +106,8 @@ int runSingle(const Args& a, Context& ctx) {
                         " inputs, the wing has n_x = " + std::to_string(plant.nx()) +
                         ", n_u = " + std::to_string(plant.nu()) +
                         (bank && rows == 0 ? " (bank stored without bases: refit without --no-basis)" : ""));
-  checkMpcSize(a.scenario.tuning().horizon, a.scenario.duration, plant.dt(), plant.nx(), plant.nu(), plant.ny());
+  checkMpcSize(a.scenario.tuning().horizon, a.scenario.duration, plant.dt(), plant.nx(), plant.nu(),
+               plant.ny());
   const MpcCase c = makeMpcCase(a.scenario, plant);
   ctx.info("closed loop with " + method + " (n_z = " + std::to_string(nz) +
            (bank ? ", bank of " + std::to_string(b.members.size()) + " members" : "") + ")");
@@ -196,7 +198,8 @@ int runSingle(const Args& a, Context& ctx) {
        {"preset", a.scenario.preset},
        {"horizon", c.tuning.horizon},
        {"known_schedule", c.tuning.known_schedule},
-       {"disturbance_preview", c.tuning.disturbance_preview},
+       {"disturbance", toString(c.tuning.disturbance)},
+       {"applied_residual", c.tuning.applied_residual},
        {"disturbance_gain", c.tuning.disturbance_gain},
        {"weights", {{"N", c.N_weight}, {"M", c.tuning.input_weight}, {"M_delta", c.tuning.rate_weight}}}});
   if (!a.no_exact) {
@@ -246,6 +249,8 @@ int runStudy(const Args& a, Context& ctx) {
   }
   if (o.scenario.preset == "seed" && !a.seeds_given) o.seeds = {a.scenario.seed};  // one run, as published
   o.exact = !a.no_exact;
+  o.equivalence_horizon_factor = a.equivalence_horizon_factor;
+  o.band_in_verdict = a.band_in_verdict;
   o.validate();
   const std::filesystem::path out(a.output);
   report::checkFolderPath(out);
@@ -292,7 +297,8 @@ int runStudy(const Args& a, Context& ctx) {
   stages.next();
   reportProgress(stages.stage("wing"), "assembling the closed-loop plant", 0, 1);
   InterpolatedWing plant(wing);
-  checkMpcSize(a.scenario.tuning().horizon, a.scenario.duration, plant.dt(), plant.nx(), plant.nu(), plant.ny());
+  checkMpcSize(a.scenario.tuning().horizon, a.scenario.duration, plant.dt(), plant.nx(), plant.nu(),
+               plant.ny());
   const MpcStudyResult r = runMpcStudy(d, plant, o, stages.stage("fits and closed loops"), name);
   stages.next();
   reportProgress(stages.stage("report"), "writing", 0, 1);
@@ -378,8 +384,21 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("--cases", a->cases, "study: comma-separated cases (default lift,bending)");
   sub.add_option(
          "--disturbance", a->disturbance,
-         "what the controller knows of gust + turbulence over the horizon: preview or hold (last value)")
-      ->check(CLI::IsMember({"preview", "hold"}));
+         "what the controller assumes for gust + turbulence over the horizon: hold (last value), dryden "
+         "(conditional mean of the Dryden model) or preview (the true future)")
+      ->check(CLI::IsMember({"preview", "hold", "dryden"}));
+  sub.add_option(
+         "--disturbance-residual", a->disturbance_residual,
+         "innovation of the output-disturbance state: applied (the model driven by the applied inputs; "
+         "zero for the exact operators) or prediction (the controller's own one-step prediction)")
+      ->check(CLI::IsMember({"applied", "prediction"}));
+  sub.add_option(
+      "--equivalence-horizon-factor", a->equivalence_horizon_factor,
+      "study: the exact-operator MPC also runs with this times N_c; its relative J_CL change is the "
+      "practical-equivalence band (default 1.5; <= 1: no extra run)");
+  sub.add_flag("--band-in-verdict", a->band_in_verdict,
+               "study: a model beats the exact operators only beyond the measured band (default: the strict "
+               "paired one-sided 95 % test, band 0)");
   auto* seeds =
       sub.add_option("--seeds", a->seeds,
                      "study: comma-separated turbulence seeds (default 1,2,3; preset seed: --seed only)");
@@ -391,7 +410,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
     if (input_weight->count()) a->scenario.input_weight = a->input_weight;
     if (rate_weight->count()) a->scenario.rate_weight = a->rate_weight;
     if (disturbance_gain->count()) a->scenario.disturbance_gain = a->disturbance_gain;
-    if (!a->disturbance.empty()) a->scenario.disturbance_preview = a->disturbance == "preview";
+    if (!a->disturbance.empty()) a->scenario.disturbance = disturbanceModelFromString(a->disturbance);
+    if (!a->disturbance_residual.empty()) a->scenario.applied_residual = a->disturbance_residual == "applied";
     a->scenario.validate();
     checkOutputFolder(a->output);
     checkMpcSize(a->scenario.tuning().horizon, a->scenario.duration, 0.0, 0, 1, 0);
