@@ -25,7 +25,9 @@
 #include "model_bank.h"
 #include "rom/admdc.h"
 #include "rom/bmd.h"
+#include "rom/bmd_gramian_choice.h"
 #include "rom/iorom.h"
+#include "rom/lpv_stability.h"
 #include "rom/out_of_core.h"
 
 namespace snaprom::cli {
@@ -41,7 +43,8 @@ struct Args {
   std::string memory_limit;
   bool out_of_core = false;
   long chunk_columns = 0;
-  int gramian_order = 40;
+  std::string gramian_order = "auto";
+  std::string stability = "enforce";
   double svd_tolerance = 1e-10;
   std::string svd_route = "automatic";
   std::string truncation_rule = "order_plus_offset";
@@ -62,7 +65,23 @@ struct Row {
   std::size_t warnings = 0;
   std::string file;
   double jump = 0;
+  double sweep_radius = 0;
+  int corrected = 0;
 };
+
+// --gramian-order: "auto" (-1) or an order >= 0.
+int parseGramianOrder(const std::string& s) {
+  if (s == "auto") return -1;
+  std::size_t pos = 0;
+  int v = -1;
+  try {
+    v = std::stoi(s, &pos);
+  } catch (const std::exception&) {
+    pos = 0;
+  }
+  if (pos != s.size() || v < 0) throw OptionError("gramian-order", s, "expected auto or an integer >= 0");
+  return v;
+}
 
 Runner setup(CLI::App& sub, Context& ctx) {
   auto a = std::make_shared<Args>();
@@ -73,8 +92,11 @@ Runner setup(CLI::App& sub, Context& ctx) {
       ->check(kNonNegative);
   sub.add_option("--orders", a->orders,
                  std::string("sweep of orders, one file per order (M_nzNN.h5): ") + orderSpecHelp());
-  sub.add_option("--gramian", a->gramian, "bmd Gramian source: automatic, runs, identified, model")
-      ->check(CLI::IsMember({"automatic", "runs", "identified", "model"}));
+  sub.add_option("--gramian", a->gramian,
+                 "bmd Gramian source: automatic, runs, identified, model, impulse_identified (L_c from the "
+                 "impulse runs, L_o from the identified model; automatic takes it when there are impulse runs "
+                 "but no adjoint/initial-state runs)")
+      ->check(CLI::IsMember({"automatic", "runs", "identified", "model", "impulse_identified"}));
   sub.add_flag("--algebraic", a->algebraic, "with the algebraic L, P terms (default for admdc, iorom, bmd)");
   sub.add_flag("--no-algebraic", a->no_algebraic, "without L, P (default for dmdc)");
   sub.add_flag("--no-basis", a->no_basis,
@@ -106,9 +128,14 @@ Runner setup(CLI::App& sub, Context& ctx) {
                  "iterated), exact, iterated")
       ->check(CLI::IsMember({"automatic", "exact", "iterated"}));
   sub.add_option("--gramian-order", a->gramian_order,
-                 "bmd with identified-model Gramians: order r_g of the IOROM identified at each point "
-                 "(authors: 40; 0 = max(n_z + 10, 40))")
-      ->check(kNonNegative);
+                 "bmd with identified-model Gramians: order r_g of the IOROM identified at each point; auto "
+                 "(default) = chosen among 30:10:80 by leave-one-point-out prediction error of the fit (needs "
+                 "3 grid points; else 40); the seed authors' route is 40; 0 = max(n_z + 10, 40)");
+  sub.add_option("--stability", a->stability,
+                 "iorom/bmd: enforce (default: unstable local models get their eigenvalues moved into the "
+                 "unit disc and G, L refitted; the interpolated model is checked on a fine sweep), check "
+                 "(warn only), off")
+      ->check(CLI::IsMember({"enforce", "check", "off"}));
   sub.add_option("--chunk-columns", a->chunk_columns,
                  "out of core: snapshot columns per chunk (0 = from --memory-limit)")
       ->check(kNonNegative);
@@ -211,9 +238,11 @@ Runner setup(CLI::App& sub, Context& ctx) {
     } else if (a->method == "bmd" && stream) {
       DatasetGramianOptions go;
       go.source = gramianSourceFromString(a->gramian);
-      go.identified.order = a->gramian_order;
+      const int rg = parseGramianOrder(a->gramian_order);
+      go.identified.order = rg < 0 ? 40 : rg;  // not chosen out of core (the choice refits in memory)
       go.identified.nz_hint = *std::max_element(want.begin(), want.end());
       opts["hsv_weighting"] = a->hsv_weighting;
+      if (rg < 0) opts["gramian_order_choice"] = "out of core: r_g = 40 (not chosen from the data out of core)";
       BmdOptions o;
       o.order = want.front();
       o.algebraic = algebraic;
@@ -229,7 +258,30 @@ Runner setup(CLI::App& sub, Context& ctx) {
       DatasetGramianOptions go;
       go.source = gramianSourceFromString(a->gramian);
       go.identified.nz_hint = *std::max_element(want.begin(), want.end());
-      go.identified.order = a->gramian_order;
+      const int rg = parseGramianOrder(a->gramian_order);
+      go.identified.order = rg < 0 ? 40 : rg;
+      const GramianChoice src = gramianSourceForDataset(ds, go);
+      if (rg < 0 && (src.used == GramianSource::identified || src.used == GramianSource::impulse_identified)) {
+        if (want.front() == 0) {
+          opts["gramian_order_choice"] = "r_g = 40: not chosen with --order 0 (HSV threshold)";
+        } else {
+          std::vector<Eigen::MatrixXd> lc;
+          if (src.used == GramianSource::impulse_identified) lc = impulseFactorsForDataset(ds, data.points, go);
+          BmdOptions ob;
+          ob.algebraic = algebraic;
+          ob.hsv_weighting = a->hsv_weighting;
+          reportProgress(prog, "choosing the Gramian order", 0, 1);
+          const GramianOrderChoice c =
+              chooseIdentifiedGramianOrder(data, want, ob, go.identified, {}, lc.empty() ? nullptr : &lc);
+          go.identified.order = c.order;
+          for (const auto& w : c.warnings) ctx.warn(w.message);
+          ctx.info(c.summary());
+          opts["gramian_order_choice"] = c.summary();
+        }
+      }
+      if (src.used == GramianSource::identified || src.used == GramianSource::impulse_identified)
+        opts["gramian_order"] = go.identified.order;
+      go.source = src.used;
       const DatasetGramians g = gramiansForDataset(ds, data.points, go);
       ctx.info("gramians: " + std::string(toString(g.used)) + " (" + g.reason + ")");
       for (const auto& w : g.warnings) ctx.warn(w.message);
@@ -286,11 +338,32 @@ Runner setup(CLI::App& sub, Context& ctx) {
       annotatePointDiagnostics(m, r);
       for (double v : r.regression_residual)
         row.residual = (std::isnan(v) || v > row.residual) ? v : row.residual;  // a NaN stays visible
-      for (double v : r.spectral_radius) {
-        row.radius = std::max(row.radius, v);
-        row.unstable += v > 1.0 + 1e-9;
+      Warnings stab;
+      if (!bank && a->stability != "off") {
+        LpvStabilityOptions stab_opts;
+        stab_opts.enforce = a->stability == "enforce" && !stream;  // out of core: the runs are not in memory
+        const LpvStabilityReport sr =
+            stab_opts.enforce ? enforceLpvStability(m, data, stab_opts) : checkLpvStability(m, stab_opts);
+        stab = sr.warnings;
+        row.sweep_radius = sr.max_sweep_radius;
+        row.corrected = static_cast<int>(sr.corrected_points.size());
+        for (std::size_t j = 0; j < m.points.size(); ++j)
+          m.points[j].diagnostics["spectral_radius"] = lpvSpectralRadius(m.points[j].F);
       }
-      row.warnings = r.warnings.size();
+      if (!bank && !m.points.empty()) {
+        for (const auto& p : m.points) {
+          const double v = lpvSpectralRadius(p.F);
+          row.radius = std::max(row.radius, v);
+          row.unstable += v > 1.0 + 1e-9;
+        }
+      } else {
+        for (double v : r.spectral_radius) {
+          row.radius = std::max(row.radius, v);
+          row.unstable += v > 1.0 + 1e-9;
+        }
+      }
+      row.warnings = r.warnings.size() + stab.size();
+      for (const auto& w : stab) ctx.warn("n_z = " + std::to_string(r.order) + ": " + w.message);
       if (!bank) {
         const LpvDiagnostics d = diagnose(m);
         row.jump = d.max_relative_jump;
@@ -326,6 +399,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
                      {"max_spectral_radius", r.radius},
                      {"unstable_points", r.unstable},
                      {"max_neighbour_jump", r.jump},
+                     {"max_sweep_spectral_radius", r.sweep_radius},
+                     {"stability_corrected_points", r.corrected},
                      {"warnings", r.warnings}});
       nlohmann::json mem = {{"path", stream ? "out_of_core" : "in_memory"},
                             {"memory_limit_bytes", limit},
@@ -333,6 +408,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
       if (opts.contains("gramian")) {
         mem["gramian_source"] = opts["gramian"];
         mem["gramian_reason"] = opts["gramian_reason"];
+        if (opts.contains("gramian_order")) mem["gramian_order"] = opts["gramian_order"];
+        if (opts.contains("gramian_order_choice")) mem["gramian_order_choice"] = opts["gramian_order_choice"];
       }
       if (stream) {
         mem["pod_route"] = ooc_report.svd_route;
@@ -356,14 +433,16 @@ Runner setup(CLI::App& sub, Context& ctx) {
       }
       printJson({{"method", a->method}, {"algebraic", algebraic}, {"models", j}, {"memory", mem}});
     } else {
-      std::printf("%-5s %-14s %-14s %-9s %-12s %-8s %s\n", "n_z", "residual(max)", "spec.radius", "unstable",
-                  "jump(max)", "warnings", "file");
+      std::printf("%-5s %-14s %-14s %-9s %-12s %-12s %-9s %-8s %s\n", "n_z", "residual(max)", "spec.radius",
+                  "unstable", "sweep.radius", "jump(max)", "corrected", "warnings", "file");
       for (const auto& r : rows)
-        std::printf("%-5d %-14.4e %-14.6f %-9d %-12.4g %-8zu %s\n", r.nz, r.residual, r.radius, r.unstable,
-                    r.jump, r.warnings, r.file.c_str());
+        std::printf("%-5d %-14.4e %-14.6f %-9d %-12.6f %-12.4g %-9d %-8zu %s\n", r.nz, r.residual, r.radius,
+                    r.unstable, r.sweep_radius, r.jump, r.corrected, r.warnings, r.file.c_str());
       if (opts.contains("gramian"))
         std::printf("Gramians: %s (%s)\n", opts["gramian"].get<std::string>().c_str(),
                     opts["gramian_reason"].get<std::string>().c_str());
+      if (opts.contains("gramian_order_choice"))
+        std::printf("Gramian order: %s\n", opts["gramian_order_choice"].get<std::string>().c_str());
       if (stream)
         std::printf("route: out of core; %s\n", ooc_report.summary().c_str());
       else

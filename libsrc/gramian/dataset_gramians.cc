@@ -18,6 +18,8 @@ const char* toString(GramianSource s) {
       return "identified";
     case GramianSource::model:
       return "model";
+    case GramianSource::impulse_identified:
+      return "impulse_identified";
   }
   return "automatic";
 }
@@ -27,7 +29,8 @@ GramianSource gramianSourceFromString(const std::string& s) {
   if (s == "runs" || s == "empirical") return GramianSource::runs;
   if (s == "identified" || s == "identified_model") return GramianSource::identified;
   if (s == "model" || s == "exact") return GramianSource::model;
-  throw OptionError("gramian", s, "expected automatic, runs, identified or model");
+  if (s == "impulse_identified" || s == "impulse+identified") return GramianSource::impulse_identified;
+  throw OptionError("gramian", s, "expected automatic, runs, identified, model or impulse_identified");
 }
 
 void DatasetGramianOptions::validate() const {
@@ -89,6 +92,24 @@ void compressFactor(Eigen::MatrixXd& L) {
   L = qr.matrixQR().topRows(L.rows()).triangularView<Eigen::Upper>().transpose();
 }
 
+bool pointHasImpulseRuns(const GridPoint& p) {
+  return allWithStates(rolesOf(p), RunRole::impulse);
+}
+
+Eigen::VectorXd stateTrimOf(const GridPoint& p, const SnapshotSet& s) {
+  return (p.trim && p.trim->x.size() == s.nx()) ? p.trim->x : s.trim.x;
+}
+
+// L_c of point j from its impulse runs (the runs and impulse_identified sources).
+GramianFactorPart impulsePart(const Dataset& dataset, const std::vector<SnapshotSet>& snapshots, std::size_t j,
+                              const DatasetGramianOptions& options) {
+  const GridPoint& p = dataset.points[j];
+  const std::string what = "points/" + p.id;
+  if (!pointHasImpulseRuns(p)) throw InputError(what + ": no impulse runs with states for the controllability factor");
+  return factorFromImpulseRuns(p.runsWithRole(RunRole::impulse), stateTrimOf(p, snapshots[j]), options.impulse,
+                               what + " impulse runs");
+}
+
 // Gramian factors of point j from the source `src` (resolved, not automatic).
 GramianFactors pointGramians(const Dataset& dataset, const std::vector<SnapshotSet>& snapshots, std::size_t j,
                              GramianSource src, const DatasetGramianOptions& options) {
@@ -128,6 +149,16 @@ GramianFactors pointGramians(const Dataset& dataset, const std::vector<SnapshotS
     case GramianSource::identified:
       g = gramianFactorsFromIdentifiedModel(s, options.identified, what);
       break;
+    case GramianSource::impulse_identified: {
+      GramianFactorPart c = impulsePart(dataset, snapshots, j, options);
+      compressFactor(c.L);
+      GramianFactors id = gramianFactorsFromIdentifiedModel(s, options.identified, what);
+      GramianFactorPart o;
+      o.L = std::move(id.Lo);
+      o.warnings = std::move(id.warnings);
+      g = makeGramianFactors(std::move(c), std::move(o), "impulse_identified", options.impulse.check, what);
+      break;
+    }
     case GramianSource::model: {
       if (!p.model) throw InputError(what + "/model: no stored operators for --gramian model");
       ModelGramianOptions mo = options.model;
@@ -155,7 +186,8 @@ bool pointHasGramianRuns(const std::vector<std::pair<RunRole, bool>>& runs) {
   return allWithStates(runs, RunRole::impulse) && observabilityRunsOf(runs) != ObservabilityRuns::none;
 }
 
-GramianChoice chooseGramianSource(GramianSource requested, bool every_point_has_runs, int identified_order) {
+GramianChoice chooseGramianSource(GramianSource requested, bool every_point_has_runs, int identified_order,
+                                  bool every_point_has_impulse_runs) {
   GramianChoice c;
   if (requested != GramianSource::automatic) {
     c.used = requested;
@@ -163,10 +195,18 @@ GramianChoice chooseGramianSource(GramianSource requested, bool every_point_has_
   } else if (every_point_has_runs) {
     c.used = GramianSource::runs;
     c.reason = "every point has impulse and observability (adjoint or initial-state) runs";
+  } else if (every_point_has_impulse_runs) {
+    c.used = GramianSource::impulse_identified;
+    c.reason = "impulse runs but no adjoint/initial-state runs at every point: L_c from the impulse runs, L_o "
+               "from an IOROM model identified at each point" +
+               (identified_order > 0 ? " (order " + std::to_string(identified_order) + ")"
+                                     : std::string(" (order max(n_z + 10, 40))"));
   } else {
     c.used = GramianSource::identified;
-    c.reason = "no impulse/initial-state runs at every point: Gramians of an IOROM model of order " +
-               std::to_string(identified_order) + " identified at each point (seed authors' route)";
+    c.reason = "no impulse/initial-state runs at every point: Gramians of an IOROM model " +
+               (identified_order > 0 ? "of order " + std::to_string(identified_order) + " identified at each point"
+                                     : std::string("of order max(n_z + 10, 40) identified at each point")) +
+               (identified_order == 40 ? " (seed authors' route)" : "");
   }
   return c;
 }
@@ -178,6 +218,33 @@ bool datasetHasGramianRuns(const Dataset& dataset) {
   return true;
 }
 
+bool datasetHasImpulseRuns(const Dataset& dataset) {
+  if (dataset.points.empty()) return false;
+  for (const auto& p : dataset.points)
+    if (!pointHasImpulseRuns(p)) return false;
+  return true;
+}
+
+GramianChoice gramianSourceForDataset(const Dataset& dataset, const DatasetGramianOptions& options) {
+  return chooseGramianSource(options.source, datasetHasGramianRuns(dataset), options.identified.order,
+                             datasetHasImpulseRuns(dataset));
+}
+
+std::vector<Eigen::MatrixXd> impulseFactorsForDataset(const Dataset& dataset, const std::vector<SnapshotSet>& snapshots,
+                                                      const DatasetGramianOptions& options) {
+  options.validate();
+  if (snapshots.size() != dataset.points.size())
+    throw InputError("gramians: " + std::to_string(snapshots.size()) + " snapshot sets for " +
+                     std::to_string(dataset.points.size()) + " grid points");
+  std::vector<Eigen::MatrixXd> out(dataset.points.size());
+  parallelFor(out.size(), [&](std::size_t j) {
+    GramianFactorPart c = impulsePart(dataset, snapshots, j, options);
+    compressFactor(c.L);
+    out[j] = std::move(c.L);
+  });
+  return out;
+}
+
 DatasetGramians gramiansForDataset(const Dataset& dataset, const std::vector<SnapshotSet>& snapshots,
                                    const DatasetGramianOptions& options) {
   options.validate();
@@ -185,8 +252,7 @@ DatasetGramians gramiansForDataset(const Dataset& dataset, const std::vector<Sna
     throw InputError("gramians: " + std::to_string(snapshots.size()) + " snapshot sets for " +
                      std::to_string(dataset.points.size()) + " grid points");
   DatasetGramians out;
-  const GramianChoice choice =
-      chooseGramianSource(options.source, datasetHasGramianRuns(dataset), options.identified.order);
+  const GramianChoice choice = gramianSourceForDataset(dataset, options);
   const GramianSource src = choice.used;
   out.used = src;
   out.reason = choice.reason;

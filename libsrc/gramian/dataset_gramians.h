@@ -17,9 +17,11 @@
 
 namespace snaprom {
 
-enum class GramianSource { automatic, runs, identified, model };
+// impulse_identified: L_c from the impulse runs, L_o from the identified model (issue 16: a data set
+// with impulse runs but no adjoint or initial-state runs).
+enum class GramianSource { automatic, runs, identified, model, impulse_identified };
 const char* toString(GramianSource s);
-GramianSource gramianSourceFromString(const std::string& s);  // automatic|runs|identified|model
+GramianSource gramianSourceFromString(const std::string& s);  // automatic|runs|identified|model|impulse_identified
 
 struct DatasetGramianOptions {
   GramianSource source = GramianSource::automatic;
@@ -46,16 +48,30 @@ DatasetGramians gramiansForDataset(const Dataset& dataset, const std::vector<Sna
 
 // True when every point has impulse runs and adjoint or initial-state runs with states.
 bool datasetHasGramianRuns(const Dataset& dataset);
+// True when every point has impulse runs with states.
+bool datasetHasImpulseRuns(const Dataset& dataset);
+
+// chooseGramianSource applied to `dataset` (what gramiansForDataset will use).
+struct GramianChoice;
+GramianChoice gramianSourceForDataset(const Dataset& dataset, const DatasetGramianOptions& options);
+
+// L_c of every point from its impulse runs (compressed to at most n_x columns), as the runs and
+// impulse_identified sources take it. Throws InputError naming a point without impulse runs.
+std::vector<Eigen::MatrixXd> impulseFactorsForDataset(const Dataset& dataset, const std::vector<SnapshotSet>& snapshots,
+                                                      const DatasetGramianOptions& options = {});
 
 // The Gramian source rule (the one place deciding it, for the in-memory fit and the out-of-core
 // fit of rom/out_of_core.h alike): an explicit request is kept; `automatic` takes the runs when
 // every point has impulse runs and adjoint or initial-state runs with states
-// (`every_point_has_runs`), else the identified model of order `identified_order`.
+// (`every_point_has_runs`), else impulse_identified when every point has impulse runs
+// (`every_point_has_impulse_runs`), else the identified model of order `identified_order`
+// (0: chosen from the data, rom/bmd_gramian_choice.h).
 struct GramianChoice {
   GramianSource used = GramianSource::identified;
   std::string reason;
 };
-GramianChoice chooseGramianSource(GramianSource requested, bool every_point_has_runs, int identified_order);
+GramianChoice chooseGramianSource(GramianSource requested, bool every_point_has_runs, int identified_order,
+                                  bool every_point_has_impulse_runs = false);
 
 // Which runs give a point's observability factor under --gramian runs: adjoint runs when it has
 // adjoint runs and all of them have states, else initial-state runs (same rule in and out of core).

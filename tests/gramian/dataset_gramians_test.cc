@@ -7,6 +7,7 @@
 
 #include <cstdint>
 
+#include "core/error.h"
 #include "gramian/dataset_gramians.h"
 #include "gramian/dense_numerics.h"
 #include "gramian/model_gramian.h"
@@ -132,6 +133,48 @@ TEST(DatasetGramiansParallel, KeptHankelFactorizationOnlyForUnchangedFactors) {
     g.Lc.conservativeResize(Eigen::NoChange, g.Lc.cols() - 1);
     EXPECT_FALSE(g.hankelFactorization());
   }
+}
+
+}  // namespace
+}  // namespace snaprom
+
+namespace snaprom {
+namespace {
+
+// Issue 16: impulse runs but no adjoint/initial-state runs → automatic takes L_c from the impulse
+// runs and L_o from the identified model. With r_g = n on noise-free data of an order-n system the
+// identified (F, H) are the system's in POD coordinates, so the HSVs equal the exact Stein
+// Gramians' HSVs of (A, B, C, R) (independent reference: gramianFactorsFromModel).
+TEST(DatasetGramiansImpulseIdentified, ImpulseRunsWithoutAdjointsGiveExactHsvs) {
+  Fixture f;
+  for (auto& p : f.ds.points) {
+    std::vector<Trajectory> keep;
+    for (auto& r : p.runs)
+      if (r.role != RunRole::adjoint) keep.push_back(r);
+    p.runs = keep;
+  }
+  EXPECT_FALSE(datasetHasGramianRuns(f.ds));
+  EXPECT_TRUE(datasetHasImpulseRuns(f.ds));
+  DatasetGramianOptions go;
+  go.identified.order = 9;
+  EXPECT_EQ(gramianSourceForDataset(f.ds, go).used, GramianSource::impulse_identified);
+  const DatasetGramians g = gramiansForDataset(f.ds, f.sets, go);
+  ASSERT_EQ(g.used, GramianSource::impulse_identified);
+  for (std::size_t j = 0; j < f.sys.size(); ++j) {
+    const System& s = f.sys[j];
+    const GramianFactors ref = gramianFactorsFromModel(s.A, s.B, s.C, s.R);
+    ASSERT_GE(g.points[j].hsv.size(), 9);
+    EXPECT_TRUE(test::matricesNear(g.points[j].hsv.head(9), ref.hsv.head(9), 1e-8, "HSVs point " + std::to_string(j)));
+  }
+  // The explicit request on a dataset without impulse runs names the point.
+  Fixture none;
+  for (auto& p : none.ds.points) p.runs.resize(1);
+  go.source = GramianSource::impulse_identified;
+  EXPECT_THROW(gramiansForDataset(none.ds, none.sets, go), InputError);
+  EXPECT_EQ(gramianSourceFromString("impulse_identified"), GramianSource::impulse_identified);
+  EXPECT_EQ(chooseGramianSource(GramianSource::automatic, false, 40, true).used, GramianSource::impulse_identified);
+  EXPECT_EQ(chooseGramianSource(GramianSource::automatic, true, 40, true).used, GramianSource::runs);
+  EXPECT_EQ(chooseGramianSource(GramianSource::automatic, false, 40, false).used, GramianSource::identified);
 }
 
 }  // namespace

@@ -370,17 +370,20 @@ TEST(OutOfCore, BmdEqualsInMemoryWithEveryGramianSource) {
   }
 }
 
-// The source rule is one function (chooseGramianSource): impulse runs without adjoint or initial-state
-// runs, and training runs only, give identified-model Gramians in memory and out of core alike;
-// impulse + initial-state runs give the runs (initial-state observability factor) in both.
+// The source rule is one function (chooseGramianSource): training runs only give identified-model
+// Gramians in memory and out of core alike; impulse + initial-state runs give the runs
+// (initial-state observability factor) in both. Impulse runs without adjoint or initial-state runs
+// give impulse_identified in memory (issue 16) but identified out of core, which does not stream
+// that combination yet (an explicit request is an InputError there).
 TEST(OutOfCore, SameGramianSourceInAndOutOfCore) {
   struct Case {
     Runs runs;
-    GramianSource expected;
+    GramianSource expected, expected_ooc;
   };
-  for (const Case& c : {Case{{true, false, false, false}, GramianSource::identified},
-                        Case{{false, false, false, false}, GramianSource::identified},
-                        Case{{true, false, true, false}, GramianSource::runs}}) {
+  for (const Case& c :
+       {Case{{true, false, false, false}, GramianSource::impulse_identified, GramianSource::identified},
+        Case{{false, false, false, false}, GramianSource::identified, GramianSource::identified},
+        Case{{true, false, true, false}, GramianSource::runs, GramianSource::runs}}) {
     Fixture f(c.runs);
     std::string used;
     const RomSweep mem = inMemoryBmd(f, GramianSource::automatic, BmdOptions{}, {4}, &used);
@@ -388,8 +391,15 @@ TEST(OutOfCore, SameGramianSourceInAndOutOfCore) {
     const RomSweep ooc = fitBmdOutOfCore(DatasetReader(f.path), BmdOptions{},
                                          oocGramians(GramianSource::automatic), {4}, f.ooc(), &rep);
     EXPECT_EQ(used, toString(c.expected));
-    EXPECT_EQ(rep.gramian_source, used);
-    EXPECT_LT(invariantDifference(ooc.fits[0].model, mem.fits[0].model, true), kAgree);
+    EXPECT_EQ(rep.gramian_source, toString(c.expected_ooc));
+    if (c.expected == c.expected_ooc)
+      EXPECT_LT(invariantDifference(ooc.fits[0].model, mem.fits[0].model, true), kAgree);
+  }
+  {
+    Fixture f({true, false, false, false});
+    EXPECT_THROW(fitBmdOutOfCore(DatasetReader(f.path), BmdOptions{},
+                                 oocGramians(GramianSource::impulse_identified), {4}, f.ooc()),
+                 InputError);
   }
   Fixture f({true, false, false, false});
   EXPECT_THROW(
