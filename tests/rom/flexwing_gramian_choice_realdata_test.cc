@@ -10,6 +10,8 @@
 // numbers as flexwing_loso_realdata_test's BMD table). Prints the table.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "gramian/dense_numerics.h"
@@ -62,7 +64,8 @@ TEST(FlexWingGramianChoice, ChosenOrderAgainstAuthorsRoute) {
   std::vector<int> orders;
   for (int i = 5; i <= 20; ++i) orders.push_back(i);
   const int ng = 6, no = static_cast<int>(orders.size());
-  std::vector<std::vector<double>> ea(ng, std::vector<double>(no)), en = ea, ea_s = ea, en_s = ea;
+  std::vector<std::vector<double>> ea(ng, std::vector<double>(no)), en = ea, ea_s = ea, en_s = ea, em = ea;
+  std::vector<int> median_choice(ng, 0);
   double worst_stabilized = 0;
   int corrected_models = 0, unstable_raw = 0;
   for (int h = 1; h < ng - 1; ++h) {
@@ -77,6 +80,24 @@ TEST(FlexWingGramianChoice, ChosenOrderAgainstAuthorsRoute) {
     const GramianOrderChoice c = chooseIdentifiedGramianOrder(train, orders, BmdOptions{}, IdentifiedGramianOptions{});
     std::printf("held out V = %g: %s\n", all.grid.value(h), c.summary().c_str());
     ASSERT_TRUE(c.selected);
+    // Alternative criterion (printed, not used by the library): median over n_z instead of the
+    // geometric mean, less sensitive to one order's blow-up in the 4-point inner fits.
+    {
+      double best = 1e300;
+      for (std::size_t k = 0; k < c.candidates.size(); ++k) {
+        std::vector<double> v = c.error[k];
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        if (std::isfinite(c.score[k]) && v[v.size() / 2] < best) best = v[v.size() / 2], median_choice[h] = c.candidates[k];
+      }
+      IdentifiedGramianOptions io;
+      io.order = median_choice[h];
+      std::vector<GramianFactors> g;
+      for (const auto& s : train.points) g.push_back(gramianFactorsFromIdentifiedModel(s, io));
+      const RomSweep sw = fitBmdSweep(train, g, BmdOptions{}, orders);
+      for (int i = 0; i < no; ++i)
+        em[h][i] = bendingError(sw.fits[i].model.at(all.grid.value(h)), *ds.points[h].runsWithRole(RunRole::training).front());
+      std::printf("  median criterion: r_g = %d\n", median_choice[h]);
+    }
     for (int route = 0; route < 2; ++route) {
       IdentifiedGramianOptions io;
       io.order = route == 0 ? 40 : c.order;
@@ -94,7 +115,8 @@ TEST(FlexWingGramianChoice, ChosenOrderAgainstAuthorsRoute) {
         const LpvStabilityReport sr = enforceLpvStability(m, train);
         corrected_models += !sr.corrected_points.empty();
         worst_stabilized = std::max(worst_stabilized, sr.max_sweep_radius);
-        (route == 0 ? ea_s : en_s)[h][i] = bendingError(m.at(all.grid.value(h)), run);
+            (route == 0 ? ea_s : en_s)[h][i] = bendingError(m.at(all.grid.value(h)), run);
+        EXPECT_LT(sr.max_sweep_radius, 1.0) << "route " << route << " held out " << h << " n_z " << orders[i];
       }
       std::printf("  %s r_g = %d: max spectral radius over n_z 5..20 on a 20-step sweep per interval %.5f\n",
                   route == 0 ? "authors" : "chosen ", io.order, rmax);
@@ -115,6 +137,13 @@ TEST(FlexWingGramianChoice, ChosenOrderAgainstAuthorsRoute) {
     EXPECT_TRUE(std::isfinite(mn));
   }
   std::printf("new default better than the authors' route at %d of %d orders\n", better, no);
+  std::printf("\nmedian-over-n_z criterion (r_g per held-out speed %d %d %d %d): mean bending error and ratio to the authors'\n",
+              median_choice[1], median_choice[2], median_choice[3], median_choice[4]);
+  for (int i = 0; i < no; ++i) {
+    double ma = 0, mm = 0;
+    for (int h = 1; h < ng - 1; ++h) ma += ea[h][i] / 4, mm += em[h][i] / 4;
+    std::printf("%3d | %7.2f %7.2f %6.3f\n", orders[i], ma, mm, mm / ma);
+  }
   std::printf("\nwith the stability correction (enforceLpvStability): %d of %d models had an unstable sweep, "
               "%d corrected, worst sweep radius after %.5f\n",
               unstable_raw, 2 * 4 * no, corrected_models, worst_stabilized);
