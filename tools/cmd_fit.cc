@@ -43,7 +43,8 @@ struct Args {
   std::string memory_limit;
   bool out_of_core = false;
   long chunk_columns = 0;
-  std::string gramian_order = "auto";
+  // Not "auto" by default: on FlexWing the data-chosen order is not better than 40 (docs/bmd_gramian_order.md).
+  std::string gramian_order = "40";
   std::string stability = "enforce";
   double svd_tolerance = 1e-10;
   std::string svd_route = "automatic";
@@ -128,9 +129,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
                  "iterated), exact, iterated")
       ->check(CLI::IsMember({"automatic", "exact", "iterated"}));
   sub.add_option("--gramian-order", a->gramian_order,
-                 "bmd with identified-model Gramians: order r_g of the IOROM identified at each point; auto "
-                 "(default) = chosen among 30:10:80 by leave-one-point-out prediction error of the fit (needs "
-                 "3 grid points; else 40); the seed authors' route is 40; 0 = max(n_z + 10, 40)");
+                 "bmd with identified-model Gramians: order r_g of the IOROM identified at each point (default "
+                 "40, the seed authors' route); auto = chosen among 30:10:80 by leave-one-point-out prediction "
+                 "error of the fit (needs 3 grid points; else 40); 0 = max(n_z + 10, 40)");
   sub.add_option("--stability", a->stability,
                  "iorom/bmd: enforce (default: unstable local models get their eigenvalues moved into the "
                  "unit disc and G, L refitted; the interpolated model is checked on a fine sweep), check "
