@@ -282,7 +282,6 @@ Runner setup(CLI::App& sub, Context& ctx) {
       }
       if (src.used == GramianSource::identified || src.used == GramianSource::impulse_identified)
         opts["gramian_order"] = go.identified.order;
-      go.source = src.used;
       const DatasetGramians g = gramiansForDataset(ds, data.points, go);
       ctx.info("gramians: " + std::string(toString(g.used)) + " (" + g.reason + ")");
       for (const auto& w : g.warnings) ctx.warn(w.message);
