@@ -43,7 +43,8 @@ struct Args {
   std::string memory_limit;
   bool out_of_core = false;
   long chunk_columns = 0;
-  // Not "auto" by default: on FlexWing the data-chosen order is not better than 40 (docs/bmd_gramian_order.md).
+  // Not "auto" by default: on FlexWing the data-chosen order is not better than 40
+  // (docs/bmd_gramian_order.md).
   std::string gramian_order = "40";
   std::string stability = "enforce";
   double svd_tolerance = 1e-10;
@@ -93,10 +94,11 @@ Runner setup(CLI::App& sub, Context& ctx) {
       ->check(kNonNegative);
   sub.add_option("--orders", a->orders,
                  std::string("sweep of orders, one file per order (M_nzNN.h5): ") + orderSpecHelp());
-  sub.add_option("--gramian", a->gramian,
-                 "bmd Gramian source: automatic, runs, identified, model, impulse_identified (L_c from the "
-                 "impulse runs, L_o from the identified model; automatic takes it when there are impulse runs "
-                 "but no adjoint/initial-state runs)")
+  sub.add_option(
+         "--gramian", a->gramian,
+         "bmd Gramian source: automatic, runs, identified, model, impulse_identified (L_c from the "
+         "impulse runs, L_o from the identified model; automatic takes it when there are impulse runs "
+         "but no adjoint/initial-state runs)")
       ->check(CLI::IsMember({"automatic", "runs", "identified", "model", "impulse_identified"}));
   sub.add_flag("--algebraic", a->algebraic, "with the algebraic L, P terms (default for admdc, iorom, bmd)");
   sub.add_flag("--no-algebraic", a->no_algebraic, "without L, P (default for dmdc)");
@@ -128,10 +130,11 @@ Runner setup(CLI::App& sub, Context& ctx) {
                  "out of core POD: automatic (exact streamed TSQR when it fits under the limit, else "
                  "iterated), exact, iterated")
       ->check(CLI::IsMember({"automatic", "exact", "iterated"}));
-  sub.add_option("--gramian-order", a->gramian_order,
-                 "bmd with identified-model Gramians: order r_g of the IOROM identified at each point (default "
-                 "40, the seed authors' route); auto = chosen among 30:10:80 by leave-one-point-out prediction "
-                 "error of the fit (needs 3 grid points; else 40); 0 = max(n_z + 10, 40)");
+  sub.add_option(
+      "--gramian-order", a->gramian_order,
+      "bmd with identified-model Gramians: order r_g of the IOROM identified at each point (default "
+      "40, the seed authors' route); auto = chosen among 30:10:80 by leave-one-point-out prediction "
+      "error of the fit (needs 3 grid points; else 40); 0 = max(n_z + 10, 40)");
   sub.add_option("--stability", a->stability,
                  "iorom/bmd: enforce (default: unstable local models get their eigenvalues moved into the "
                  "unit disc and G, L refitted; the interpolated model is checked on a fine sweep), check "
@@ -243,7 +246,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
       go.identified.order = rg < 0 ? 40 : rg;  // not chosen out of core (the choice refits in memory)
       go.identified.nz_hint = *std::max_element(want.begin(), want.end());
       opts["hsv_weighting"] = a->hsv_weighting;
-      if (rg < 0) opts["gramian_order_choice"] = "out of core: r_g = 40 (not chosen from the data out of core)";
+      if (rg < 0)
+        opts["gramian_order_choice"] = "out of core: r_g = 40 (not chosen from the data out of core)";
       BmdOptions o;
       o.order = want.front();
       o.algebraic = algebraic;
@@ -262,12 +266,14 @@ Runner setup(CLI::App& sub, Context& ctx) {
       const int rg = parseGramianOrder(a->gramian_order);
       go.identified.order = rg < 0 ? 40 : rg;
       const GramianChoice src = gramianSourceForDataset(ds, go);
-      if (rg < 0 && (src.used == GramianSource::identified || src.used == GramianSource::impulse_identified)) {
+      if (rg < 0 &&
+          (src.used == GramianSource::identified || src.used == GramianSource::impulse_identified)) {
         if (want.front() == 0) {
           opts["gramian_order_choice"] = "r_g = 40: not chosen with --order 0 (HSV threshold)";
         } else {
           std::vector<Eigen::MatrixXd> lc;
-          if (src.used == GramianSource::impulse_identified) lc = impulseFactorsForDataset(ds, data.points, go);
+          if (src.used == GramianSource::impulse_identified)
+            lc = impulseFactorsForDataset(ds, data.points, go);
           BmdOptions ob;
           ob.algebraic = algebraic;
           ob.hsv_weighting = a->hsv_weighting;

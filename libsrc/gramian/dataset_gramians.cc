@@ -101,13 +101,14 @@ Eigen::VectorXd stateTrimOf(const GridPoint& p, const SnapshotSet& s) {
 }
 
 // L_c of point j from its impulse runs (the runs and impulse_identified sources).
-GramianFactorPart impulsePart(const Dataset& dataset, const std::vector<SnapshotSet>& snapshots, std::size_t j,
-                              const DatasetGramianOptions& options) {
+GramianFactorPart impulsePart(const Dataset& dataset, const std::vector<SnapshotSet>& snapshots,
+                              std::size_t j, const DatasetGramianOptions& options) {
   const GridPoint& p = dataset.points[j];
   const std::string what = "points/" + p.id;
-  if (!pointHasImpulseRuns(p)) throw InputError(what + ": no impulse runs with states for the controllability factor");
-  return factorFromImpulseRuns(p.runsWithRole(RunRole::impulse), stateTrimOf(p, snapshots[j]), options.impulse,
-                               what + " impulse runs");
+  if (!pointHasImpulseRuns(p))
+    throw InputError(what + ": no impulse runs with states for the controllability factor");
+  return factorFromImpulseRuns(p.runsWithRole(RunRole::impulse), stateTrimOf(p, snapshots[j]),
+                               options.impulse, what + " impulse runs");
 }
 
 // Gramian factors of point j from the source `src` (resolved, not automatic).
@@ -197,16 +198,18 @@ GramianChoice chooseGramianSource(GramianSource requested, bool every_point_has_
     c.reason = "every point has impulse and observability (adjoint or initial-state) runs";
   } else if (every_point_has_impulse_runs) {
     c.used = GramianSource::impulse_identified;
-    c.reason = "impulse runs but no adjoint/initial-state runs at every point: L_c from the impulse runs, L_o "
-               "from an IOROM model identified at each point" +
-               (identified_order > 0 ? " (order " + std::to_string(identified_order) + ")"
-                                     : std::string(" (order max(n_z + 10, 40))"));
+    c.reason =
+        "impulse runs but no adjoint/initial-state runs at every point: L_c from the impulse runs, L_o "
+        "from an IOROM model identified at each point" +
+        (identified_order > 0 ? " (order " + std::to_string(identified_order) + ")"
+                              : std::string(" (order max(n_z + 10, 40))"));
   } else {
     c.used = GramianSource::identified;
-    c.reason = "no impulse/initial-state runs at every point: Gramians of an IOROM model " +
-               (identified_order > 0 ? "of order " + std::to_string(identified_order) + " identified at each point"
-                                     : std::string("of order max(n_z + 10, 40) identified at each point")) +
-               (identified_order == 40 ? " (seed authors' route)" : "");
+    c.reason =
+        "no impulse/initial-state runs at every point: Gramians of an IOROM model " +
+        (identified_order > 0 ? "of order " + std::to_string(identified_order) + " identified at each point"
+                              : std::string("of order max(n_z + 10, 40) identified at each point")) +
+        (identified_order == 40 ? " (seed authors' route)" : "");
   }
   return c;
 }
@@ -230,7 +233,8 @@ GramianChoice gramianSourceForDataset(const Dataset& dataset, const DatasetGrami
                              datasetHasImpulseRuns(dataset));
 }
 
-std::vector<Eigen::MatrixXd> impulseFactorsForDataset(const Dataset& dataset, const std::vector<SnapshotSet>& snapshots,
+std::vector<Eigen::MatrixXd> impulseFactorsForDataset(const Dataset& dataset,
+                                                      const std::vector<SnapshotSet>& snapshots,
                                                       const DatasetGramianOptions& options) {
   options.validate();
   if (snapshots.size() != dataset.points.size())

@@ -21,7 +21,8 @@ namespace snaprom {
 // with impulse runs but no adjoint or initial-state runs).
 enum class GramianSource { automatic, runs, identified, model, impulse_identified };
 const char* toString(GramianSource s);
-GramianSource gramianSourceFromString(const std::string& s);  // automatic|runs|identified|model|impulse_identified
+GramianSource gramianSourceFromString(
+    const std::string& s);  // automatic|runs|identified|model|impulse_identified
 
 struct DatasetGramianOptions {
   GramianSource source = GramianSource::automatic;
@@ -57,7 +58,8 @@ GramianChoice gramianSourceForDataset(const Dataset& dataset, const DatasetGrami
 
 // L_c of every point from its impulse runs (compressed to at most n_x columns), as the runs and
 // impulse_identified sources take it. Throws InputError naming a point without impulse runs.
-std::vector<Eigen::MatrixXd> impulseFactorsForDataset(const Dataset& dataset, const std::vector<SnapshotSet>& snapshots,
+std::vector<Eigen::MatrixXd> impulseFactorsForDataset(const Dataset& dataset,
+                                                      const std::vector<SnapshotSet>& snapshots,
                                                       const DatasetGramianOptions& options = {});
 
 // The Gramian source rule (the one place deciding it, for the in-memory fit and the out-of-core

@@ -13,7 +13,8 @@ namespace snaprom {
 void GramianOrderChoiceOptions::validate() const {
   if (candidates.empty()) throw OptionError("gramian_order_candidates", "[]", "must not be empty");
   for (int c : candidates)
-    if (c < 1) throw OptionError("gramian_order_candidates", std::to_string(c), "every candidate must be >= 1");
+    if (c < 1)
+      throw OptionError("gramian_order_candidates", std::to_string(c), "every candidate must be >= 1");
   if (fallback_order < 1)
     throw OptionError("gramian_order_fallback", std::to_string(fallback_order), "must be >= 1");
 }
@@ -68,7 +69,8 @@ Eigen::VectorXd heldOutOutputErrors(const LocalModel& m, const SnapshotSet& s) {
 }
 
 GramianOrderChoice chooseIdentifiedGramianOrder(const RomData& data, const std::vector<int>& orders,
-                                                const BmdOptions& bmd, const IdentifiedGramianOptions& identified,
+                                                const BmdOptions& bmd,
+                                                const IdentifiedGramianOptions& identified,
                                                 const GramianOrderChoiceOptions& options,
                                                 const std::vector<Eigen::MatrixXd>* lc) {
   options.validate();
@@ -83,8 +85,9 @@ GramianOrderChoice chooseIdentifiedGramianOrder(const RomData& data, const std::
     throw InputError("gramian order choice: " + std::to_string(lc->size()) + " controllability factors for " +
                      std::to_string(ng) + " grid points");
   if (ng < 3 || data.grid.dimension() != 1) {
-    out.reason = ng < 3 ? "fewer than 3 grid points: no interior point to hold out; the seed authors' order"
-                        : "scheduling parameter with more than one entry: not chosen; the seed authors' order";
+    out.reason = ng < 3
+                     ? "fewer than 3 grid points: no interior point to hold out; the seed authors' order"
+                     : "scheduling parameter with more than one entry: not chosen; the seed authors' order";
     return out;
   }
   const int nzmax = *std::max_element(orders.begin(), orders.end());
@@ -132,8 +135,8 @@ GramianOrderChoice chooseIdentifiedGramianOrder(const RomData& data, const std::
       try {
         const RomSweep s = fitBmdSweep(train, gt, bmd, orders);
         for (std::size_t i = 0; i < orders.size(); ++i) {
-          const Eigen::VectorXd e =
-              heldOutOutputErrors(s.fits[i].model.at(data.grid.value(static_cast<Eigen::Index>(h))), data.points[h]);
+          const Eigen::VectorXd e = heldOutOutputErrors(
+              s.fits[i].model.at(data.grid.value(static_cast<Eigen::Index>(h))), data.points[h]);
           const double m = e.mean();
           if (!std::isfinite(m)) ok = false;
           err[i] += m;

@@ -47,7 +47,8 @@ Eigen::VectorXd heldOutOutputErrors(const LocalModel& m, const SnapshotSet& s);
 // `lc` (optional, one per point): fixed controllability factors (impulse runs); then only L_o is
 // taken from the identified model of each candidate order. Throws InputError for invalid options.
 GramianOrderChoice chooseIdentifiedGramianOrder(const RomData& data, const std::vector<int>& orders,
-                                                const BmdOptions& bmd, const IdentifiedGramianOptions& identified,
+                                                const BmdOptions& bmd,
+                                                const IdentifiedGramianOptions& identified,
                                                 const GramianOrderChoiceOptions& options = {},
                                                 const std::vector<Eigen::MatrixXd>* lc = nullptr);
 

@@ -207,7 +207,8 @@ RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
   const GramianChoice choice = chooseGramianSource(gramian.source, readerHasGramianRuns(reader), go.order);
   const GramianSource src = choice.used;
   if (src == GramianSource::impulse_identified)
-    throw InputError(reader.file() + ": --gramian impulse_identified is not available out of core (in memory "
+    throw InputError(reader.file() +
+                     ": --gramian impulse_identified is not available out of core (in memory "
                      "only); use --gramian identified or runs");
   const int rg = go.order > 0 ? go.order : std::max(go.nz_hint + 10, 40);
   const Eigen::Index nx = info.nx, nu = info.nu, ny = info.ny;

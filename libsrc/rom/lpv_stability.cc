@@ -21,13 +21,16 @@ void LpvStabilityOptions::validate() const {
 std::string LpvStabilityReport::summary() const {
   std::ostringstream os;
   os << "stability: max ρ(F_j) " << max_point_radius_before;
-  if (!corrected_points.empty()) os << " → " << max_point_radius << " (" << corrected_points.size() << " corrected)";
+  if (!corrected_points.empty())
+    os << " → " << max_point_radius << " (" << corrected_points.size() << " corrected)";
   os << ", max ρ(F(ρ)) on the sweep " << max_sweep_radius << (stable ? " (stable)" : " (UNSTABLE)");
   if (!stable) os << " at ρ = " << worst_rho;
   return os.str();
 }
 
-double lpvSpectralRadius(const Eigen::Ref<const Eigen::MatrixXd>& F) { return internal::spectralRadius(F); }
+double lpvSpectralRadius(const Eigen::Ref<const Eigen::MatrixXd>& F) {
+  return internal::spectralRadius(F);
+}
 
 namespace internal {
 
@@ -61,7 +64,9 @@ Eigen::MatrixXd clipSpectralRadius(const Eigen::Ref<const Eigen::MatrixXd>& F, d
 
 namespace {
 
-double radiusOf(const Eigen::MatrixXd& F) { return internal::spectralRadius(F); }
+double radiusOf(const Eigen::MatrixXd& F) {
+  return internal::spectralRadius(F);
+}
 
 // Sweep of interval j: max ρ and where.
 std::pair<double, double> intervalSweep(const LpvModel& m, Eigen::Index j, int steps) {
@@ -109,18 +114,22 @@ LpvStabilityReport checkLpvStability(const LpvModel& model, const LpvStabilityOp
   options.validate();
   model.validate();
   LpvStabilityReport rep;
-  for (const auto& p : model.points) rep.max_point_radius_before = std::max(rep.max_point_radius_before, radiusOf(p.F));
+  for (const auto& p : model.points)
+    rep.max_point_radius_before = std::max(rep.max_point_radius_before, radiusOf(p.F));
   rep.max_point_radius = rep.max_point_radius_before;
   sweep(model, options, rep, nullptr);
   if (!rep.stable) {
     std::ostringstream os;
-    os << "interpolated model unstable: max spectral radius " << rep.max_sweep_radius << " at rho = " << rep.worst_rho;
-    rep.warnings.push_back({rep.max_point_radius >= 1.0 ? "unstable_local_model" : "interpolated_unstable", os.str()});
+    os << "interpolated model unstable: max spectral radius " << rep.max_sweep_radius
+       << " at rho = " << rep.worst_rho;
+    rep.warnings.push_back(
+        {rep.max_point_radius >= 1.0 ? "unstable_local_model" : "interpolated_unstable", os.str()});
   }
   return rep;
 }
 
-LpvStabilityReport enforceLpvStability(LpvModel& model, const RomData& data, const LpvStabilityOptions& options) {
+LpvStabilityReport enforceLpvStability(LpvModel& model, const RomData& data,
+                                       const LpvStabilityOptions& options) {
   if (!options.enforce) return checkLpvStability(model, options);
   options.validate();
   model.validate();
@@ -131,7 +140,8 @@ LpvStabilityReport enforceLpvStability(LpvModel& model, const RomData& data, con
   const std::size_t ng = model.points.size();
   std::vector<double> bound(ng, options.max_radius);
   std::vector<bool> corrected(ng, false);
-  for (const auto& p : model.points) rep.max_point_radius_before = std::max(rep.max_point_radius_before, radiusOf(p.F));
+  for (const auto& p : model.points)
+    rep.max_point_radius_before = std::max(rep.max_point_radius_before, radiusOf(p.F));
   auto correct = [&](std::size_t j) {
     LocalModel& lm = model.points[j];
     if (radiusOf(lm.F) <= bound[j]) return;
@@ -165,8 +175,10 @@ LpvStabilityReport enforceLpvStability(LpvModel& model, const RomData& data, con
   }
   if (!rep.corrected_points.empty()) {
     std::ostringstream os;
-    os << "stability: " << rep.corrected_points.size() << " local model(s) corrected (eigenvalues moved into the disc, "
-       << "G/L refitted), max spectral radius " << rep.max_point_radius_before << " -> " << rep.max_point_radius;
+    os << "stability: " << rep.corrected_points.size()
+       << " local model(s) corrected (eigenvalues moved into the disc, "
+       << "G/L refitted), max spectral radius " << rep.max_point_radius_before << " -> "
+       << rep.max_point_radius;
     rep.warnings.push_back({"stability_corrected", os.str()});
   }
   if (!rep.stable) {

@@ -20,10 +20,10 @@
 namespace snaprom {
 
 struct LpvStabilityOptions {
-  bool enforce = true;       // false: check and warn only
-  double max_radius = 0.999; // bound for corrected eigenvalues (< 1: a margin against round-off)
-  int sweep_steps = 20;      // F(ρ) at sweep_steps + 1 points per grid interval (1-D grids)
-  int max_rounds = 5;        // rounds of lowering the ends' bound of an unstable interval
+  bool enforce = true;        // false: check and warn only
+  double max_radius = 0.999;  // bound for corrected eigenvalues (< 1: a margin against round-off)
+  int sweep_steps = 20;       // F(ρ) at sweep_steps + 1 points per grid interval (1-D grids)
+  int max_rounds = 5;         // rounds of lowering the ends' bound of an unstable interval
   void validate() const;
 };
 
@@ -43,7 +43,8 @@ LpvStabilityReport checkLpvStability(const LpvModel& model, const LpvStabilityOp
 
 // Check and, when options.enforce, correct `model` in place; `data` are the training sets the
 // model was regressed on (for refitting G, L), in grid order.
-LpvStabilityReport enforceLpvStability(LpvModel& model, const RomData& data, const LpvStabilityOptions& options = {});
+LpvStabilityReport enforceLpvStability(LpvModel& model, const RomData& data,
+                                       const LpvStabilityOptions& options = {});
 
 // max |λ(F)|.
 double lpvSpectralRadius(const Eigen::Ref<const Eigen::MatrixXd>& F);

@@ -164,7 +164,8 @@ TEST(DatasetGramiansImpulseIdentified, ImpulseRunsWithoutAdjointsGiveExactHsvs) 
     const System& s = f.sys[j];
     const GramianFactors ref = gramianFactorsFromModel(s.A, s.B, s.C, s.R);
     ASSERT_GE(g.points[j].hsv.size(), 9);
-    EXPECT_TRUE(test::matricesNear(g.points[j].hsv.head(9), ref.hsv.head(9), 1e-8, "HSVs point " + std::to_string(j)));
+    EXPECT_TRUE(test::matricesNear(g.points[j].hsv.head(9), ref.hsv.head(9), 1e-8,
+                                   "HSVs point " + std::to_string(j)));
   }
   // The explicit request on a dataset without impulse runs names the point.
   Fixture none;
@@ -172,7 +173,8 @@ TEST(DatasetGramiansImpulseIdentified, ImpulseRunsWithoutAdjointsGiveExactHsvs) 
   go.source = GramianSource::impulse_identified;
   EXPECT_THROW(gramiansForDataset(none.ds, none.sets, go), InputError);
   EXPECT_EQ(gramianSourceFromString("impulse_identified"), GramianSource::impulse_identified);
-  EXPECT_EQ(chooseGramianSource(GramianSource::automatic, false, 40, true).used, GramianSource::impulse_identified);
+  EXPECT_EQ(chooseGramianSource(GramianSource::automatic, false, 40, true).used,
+            GramianSource::impulse_identified);
   EXPECT_EQ(chooseGramianSource(GramianSource::automatic, true, 40, true).used, GramianSource::runs);
   EXPECT_EQ(chooseGramianSource(GramianSource::automatic, false, 40, false).used, GramianSource::identified);
 }

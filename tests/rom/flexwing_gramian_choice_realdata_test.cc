@@ -77,7 +77,8 @@ TEST(FlexWingGramianChoice, ChosenOrderAgainstAuthorsRoute) {
         speeds.push_back(all.grid.value(j));
       }
     train.grid = Grid::fromValues(speeds, "V");
-    const GramianOrderChoice c = chooseIdentifiedGramianOrder(train, orders, BmdOptions{}, IdentifiedGramianOptions{});
+    const GramianOrderChoice c =
+        chooseIdentifiedGramianOrder(train, orders, BmdOptions{}, IdentifiedGramianOptions{});
     std::printf("held out V = %g: %s\n", all.grid.value(h), c.summary().c_str());
     ASSERT_TRUE(c.selected);
     // Alternative criterion (printed, not used by the library): median over n_z instead of the
@@ -87,7 +88,8 @@ TEST(FlexWingGramianChoice, ChosenOrderAgainstAuthorsRoute) {
       for (std::size_t k = 0; k < c.candidates.size(); ++k) {
         std::vector<double> v = c.error[k];
         std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-        if (std::isfinite(c.score[k]) && v[v.size() / 2] < best) best = v[v.size() / 2], median_choice[h] = c.candidates[k];
+        if (std::isfinite(c.score[k]) && v[v.size() / 2] < best)
+          best = v[v.size() / 2], median_choice[h] = c.candidates[k];
       }
       IdentifiedGramianOptions io;
       io.order = median_choice[h];
@@ -95,7 +97,8 @@ TEST(FlexWingGramianChoice, ChosenOrderAgainstAuthorsRoute) {
       for (const auto& s : train.points) g.push_back(gramianFactorsFromIdentifiedModel(s, io));
       const RomSweep sw = fitBmdSweep(train, g, BmdOptions{}, orders);
       for (int i = 0; i < no; ++i)
-        em[h][i] = bendingError(sw.fits[i].model.at(all.grid.value(h)), *ds.points[h].runsWithRole(RunRole::training).front());
+        em[h][i] = bendingError(sw.fits[i].model.at(all.grid.value(h)),
+                                *ds.points[h].runsWithRole(RunRole::training).front());
       std::printf("  median criterion: r_g = %d\n", median_choice[h]);
     }
     for (int route = 0; route < 2; ++route) {
@@ -115,16 +118,17 @@ TEST(FlexWingGramianChoice, ChosenOrderAgainstAuthorsRoute) {
         const LpvStabilityReport sr = enforceLpvStability(m, train);
         corrected_models += !sr.corrected_points.empty();
         worst_stabilized = std::max(worst_stabilized, sr.max_sweep_radius);
-            (route == 0 ? ea_s : en_s)[h][i] = bendingError(m.at(all.grid.value(h)), run);
+        (route == 0 ? ea_s : en_s)[h][i] = bendingError(m.at(all.grid.value(h)), run);
         EXPECT_LT(sr.max_sweep_radius, 1.0) << "route " << route << " held out " << h << " n_z " << orders[i];
       }
       std::printf("  %s r_g = %d: max spectral radius over n_z 5..20 on a 20-step sweep per interval %.5f\n",
                   route == 0 ? "authors" : "chosen ", io.order, rmax);
     }
   }
-  std::printf("\nFlexWing LOSO bending error, %% (interior held-out speeds; authors = r_g 40, new = chosen r_g)\n");
-  std::printf("%3s | %7s %7s %7s %7s | %7s %7s %7s %7s | %7s %7s %6s\n", "nz", "a32", "a34", "a36", "a38", "n32",
-              "n34", "n36", "n38", "a mean", "n mean", "ratio");
+  std::printf(
+      "\nFlexWing LOSO bending error, %% (interior held-out speeds; authors = r_g 40, new = chosen r_g)\n");
+  std::printf("%3s | %7s %7s %7s %7s | %7s %7s %7s %7s | %7s %7s %6s\n", "nz", "a32", "a34", "a36", "a38",
+              "n32", "n34", "n36", "n38", "a mean", "n mean", "ratio");
   int better = 0;
   for (int i = 0; i < no; ++i) {
     double ma = 0, mn = 0;
@@ -137,20 +141,25 @@ TEST(FlexWingGramianChoice, ChosenOrderAgainstAuthorsRoute) {
     EXPECT_TRUE(std::isfinite(mn));
   }
   std::printf("new default better than the authors' route at %d of %d orders\n", better, no);
-  std::printf("\nmedian-over-n_z criterion (r_g per held-out speed %d %d %d %d): mean bending error and ratio to the authors'\n",
-              median_choice[1], median_choice[2], median_choice[3], median_choice[4]);
+  std::printf(
+      "\nmedian-over-n_z criterion (r_g per held-out speed %d %d %d %d): mean bending error and ratio to the "
+      "authors'\n",
+      median_choice[1], median_choice[2], median_choice[3], median_choice[4]);
   for (int i = 0; i < no; ++i) {
     double ma = 0, mm = 0;
     for (int h = 1; h < ng - 1; ++h) ma += ea[h][i] / 4, mm += em[h][i] / 4;
     std::printf("%3d | %7.2f %7.2f %6.3f\n", orders[i], ma, mm, mm / ma);
   }
-  std::printf("\nwith the stability correction (enforceLpvStability): %d of %d models had an unstable sweep, "
-              "%d corrected, worst sweep radius after %.5f\n",
-              unstable_raw, 2 * 4 * no, corrected_models, worst_stabilized);
-  std::printf("%3s | %7s %7s %6s | %7s %7s %6s\n", "nz", "a mean", "a stab", "cost", "n mean", "n stab", "cost");
+  std::printf(
+      "\nwith the stability correction (enforceLpvStability): %d of %d models had an unstable sweep, "
+      "%d corrected, worst sweep radius after %.5f\n",
+      unstable_raw, 2 * 4 * no, corrected_models, worst_stabilized);
+  std::printf("%3s | %7s %7s %6s | %7s %7s %6s\n", "nz", "a mean", "a stab", "cost", "n mean", "n stab",
+              "cost");
   for (int i = 0; i < no; ++i) {
     double a = 0, as = 0, n = 0, ns = 0;
-    for (int h = 1; h < ng - 1; ++h) a += ea[h][i] / 4, as += ea_s[h][i] / 4, n += en[h][i] / 4, ns += en_s[h][i] / 4;
+    for (int h = 1; h < ng - 1; ++h)
+      a += ea[h][i] / 4, as += ea_s[h][i] / 4, n += en[h][i] / 4, ns += en_s[h][i] / 4;
     std::printf("%3d | %7.2f %7.2f %+6.2f | %7.2f %7.2f %+6.2f\n", orders[i], a, as, as - a, n, ns, ns - n);
   }
 }

@@ -37,8 +37,8 @@ std::vector<std::complex<double>> sortedEigs(const Eigen::MatrixXd& F) {
   return v;
 }
 
-Eigen::MatrixXd designed(const std::vector<double>& reals, const std::vector<std::pair<double, double>>& pairs,
-                         std::uint64_t seed) {
+Eigen::MatrixXd designed(const std::vector<double>& reals,
+                         const std::vector<std::pair<double, double>>& pairs, std::uint64_t seed) {
   const Eigen::Index n = static_cast<Eigen::Index>(reals.size() + 2 * pairs.size());
   Eigen::MatrixXd D = Eigen::MatrixXd::Zero(n, n);
   Eigen::Index i = 0;
@@ -55,7 +55,8 @@ TEST(LpvStability, ClipMovesOnlyTheOutsideEigenvaluesOntoTheCircle) {
   const Eigen::MatrixXd ref = designed({0.9, 0.5}, {{0.9, 0.7}, {0.3, 2.0}}, seed);
   const auto a = sortedEigs(Fc), b = sortedEigs(ref);
   ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_LT(std::abs(a[i] - b[i]), kEig) << i << ": " << a[i] << " vs " << b[i];
+  for (std::size_t i = 0; i < a.size(); ++i)
+    EXPECT_LT(std::abs(a[i] - b[i]), kEig) << i << ": " << a[i] << " vs " << b[i];
   // A stable matrix is returned unchanged (up to the Schur round trip).
   const Eigen::MatrixXd S = designed({0.8, -0.5}, {{0.95, 1.0}, {0.3, 2.0}}, seed + 1);
   EXPECT_TRUE(test::matricesNear(internal::clipSpectralRadius(S, 0.99), S, 1e-13, "stable F"));
