@@ -284,7 +284,9 @@ void WingPlant::assemble() {
     AbInv_ = luAb_.solve(I);
     AbInv_ += luAb_.solve(I - lat_.Ab * AbInv_);
   }
-  Ga_ = -luAb_.solve(0.25 * dt * dt * Wq_ + 0.5 * dt * Wv_);
+  // (A rigid wing has no columns here: Eigen's LU solve permutes rows of the empty right-hand side
+  // through a null pointer, UB.)
+  Ga_ = nq > 0 ? Eigen::MatrixXd(-luAb_.solve(0.25 * dt * dt * Wq_ + 0.5 * dt * Wv_)) : Eigen::MatrixXd(K, 0);
   if (nq > 0) {
     Eigen::MatrixXd Ms = Eigen::MatrixXd::Identity(nq, nq);
     Ms.diagonal() += dt * cfg_.damping_ratio * omega_ + 0.25 * dt * dt * omega_.cwiseAbs2();
