@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
@@ -220,6 +221,12 @@ double exactDifference(const LpvModel& m, const std::vector<System>& sys) {
 double invariantDifference(const LpvModel& a, const LpvModel& b, bool oblique) {
   double worst = 0;
   auto rel = [&](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
+    if (x.rows() != y.rows() || x.cols() != y.cols()) {  // x − y would read past the smaller one
+      ADD_FAILURE() << "shapes differ: " << x.rows() << " x " << x.cols() << " vs " << y.rows() << " x "
+                    << y.cols();
+      worst = INFINITY;
+      return;
+    }
     const double s = std::max(y.norm(), 1e-300);
     worst = std::max(worst, (x - y).norm() / s);
   };
@@ -243,7 +250,16 @@ double invariantDifference(const LpvModel& a, const LpvModel& b, bool oblique) {
     rel(a.V * p.zbar, b.V * q.zbar);
     if (oblique) {
       rel(a.V * (p.W.transpose() * probe), b.V * (q.W.transpose() * probe));
-      rel(p.hsv, q.hsv);
+      // The HSV lists may differ in length (the SVD of H_j (m_c × m_o) out of core lists
+      // min(m_c, m_o), the in-memory factorization its own width): the common head must agree and
+      // the longer list's tail vanish (ASan build: comparing the whole vectors read past one).
+      const Eigen::Index k = std::min(p.hsv.size(), q.hsv.size());
+      rel(p.hsv.head(k), q.hsv.head(k));
+      const Eigen::VectorXd& longer = p.hsv.size() > k ? p.hsv : q.hsv;
+      if (longer.size() > k && k > 0) {
+        EXPECT_LE(longer.tail(longer.size() - k).cwiseAbs().maxCoeff(), kAgree * longer(0))
+            << "HSVs beyond the " << k << " both fits list";
+      }
     } else {
       rel(a.V * (a.V.transpose() * probe), b.V * (b.V.transpose() * probe));
     }
