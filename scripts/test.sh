@@ -11,7 +11,8 @@
 #  3. the slow label (SNAPROM_SKIP_SLOW=1 leaves it out);
 #  4. gating: an ASan + UBSan clang build in build-asan (scripts/asan_configure.sh: -O1, line tables,
 #     no recovery, leak check; only the library, the CLI, the unit and integration tests and the fuzz
-#     harnesses) runs the unit and integration labels except tests/install — any failed test or
+#     harnesses) runs the unit and integration labels except tests/install and the 64 MiB
+#     --memory-limit fits (ASan's own memory is above it) — any failed test or
 #     sanitizer report, including a leak, fails CI;
 #  5. gating: the libFuzzer harnesses run for SNAPROM_FUZZ_SECONDS (default 30) each on seeds written
 #     by fuzz_make_seeds (scripts/fuzz.sh): a crash, a leak, a timeout or an out-of-memory fails CI
@@ -81,8 +82,10 @@ if [ "$ci" = true ] && [ "${SNAPROM_SKIP_SANITIZE:-0}" != "1" ]; then
   suite_start=$(date +%s)
   budget=$(left "$reserve")
   [ "$budget" -gt 0 ] || fail "no time left for the instrumented suite"
+  # Left out: the runs that fit under a 64 MiB --memory-limit (ASan's shadow memory and runtime put
+  # the baseline RSS above 64 MiB, so the CLI rightly refuses); the gcc build runs them.
   timeout "$budget" ctest --test-dir "$asan" --output-on-failure -j "${SNAPROM_JOBS:-$(nproc)}" \
-      -L "unit|integration" --no-tests=error "$@" ||
+      -L "unit|integration" -E '^tools\.FitOutOfCore\.[A-Za-z]+UnderMemoryLimit$' --no-tests=error "$@" ||
     fail "ASan + UBSan unit/integration suite (a failed test, a sanitizer report or the time budget)"
   echo "snaprom: ASan + UBSan suite finished in $(( $(date +%s) - suite_start )) s"
   if [ "$fuzz_seconds" -gt 0 ]; then
