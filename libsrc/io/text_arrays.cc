@@ -181,6 +181,15 @@ Eigen::MatrixXd readNpy(const std::string& path) {
   } else {
     throw FileError(path, "", "NPY format version " + std::to_string(major) + " not supported (1, 2 or 3)");
   }
+  // The header length against what the file holds, before allocating (a v2/v3 length is 32 bits).
+  const std::streamoff header_start = in.tellg();
+  in.seekg(0, std::ios::end);
+  const std::streamoff file_end = in.tellg();
+  in.seekg(header_start);
+  if (header_start < 0 || file_end < header_start || std::streamoff(hlen) > file_end - header_start)
+    throw FileError(path, "",
+                    "truncated NPY header: declares " + std::to_string(hlen) + " bytes, the file holds " +
+                        std::to_string(static_cast<long long>(file_end - header_start)) + " after the magic");
   std::string header(hlen, '\0');
   if (!in.read(header.data(), hlen)) throw FileError(path, "", "truncated NPY header");
   const std::string descr = headerValue(header, "descr", path);

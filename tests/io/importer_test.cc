@@ -96,6 +96,22 @@ TEST(Npy, VersionsOrdersAndTypes) {
             std::string::npos);
 }
 
+// Fuzzing finding (issue 20): a version-2 header declaring 2.4 GB in a 16-byte file allocated the
+// header before reading it; now the length is checked against the file first.
+TEST(Npy, HeaderLengthBeyondTheFileIsRefusedBeforeAllocating) {
+  test::TempDir tmp;
+  const std::string p = (tmp / "h.npy").string();
+  {
+    std::ofstream out(p, std::ios::binary);
+    out.write("\x93NUMPY\x02\x00", 8);
+    const unsigned char len[4] = {0x01, 0x00, 0x00, 0x93};  // 0x93000001 = 2466250753 bytes
+    out.write(reinterpret_cast<const char*>(len), 4);
+    out << "{'de";
+  }
+  const std::string e = errorOf([&] { readNpy(p); });
+  EXPECT_NE(e.find("truncated NPY header: declares 2466250753 bytes, the file holds 4"), std::string::npos) << e;
+}
+
 TEST(Csv, HeaderDelimitersAndErrors) {
   test::TempDir tmp;
   const std::string a = (tmp / "a.csv").string(), b = (tmp / "b.txt").string(), c = (tmp / "c.csv").string();
