@@ -2,8 +2,10 @@
 # Runs every libFuzzer harness of fuzz/ for SECONDS each (default 30; CI uses 30, longer runs on demand:
 # scripts/fuzz.sh 3600). Needs the clang build with -DSNAPROM_FUZZ=ON -DSNAPROM_SANITIZE=ON that
 # scripts/asan_configure.sh configures (build-asan; SNAPROM_FUZZ_BUILD_DIR overrides). Inputs that
-# crash, leak, time out (> 10 s) or exceed 2 GB are written to fuzz/findings/<harness>/ and fail the run. New interesting inputs go to
-# a scratch corpus. The seed corpus is written at each run by our own writers (fuzz_make_seeds), so no
+# crash, leak, time out (> 10 s), exceed 2 GB of RSS or allocate more than 512 MB at once (the
+# harnesses refuse sizes above their 256 MiB budget; a single-allocation report names the allocating
+# frame) are written to fuzz/findings/<harness>/ and fail the run. New interesting inputs go to a
+# scratch corpus. The seed corpus is written at each run by our own writers (fuzz_make_seeds), so no
 # binary files are kept in the repository.
 # Prints per harness: executions, seconds, executions per second, findings.
 set -euo pipefail
@@ -47,7 +49,7 @@ for h in mat csv npy dataset model; do
     [ "$left" -le 0 ] && break
     set +e
     (cd "$work" && TMPDIR="$work" "$here/$build/fuzz/fuzz_$h" -seed="$seed" -max_total_time="$left" -timeout=10 \
-        -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$here/fuzz/findings/$h/" \
+        -rss_limit_mb=2048 -malloc_limit_mb=512 -print_final_stats=1 -artifact_prefix="$here/fuzz/findings/$h/" \
         -dict="$here/fuzz/$h.dict" "$work/$h" "$work/seeds/$h") >"$log" 2>&1
     rc=$?
     set -e
