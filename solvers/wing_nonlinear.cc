@@ -291,8 +291,10 @@ Eigen::VectorXd WingNonlinear::output(const Eigen::Ref<const Eigen::VectorXd>& x
   const Eigen::Vector3d su = (lin_.S_ * gb - x.segment(Ly.sigma, 3)) / lin_.dt_;  // lift, pitch-arm, roll-arm
   const double qinf = lin_.dynamicPressure(), S = 2.0 * c.semi_span * c.chord, bw = 2.0 * c.semi_span;
   Eigen::VectorXd y = Eigen::VectorXd::Zero(WingPlant::kNumOutputs);
-  y.head(1) = lin_.Cq_.row(kEta1) * x.segment(Ly.q, nq);
-  y[kTipDeflection] = lin_.Cq_.row(kTipDeflection).dot(x.segment(Ly.q, nq));
+  if (nq > 0) {  // a rigid wing has no deflection (and row() of its empty C_q offsets a null pointer)
+    y.head(1) = lin_.Cq_.row(kEta1) * x.segment(Ly.q, nq);
+    y[kTipDeflection] = lin_.Cq_.row(kTipDeflection).dot(x.segment(Ly.q, nq));
+  }
   y[kLift] = (ld.force.z() + su[0] * g.zb.z()) / (qinf * S);
   y[kDrag] = (ld.force.x() + su[0] * g.zb.x()) / (qinf * S);
   y[kPitchMoment] = (ld.pitch - su[1] * g.zb.z()) / (qinf * S * c.chord);
