@@ -31,8 +31,8 @@
 #include "mor/oblique_projection.h"
 #include "mor/rate_stability.h"
 #include "reduce_report.h"
-#include "stage_progress.h"
 #include "rom/rom_common.h"
+#include "stage_progress.h"
 
 namespace snaprom::cli {
 namespace {

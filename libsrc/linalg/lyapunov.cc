@@ -196,8 +196,8 @@ LyapunovResult solveGivenSchur(Kind kind, const RealSchurForm& schur, const Eige
   checkInputs(kind, A, Q);
   const Index n = A.rows();
   if (schur.T.rows() != n || schur.T.cols() != n || schur.U.rows() != n || schur.U.cols() != n)
-    throw InputError(std::string(name(kind)) + ": the Schur form is " + std::to_string(schur.T.rows()) + " x " +
-                     std::to_string(schur.T.cols()) + " for A of size " + std::to_string(n));
+    throw InputError(std::string(name(kind)) + ": the Schur form is " + std::to_string(schur.T.rows()) +
+                     " x " + std::to_string(schur.T.cols()) + " for A of size " + std::to_string(n));
   LyapunovResult res;
   if (n == 0) {
     res.X.resize(0, 0);

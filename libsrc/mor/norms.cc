@@ -249,7 +249,8 @@ NuGapResult nuGapPerFrequency(const StateSpace& p1, const StateSpace& p2,
   return nuGapPerFrequency(f1.at(omega), f2.at(omega), omega);
 }
 
-NuGapResult nuGapPerFrequency(const std::vector<Eigen::MatrixXcd>& p1, const std::vector<Eigen::MatrixXcd>& p2,
+NuGapResult nuGapPerFrequency(const std::vector<Eigen::MatrixXcd>& p1,
+                              const std::vector<Eigen::MatrixXcd>& p2,
                               const Eigen::Ref<const Eigen::VectorXd>& omega) {
   const std::size_t nw = static_cast<std::size_t>(omega.size());
   if (p1.size() != nw || p2.size() != nw)

@@ -10,8 +10,8 @@
 //  * the pointwise ν-gap (chordal distance) per frequency (seed 000 eq. 33). The winding-number
 //    condition of Vinnicombe's ν-gap is not checked: the result is the chordal distance only.
 #include <Eigen/Dense>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include "core/diagnostics.h"
 #include "mor/state_space.h"
@@ -56,7 +56,8 @@ NuGapResult nuGapPerFrequency(const StateSpace& p1, const StateSpace& p2,
                               const Eigen::Ref<const Eigen::VectorXd>& omega);
 // The same from responses already evaluated at omega (FrequencyResponse::at), one matrix per frequency.
 // Throws InputError when the counts or sizes disagree.
-NuGapResult nuGapPerFrequency(const std::vector<Eigen::MatrixXcd>& p1, const std::vector<Eigen::MatrixXcd>& p2,
+NuGapResult nuGapPerFrequency(const std::vector<Eigen::MatrixXcd>& p1,
+                              const std::vector<Eigen::MatrixXcd>& p2,
                               const Eigen::Ref<const Eigen::VectorXd>& omega);
 double chordalDistance(const Eigen::Ref<const Eigen::MatrixXcd>& P1,
                        const Eigen::Ref<const Eigen::MatrixXcd>& P2);

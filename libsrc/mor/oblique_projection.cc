@@ -84,10 +84,10 @@ bool stableGramianFactors(const StateSpace& g, const ObliqueProjectionOptions& o
   LyapunovOptions lo;
   const bool cont = g.continuous();
   const Eigen::MatrixXd Qc = g.B * g.B.transpose(), Qo = g.C.transpose() * g.C;
-  const LyapunovResult rc = cont ? solveContinuousLyapunov(sf, g.A, Qc, false, lo)
-                                 : solveDiscreteLyapunov(sf, g.A, Qc, false, lo);
-  const LyapunovResult ro = cont ? solveContinuousLyapunov(sf, g.A, Qo, true, lo)
-                                 : solveDiscreteLyapunov(sf, g.A, Qo, true, lo);
+  const LyapunovResult rc =
+      cont ? solveContinuousLyapunov(sf, g.A, Qc, false, lo) : solveDiscreteLyapunov(sf, g.A, Qc, false, lo);
+  const LyapunovResult ro =
+      cont ? solveContinuousLyapunov(sf, g.A, Qo, true, lo) : solveDiscreteLyapunov(sf, g.A, Qo, true, lo);
   f.residual = std::max(lyapResidual(rc), lyapResidual(ro));
   for (const auto& w : rc.warnings) f.warnings.push_back(w);
   for (const auto& w : ro.warnings) f.warnings.push_back(w);
@@ -102,7 +102,8 @@ bool stableGramianFactors(const StateSpace& g, const ObliqueProjectionOptions& o
 
 PointFactors gramianFactors(const StateSpace& g, const ObliqueProjectionOptions& opt) {
   PointFactors f;
-  if (opt.input_filter_order == 0 && opt.output_filter_order == 0 && stableGramianFactors(g, opt, f)) return f;
+  if (opt.input_filter_order == 0 && opt.output_filter_order == 0 && stableGramianFactors(g, opt, f))
+    return f;
   const StableSplitResult sp = stableSplit(g, opt.split);
   for (const auto& w : sp.warnings) f.warnings.push_back(w);
   const Eigen::Index n = g.nx(), ns = sp.n_stable;

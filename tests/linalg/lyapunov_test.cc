@@ -139,8 +139,9 @@ TEST_P(LyapunovRandom, SharedSchurFormBothGramians) {
   // The eigenvalues of the Schur form are those of A (continuous: every Re λ < −margin).
   EXPECT_LT(sc.eigenvalues().real().maxCoeff(), -0.49);
   EXPECT_LT(sd.eigenvalues().cwiseAbs().maxCoeff(), 0.9 + 1e-10);
-  EXPECT_THROW(solveDiscreteLyapunov(sd, Ad.topLeftCorner(n - 1, n - 1), Qc.topLeftCorner(n - 1, n - 1), true, o),
-               InputError);
+  EXPECT_THROW(
+      solveDiscreteLyapunov(sd, Ad.topLeftCorner(n - 1, n - 1), Qc.topLeftCorner(n - 1, n - 1), true, o),
+      InputError);
 }
 
 INSTANTIATE_TEST_SUITE_P(Sizes, LyapunovRandom, ::testing::Values(5, 50, 300));
