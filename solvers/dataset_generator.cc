@@ -469,6 +469,9 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
   d.parameter_names = {"V"};
   d.channels.inputs = fam.inputs;
   d.channels.outputs = fam.outputs;
+  d.channels.input_units = fam.input_units;
+  d.channels.output_units = fam.output_units;
+  d.channels.parameter_units = {"m/s"};
   d.channels.states = plants[0]->stateNames();
   d.points.resize(static_cast<std::size_t>(ng));
   const Eigen::Index nx = plants[0]->nx();

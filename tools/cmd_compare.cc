@@ -22,7 +22,13 @@ nlohmann::json compareJson(const CompareResult& r) {
   nlohmann::json j;
   j["dataset"] = r.dataset;
   j["outputs"] = r.output_names;
+  j["output_units"] = r.output_units;
   j["primary_output"] = r.output_names[r.primary_output];
+  j["error_rule"] = r.error_scale.rule();
+  j["error_floor_fraction"] = r.error_scale.floor_fraction;
+  j["training_output_range"] = std::vector<double>(r.error_scale.output_range.data(),
+                                                   r.error_scale.output_range.data() +
+                                                       r.error_scale.output_range.size());
   j["studies_run"] = r.ran;
   j["skipped"] = r.skipped;
   j["findings"] = r.findings;
@@ -34,13 +40,15 @@ nlohmann::json compareJson(const CompareResult& r) {
   j["timings"] = t;
   nlohmann::json curves = nlohmann::json::array();
   for (const auto& c : r.curves) {
-    nlohmann::json e = nlohmann::json::array();
+    nlohmann::json e = nlohmann::json::array(), fl = nlohmann::json::array();
     for (const auto& v : c.errors) e.push_back(std::vector<double>(v.data(), v.data() + v.size()));
+    for (const auto& f : c.floored) fl.push_back(std::vector<bool>(f.begin(), f.end()));
     curves.push_back({{"study", c.study},
                       {"case", c.case_name},
                       {"method", c.method},
                       {"orders", c.orders},
-                      {"errors_percent", e}});
+                      {"errors_percent", e},
+                      {"error_floored", fl}});
   }
   j["curves"] = curves;
   nlohmann::json w = nlohmann::json::array();

@@ -23,6 +23,7 @@
 #include "lpv/lpv_diagnostics.h"
 #include "lpv/model_file.h"
 #include "model_bank.h"
+#include "model_channels.h"
 #include "rom/admdc.h"
 #include "rom/bmd.h"
 #include "rom/iorom.h"
@@ -269,6 +270,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
 
     const int width = orders.empty() ? 0 : static_cast<int>(std::to_string(orders.back()).size());
     const std::string created = std::string("snaprom ") + SNAPROM_VERSION + " fit";
+    const ModelChannels channels = modelChannels(reader, role);
     std::vector<Row> rows;
     ModelWriteOptions wo;
     wo.write_basis = !a->no_basis;
@@ -296,10 +298,12 @@ Runner setup(CLI::App& sub, Context& ctx) {
         row.jump = d.max_relative_jump;
         ModelFileContent c;
         c.lpv = m;
+        c.channels = channels;
         c.created_by = created;
         writeModelFile(c, row.file, wo);
       } else {
         bank->lpv = m;
+        bank->channels = channels;
         bank->created_by = created;
         writeModelFile(*bank, row.file, wo);
       }

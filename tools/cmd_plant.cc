@@ -18,6 +18,7 @@ struct Args {
   std::string output;
   std::string input;
   std::string export_output;
+  int compress = -1;  // -1: off; 0..9 deflate level (--compress alone: 4)
 };
 
 std::string seconds(double s) {
@@ -32,6 +33,12 @@ Runner setup(CLI::App& sub, Context& ctx) {
   CLI::App* gen = sub.add_subcommand(
       "generate", "generate the standard data set (seed 003 protocol; --config for others)");
   gen->add_option("-o,--output", a->output, "output dataset file (.h5)")->required();
+  gen->add_option("--compress", a->compress,
+                  "HDF5 deflate level 1-9 of the run arrays (--compress alone: 4); smaller file, slower "
+                  "to write and read, still readable by h5py / MATLAB")
+      ->expected(0, 1)
+      ->default_str("4")
+      ->check(CLI::Range(1, 9));
   CLI::App* exp =
       sub.add_subcommand("export-linear", "write the exact linear operators per grid point into a dataset");
   exp->add_option("file", a->input, "dataset written by `snaprom plant generate`")->required();
@@ -45,11 +52,13 @@ Runner setup(CLI::App& sub, Context& ctx) {
     if (gen->parsed()) {
       nlohmann::json cfg = ctx.config.is_object() ? ctx.config : nlohmann::json::object();
       cfg.erase("output");
+      cfg.erase("compress");
       const DatasetGeneratorOptions opt = DatasetGeneratorOptions::fromJson(cfg);
       DatasetGeneratorResult r = generateDataset(opt, ctx.progress());
       const double tsim = elapsed();
       WriteOptions wo;
       wo.chunk_rows = 1 << 20;  // one chunk per run: no padding of the last chunk (files ~35% smaller)
+      if (a->compress > 0) wo.compression = a->compress;
       writeDataset(r.dataset, a->output, wo);
       const double total = elapsed();
       for (auto& w : r.warnings) ctx.warn(w.message);

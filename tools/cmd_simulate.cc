@@ -4,8 +4,12 @@
 // interpolating (rom/admdc.h). Writes the predicted outputs (and lifted states when the model has a
 // basis) time-major like a dataset run; --json prints the per-output error
 //   e_i = ‖y_i − ŷ_i‖₂ / ‖y_i − ȳ_i(ρ)‖₂ · 100 %
+//   e_i = ‖y_i − ŷ_i‖₂ / max(‖y_i − ȳ_i(ρ)‖₂, f R_i √M) · 100 %   (studies/error_metrics.h)
 // against the run's recorded outputs (deviations from the model's output trim; with the dataset's
-// output lag ℓ, ŷ_k is compared with y_{k+ℓ}). error_percent_absolute uses ‖y_i‖₂ instead.
+// output lag ℓ, ŷ_k is compared with y_{k+ℓ}); R_i the training outputs' range stored in the model
+// (older model files: that of the --input dataset's training runs), f = 1 %, so an output the run does
+// not excite (0 by symmetry) gives a finite number (error_floored marks it). error_percent_absolute
+// uses ‖y_i‖₂ instead.
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -20,6 +24,8 @@
 #include "lpv/lpv_simulator.h"
 #include "lpv/model_file.h"
 #include "model_bank.h"
+#include "model_channels.h"
+#include "studies/error_metrics.h"
 
 namespace snaprom::cli {
 namespace {
@@ -134,7 +140,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
     for (const auto& w : warnings) ctx.warn(w.message);
 
     // Errors against the recorded outputs.
-    nlohmann::json err = nullptr, err_abs = nullptr;
+    nlohmann::json err = nullptr, err_abs = nullptr, floored = nullptr;
+    ErrorNormalisation scale;
+    scale.output_range = content.channels.output_range;
     if (run.has_y) {
       const Eigen::MatrixXd yr = reader.readSamples(run, 'y', 0, N);
       const SnapshotOptions so =
@@ -150,13 +158,19 @@ Runner setup(CLI::App& sub, Context& ctx) {
         interp.evaluate(rho.col(k), loc, OutOfGrid::clamp);
         ybar.col(k) = loc.ybar;
       }
+      if (scale.output_range.size() != m.ny()) scale.output_range = modelChannels(reader).output_range;
+      if (scale.output_range.size() != m.ny()) scale.output_range.resize(0);  // no training runs either
+      const Eigen::MatrixXd rec = yr.middleCols(lag, n), pred = y.leftCols(n);
+      const RelativeError rel = relativeError(rec, pred, ybar, scale);
       err = nlohmann::json::array();
       err_abs = nlohmann::json::array();
+      floored = nlohmann::json::array();
       for (Eigen::Index i = 0; i < m.ny(); ++i) {
-        const Eigen::RowVectorXd rec = yr.row(i).segment(lag, n), pred = y.row(i).head(n);
-        const double num = (rec - pred).norm(), den = (rec - ybar.row(i)).norm(), dabs = rec.norm();
-        err.push_back(den > 0 ? 100.0 * num / den : (num > 0 ? INFINITY : 0.0));
+        const double num = (rec.row(i) - pred.row(i)).norm(), dabs = rec.row(i).norm();
+        const double e = rel.percent(i);
+        err.push_back(std::isfinite(e) ? e : (num > 0 ? INFINITY : 0.0));
         err_abs.push_back(dabs > 0 ? 100.0 * num / dabs : (num > 0 ? INFINITY : 0.0));
+        floored.push_back(static_cast<bool>(rel.floored[static_cast<std::size_t>(i)]));
       }
     }
     if (!a->output.empty()) {
@@ -197,8 +211,14 @@ Runner setup(CLI::App& sub, Context& ctx) {
                         {"seconds", secs},
                         {"seconds_per_step", secs / static_cast<double>(N)},
                         {"error_percent", err},
-                        {"error_percent_absolute", err_abs}};
+                        {"error_percent_absolute", err_abs},
+                        {"error_floored", floored},
+                        {"error_rule", scale.rule()}};
+    if (scale.output_range.size() > 0)
+      j["training_output_range"] =
+          std::vector<double>(scale.output_range.data(), scale.output_range.data() + scale.output_range.size());
     if (!reader.info().channels.outputs.empty()) j["outputs"] = reader.info().channels.outputs;
+    if (!reader.info().channels.output_units.empty()) j["output_units"] = reader.info().channels.output_units;
     if (!a->output.empty()) j["output"] = a->output;
     if (ctx.json) {
       printJson(j);
@@ -207,13 +227,19 @@ Runner setup(CLI::App& sub, Context& ctx) {
                 << run.path << ": " << N << " samples, " << secs * 1e6 / static_cast<double>(N)
                 << " us/step\n";
       if (err.is_array()) {
-        std::cout << "  error % (||y - yhat|| / ||y - ybar||):";
+        std::cout << "  error % (||y - yhat|| / max(||y - ybar||, 1 % of the training range)):";
+        bool any_floor = false;
         for (std::size_t i = 0; i < err.size(); ++i) {
           const auto& names = reader.info().channels.outputs;
+          const bool f = floored[i].get<bool>();
+          any_floor = any_floor || f;
           std::cout << " " << (i < names.size() ? names[i] : "y" + std::to_string(i)) << " "
-                    << err[i].get<double>();
+                    << err[i].get<double>() << (f ? "*" : "");
         }
         std::cout << "\n";
+        if (any_floor)
+          std::cout << "  * the run hardly excites this output (rms response < 1 % of its training range): "
+                       "measured against 1 % of that range\n";
       }
     }
     return 0;

@@ -30,6 +30,7 @@ struct GridPoint {
 struct Channels {
   std::vector<std::string> states, inputs, outputs;  // names (may be empty)
   std::vector<std::string> state_units, input_units, output_units;
+  std::vector<std::string> parameter_units;  // n_rho (e.g. "m/s"), may be empty
 };
 
 struct Dataset {

@@ -234,7 +234,7 @@ void writeDataset(const Dataset& d, const std::string& path, const WriteOptions&
     for (const auto& [k, v] : d.attributes) root.setAttribute(k, v);
     const Channels& ch = d.channels;
     if (!ch.states.empty() || !ch.inputs.empty() || !ch.outputs.empty() || !ch.state_units.empty() ||
-        !ch.input_units.empty() || !ch.output_units.empty()) {
+        !ch.input_units.empty() || !ch.output_units.empty() || !ch.parameter_units.empty()) {
       const h5::Group g = root.createGroup("channels");
       auto names = [&](const char* n, const std::vector<std::string>& v) {
         if (!v.empty()) g.writeStrings(n, v);
@@ -245,6 +245,7 @@ void writeDataset(const Dataset& d, const std::string& path, const WriteOptions&
       names("state_units", ch.state_units);
       names("input_units", ch.input_units);
       names("output_units", ch.output_units);
+      names("parameter_units", ch.parameter_units);
     }
     Writer w;
     w.mopt.chunk_rows = static_cast<hsize_t>(options.chunk_rows);

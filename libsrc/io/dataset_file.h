@@ -3,7 +3,8 @@
 //
 //   /                      attrs format = "snaprom-dataset", version = 1, dt, parameter_names [n_rho],
 //                          plus Dataset::attributes as string attributes
-//   /channels/{states,inputs,outputs,state_units,input_units,output_units}  string arrays (optional)
+//   /channels/{states,inputs,outputs,state_units,input_units,output_units,parameter_units}
+//                          string arrays (optional)
 //   /points/<id>           attrs rho [n_rho] + GridPoint::attributes (strings)
 //     trim/x [n_x], trim/u [n_u], trim/y [n_y]                         (optional)
 //     runs/<name>          attrs role, channel (int), amplitude (double)

@@ -198,6 +198,7 @@ DatasetReader::DatasetReader(const std::string& path) : path_(path) {
     info_.channels.state_units = names("state_units");
     info_.channels.input_units = names("input_units");
     info_.channels.output_units = names("output_units");
+    info_.channels.parameter_units = names("parameter_units");
     if (!info_.channels.states.empty())
       refs.nx.check(static_cast<Eigen::Index>(info_.channels.states.size()), path, "channels/states", "");
     if (!info_.channels.inputs.empty())

@@ -294,7 +294,8 @@ ImportResult importWithMapping(const json& m, const std::string& base_dir, const
   if (m.contains("channels")) {
     const json& c = m.at("channels");
     ctx.allowKeys(c, "channels",
-                  {"states", "inputs", "outputs", "state_units", "input_units", "output_units"});
+                  {"states", "inputs", "outputs", "state_units", "input_units", "output_units",
+                   "parameter_units"});
     auto get = [&](const char* k, std::vector<std::string>& dst) {
       if (c.contains(k)) dst = stringList(c.at(k), ctx, std::string("channels.") + k);
     };
@@ -304,6 +305,7 @@ ImportResult importWithMapping(const json& m, const std::string& base_dir, const
     get("state_units", d.channels.state_units);
     get("input_units", d.channels.input_units);
     get("output_units", d.channels.output_units);
+    get("parameter_units", d.channels.parameter_units);
   }
   std::map<std::string, std::string> snapshot;
   if (m.contains("snapshot")) {

@@ -330,9 +330,9 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Ref<const Eige
       single = false;
       res.warnings.push_back(
           {"single_precision_off",
-           "randomizedSvd: sigma_l / sigma_1 of the sketch = " + num(sr(sr.size() - 1) / sr(0)) +
-               " < single_precision_min_ratio = " + num(options.single_precision_min_ratio) +
-               "; the power iterations ran in double precision"});
+           "randomized SVD: the data span a range too wide for single precision (sigma_l / "
+           "sigma_1 of the sketch = " + num(sr(sr.size() - 1) / sr(0)) + " < " +
+               num(options.single_precision_min_ratio) + "); the power iterations ran in double precision"});
     }
   }
   bool have_bt = false;  // Z holds Bᵀ = AᵀQ for the final Q
@@ -395,26 +395,28 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Ref<const Eige
   }
   const Eigen::VectorXd& s = res.sketch_singular_values;
   if (s(0) == 0.0) {
-    res.warnings.push_back({"zero_operator", "randomizedSvd: the operator is zero (all singular values 0)"});
+    res.warnings.push_back({"zero_operator", "randomized SVD: the data are all zero (every singular value is 0)"});
   } else if (s(k - 1) <= 1e-14 * s(0)) {
     Eigen::Index r = 0;
     while (r < k && s(r) > 1e-14 * s(0)) ++r;
-    res.warnings.push_back({"rank_deficient", "randomizedSvd: numerical rank " + std::to_string(r) +
-                                                  " < requested rank " + std::to_string(k) +
-                                                  " (sigma_k / sigma_1 = " + num(s(k - 1) / s(0)) + ")"});
+    res.warnings.push_back({"rank_deficient", "randomized SVD: the data have numerical rank " + std::to_string(r) +
+                                                  ", fewer than the " + std::to_string(k) +
+                                                  " directions asked for (sigma_k / sigma_1 = " +
+                                                  num(s(k - 1) / s(0)) + "): the extra ones are round-off"});
   } else if (l > k && s(l - 1) > options.decay_warning_ratio * s(k - 1)) {
     res.warnings.push_back(
-        {"not_decayed", "randomizedSvd: sigma_l / sigma_k = " + num(s(l - 1) / s(k - 1)) + " > " +
-                            num(options.decay_warning_ratio) + ": flat spectrum beyond rank " +
-                            std::to_string(k) +
-                            "; trailing triplets may be inaccurate (raise power_iterations)"});
+        {"not_decayed", "randomized SVD: the singular values have not decayed beyond rank " + std::to_string(k) +
+                            " (sigma_l / sigma_k = " + num(s(l - 1) / s(k - 1)) + " > " +
+                            num(options.decay_warning_ratio) +
+                            "): the last singular vectors may be inaccurate (more power iterations help)"});
   }
   if (unfused_cond > 0.0 && (res.warnings.empty() || (res.warnings.back().code != "rank_deficient" &&
                                                       res.warnings.back().code != "zero_operator")))
     res.warnings.push_back(
-        {"power_steps_unfused", "randomizedSvd: cond(Aᵀ A W) = " + num(unfused_cond) +
-                                    " > fused_condition_limit = " + num(options.fused_condition_limit) +
-                                    "; the remaining power iterations orthonormalised after every product"});
+        {"power_steps_unfused", "randomized SVD: a power iteration was ill-conditioned (condition " + num(unfused_cond) +
+                                    " > " + num(options.fused_condition_limit) +
+                                    "); the remaining ones re-orthonormalised after every product (slower, "
+                                    "as accurate)"});
   return res;
 }
 
@@ -426,8 +428,8 @@ SvdResult randomizedSvd(const LinearOperator& A, const RandomizedSvdOptions& opt
   SvdResult res = randomizedSvdImpl(A, dense ? &dense->matrix() : nullptr, nullptr, options);
   if (options.single_precision_iterations)
     res.warnings.push_back({"single_precision_off",
-                            "randomizedSvd: single_precision_iterations needs an in-memory matrix; "
-                            "the operator's products ran in double precision"});
+                            "randomized SVD: single-precision iterations need the data in memory; "
+                            "they ran in double precision"});
   return res;
 }
 

@@ -157,8 +157,9 @@ RankSelection selectRank(const Eigen::Ref<const Eigen::VectorXd>& sigma, Eigen::
       res.rule = "fixed";
       r = options.fixed_rank;
       if (r > p) {
-        res.warnings.push_back({"rank_clamped", "selectRank: fixed rank " + std::to_string(r) + " > " +
-                                                    std::to_string(p) + " available singular values"});
+        res.warnings.push_back({"rank_clamped", "rank selection: the fixed rank " + std::to_string(r) + " exceeds the " +
+                                                    std::to_string(p) + " singular values available; using " +
+                                                    std::to_string(p)});
         r = p;
       }
       break;
@@ -169,7 +170,7 @@ RankSelection selectRank(const Eigen::Ref<const Eigen::VectorXd>& sigma, Eigen::
       while (r < p && acc < options.energy_fraction * total) acc += sigma(r) * sigma(r), ++r;
       if (partial)
         res.warnings.push_back(
-            {"partial_spectrum", "selectRank: energy fraction measured over the " + std::to_string(p) +
+            {"partial_spectrum", "rank selection: the energy fraction is measured over the " + std::to_string(p) +
                                      " leading singular values only (of " + std::to_string(kmin) + ")"});
       break;
     }
@@ -179,9 +180,9 @@ RankSelection selectRank(const Eigen::Ref<const Eigen::VectorXd>& sigma, Eigen::
       r = countAbove(res.threshold);
       if (partial && r == p)
         res.warnings.push_back(
-            {"threshold_below_available", "selectRank: all " + std::to_string(p) +
-                                              " given singular values exceed the threshold " +
-                                              num(res.threshold) + "; the true rank may be larger"});
+            {"threshold_below_available", "rank selection: all " + std::to_string(p) +
+                                              " singular values computed exceed the Gavish-Donoho threshold " +
+                                              num(res.threshold) + "; the rank may be larger"});
       break;
     case R::kGavishDonohoUnknownNoise: {
       res.rule = "gavish_donoho_unknown";
@@ -204,14 +205,14 @@ RankSelection selectRank(const Eigen::Ref<const Eigen::VectorXd>& sigma, Eigen::
   }
   const Eigen::Index lo = std::min(options.min_rank, p);
   if (r < lo) {
-    res.warnings.push_back({"raised_to_min_rank", "selectRank: rule '" + res.rule + "' gave rank " +
-                                                      std::to_string(r) + ", raised to min_rank " +
+    res.warnings.push_back({"raised_to_min_rank", "rank selection: the " + res.rule + " rule gave rank " +
+                                                      std::to_string(r) + ", raised to the minimum " +
                                                       std::to_string(lo)});
     r = lo;
   }
   if (options.max_rank > 0 && r > options.max_rank) {
-    res.warnings.push_back({"capped_at_max_rank", "selectRank: rule '" + res.rule + "' gave rank " +
-                                                      std::to_string(r) + ", capped at max_rank " +
+    res.warnings.push_back({"capped_at_max_rank", "rank selection: the " + res.rule + " rule gave rank " +
+                                                      std::to_string(r) + ", capped at the maximum " +
                                                       std::to_string(options.max_rank)});
     r = options.max_rank;
   }

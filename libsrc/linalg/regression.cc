@@ -97,14 +97,17 @@ RegressionResult leastSquares(const Eigen::Ref<const Eigen::MatrixXd>& Y,
   const double nR = (Y - res.X * Z).norm();
   res.relative_residual = nY > 0 ? nR / nY : nR;
   if (res.rank < res.full_rank)
-    res.warnings.push_back({"rank_deficient", "leastSquares: regressor matrix Z (" + std::to_string(r) +
-                                                  " x " + std::to_string(N) + ") has numerical rank " +
+    res.warnings.push_back({"rank_deficient", "regression: the regressors (" + std::to_string(r) + " rows, " +
+                                                  std::to_string(N) + " snapshots) have numerical rank " +
                                                   std::to_string(res.rank) + " < " +
                                                   std::to_string(res.full_rank) + " (tolerance " +
-                                                  num(res.tolerance) + "); minimum-norm solution returned"});
+                                                  num(res.tolerance) +
+                                                  "): the data do not determine every coefficient; the "
+                                                  "smallest (minimum-norm) solution is used"});
   if (res.rank > 0 && res.condition > 1e10)
-    res.warnings.push_back({"ill_conditioned", "leastSquares: condition number of the kept part " +
-                                                   num(res.condition) + " > 1e10"});
+    res.warnings.push_back({"ill_conditioned", "regression: the regressors are ill-conditioned (condition number " +
+                                                   num(res.condition) +
+                                                   " > 1e10): the coefficients are sensitive to noise in the data"});
   return res;
 }
 

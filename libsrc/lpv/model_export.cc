@@ -36,6 +36,35 @@ std::string num(double v) {
   return buf;
 }
 
+// A C string literal (quotes, backslashes and control characters escaped).
+std::string cString(const std::string& s) {
+  std::string o = "\"";
+  for (unsigned char ch : s) {
+    if (ch == '"' || ch == '\\') {
+      o += '\\';
+      o += static_cast<char>(ch);
+    } else if (ch < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\%03o", ch);
+      o += buf;
+    } else {
+      o += static_cast<char>(ch);
+    }
+  }
+  return o + "\"";
+}
+
+// "alpha (rad)", "CL", "u3": a channel for comments.
+std::string channelLabel(const std::vector<std::string>& names, const std::vector<std::string>& units,
+                         std::size_t i, const char* fallback) {
+  std::string s = ModelChannels::at(names, i);
+  if (s.empty()) s = fallback + std::to_string(i);
+  const std::string u = ModelChannels::at(units, i);
+  s = u.empty() ? s : s + " (" + u + ")";
+  for (std::size_t k; (k = s.find("*/")) != std::string::npos;) s.replace(k, 2, "* /");  // in a C comment
+  return s;
+}
+
 }  // namespace
 
 ojson modelToJson(const ModelFileContent& c, const JsonExportOptions& o) {
@@ -60,7 +89,14 @@ ojson modelToJson(const ModelFileContent& c, const JsonExportOptions& o) {
     }
   }
   j["options"] = opts;
+  const ModelChannels& ch = c.channels;
+  if (!ch.inputs.empty()) j["input_names"] = ch.inputs;
+  if (!ch.input_units.empty()) j["input_units"] = ch.input_units;
+  if (!ch.outputs.empty()) j["output_names"] = ch.outputs;
+  if (!ch.output_units.empty()) j["output_units"] = ch.output_units;
+  if (ch.output_range.size() > 0) j["output_range"] = vec(ch.output_range);
   j["grid"]["parameter_names"] = m.grid.parameterNames();
+  if (!ch.parameter_units.empty()) j["grid"]["parameter_units"] = ch.parameter_units;
   j["grid"]["rho"] = rows(m.grid.points());
   if (o.include_basis && m.hasBasis()) j["basis"]["V"] = rows(m.V);
   if (c.hasLpv()) {
@@ -130,13 +166,37 @@ std::string modelToCHeader(const ModelFileContent& c, const CHeaderOptions& o) {
      << " * Local model j (seed 003 eq. (20)), deviations ~u = u - ubar[j], ~y = y - ybar[j]:\n"
      << " *   z+ = F[j] z + G[j] ~u + L[j] ~u+ ,  ~y = H[j] z + D[j] ~u + P[j] ~u+\n"
      << " * and, between grid points, z+ also gets zbar(rho_k) - zbar(rho_k+1).\n"
-     << " * Arrays are row-major: " << p << "_F[j][r][c] = F_j(r, c). */\n";
+     << " * Arrays are row-major: " << p << "_F[j][r][c] = F_j(r, c).\n";
+  const ModelChannels& ch = c.channels;
+  os << " * Inputs:";
+  for (Eigen::Index i = 0; i < nu; ++i)
+    os << (i ? ", " : " ") << "u[" << i << "] " << channelLabel(ch.inputs, ch.input_units, static_cast<std::size_t>(i), "u");
+  os << ".\n * Outputs:";
+  for (Eigen::Index i = 0; i < ny; ++i)
+    os << (i ? ", " : " ") << "y[" << i << "] " << channelLabel(ch.outputs, ch.output_units, static_cast<std::size_t>(i), "y");
+  os << ".\n * Parameter:";
+  for (Eigen::Index i = 0; i < nr; ++i)
+    os << (i ? ", " : " ") << "rho[" << i << "] "
+       << channelLabel(m.grid.parameterNames(), ch.parameter_units, static_cast<std::size_t>(i), "rho");
+  os << ". */\n";
   os << "#ifndef " << P << "_MODEL_H\n#define " << P << "_MODEL_H\n\n";
   os << "#define " << P << "_NZ " << nz << "\n#define " << P << "_NU " << nu << "\n#define " << P << "_NY "
      << ny << "\n#define " << P << "_NG " << ng << "\n#define " << P << "_NRHO " << nr << "\n#define " << P
      << "_ALGEBRAIC " << (alg ? 1 : 0) << "\n";
   if (o.include_basis && m.hasBasis()) os << "#define " << P << "_NX " << m.V.rows() << "\n";
   os << "\nstatic const double " << p << "_dt = " << num(m.dt) << ";\n";
+  // Channel names and units (empty strings where the dataset had none).
+  auto strings = [&](const char* name, const std::vector<std::string>& v, Eigen::Index n, const char* macro) {
+    os << "static const char* const " << p << "_" << name << "[" << P << "_" << macro << "] = {";
+    for (Eigen::Index i = 0; i < n; ++i) os << (i ? ", " : "") << cString(ModelChannels::at(v, static_cast<std::size_t>(i)));
+    os << "};\n";
+  };
+  strings("input_names", ch.inputs, nu, "NU");
+  strings("input_units", ch.input_units, nu, "NU");
+  strings("output_names", ch.outputs, ny, "NY");
+  strings("output_units", ch.output_units, ny, "NY");
+  strings("parameter_names", m.grid.parameterNames(), nr, "NRHO");
+  strings("parameter_units", ch.parameter_units, nr, "NRHO");
   auto matrix = [&](const Eigen::MatrixXd& a) {
     std::string s = "{";
     for (Eigen::Index i = 0; i < a.rows(); ++i) {
@@ -248,6 +308,13 @@ void writeModelMatFile(const ModelFileContent& c, const std::string& path, const
     w.addString("created_by", c.created_by.empty() ? std::string("snaprom") : c.created_by);
     w.addString("source", o.source);
     w.addStrings("parameter_names", m.grid.parameterNames());
+    const ModelChannels& ch = c.channels;
+    if (!ch.parameter_units.empty()) w.addStrings("parameter_units", ch.parameter_units);
+    if (!ch.inputs.empty()) w.addStrings("input_names", ch.inputs);
+    if (!ch.input_units.empty()) w.addStrings("input_units", ch.input_units);
+    if (!ch.outputs.empty()) w.addStrings("output_names", ch.outputs);
+    if (!ch.output_units.empty()) w.addStrings("output_units", ch.output_units);
+    if (ch.output_range.size() > 0) w.add("output_range", Eigen::MatrixXd(ch.output_range));
     w.addStrings("point_ids", ids);
     w.add("grid_rho", m.grid.points());
     using M = const Eigen::MatrixXd&;

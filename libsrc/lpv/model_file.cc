@@ -120,9 +120,33 @@ void writeRoot(const h5::Group& root, const ModelFileContent& c, Eigen::Index nx
   root.setAttribute("n_u", static_cast<int>(m.nu()));
   root.setAttribute("n_y", static_cast<int>(m.ny()));
   root.setAttribute("n_x", static_cast<int>(nx));
+  const ModelChannels& ch = c.channels;
+  auto names = [&](const char* key, const std::vector<std::string>& v, Eigen::Index n) {
+    if (v.empty()) return;
+    if (static_cast<Eigen::Index>(v.size()) != n)
+      throw InputError(std::string("model file: ") + key + " has " + std::to_string(v.size()) +
+                       " entries for " + std::to_string(n) + " channels");
+    root.setAttribute(key, v);
+  };
+  names("input_names", ch.inputs, m.nu());
+  names("input_units", ch.input_units, m.nu());
+  names("output_names", ch.outputs, m.ny());
+  names("output_units", ch.output_units, m.ny());
+  if (ch.output_range.size() > 0) {
+    if (ch.output_range.size() != m.ny())
+      throw InputError("model file: output_range has " + std::to_string(ch.output_range.size()) +
+                       " entries for " + std::to_string(m.ny()) + " outputs");
+    root.setAttribute("output_range", toStd(ch.output_range));
+  }
   h5::Group g = root.createGroup("grid");
   g.writeMatrix("rho", m.grid.points(), h5::Layout::natural);
   g.setAttribute("parameter_names", m.grid.parameterNames());
+  if (!ch.parameter_units.empty()) {
+    if (static_cast<Eigen::Index>(ch.parameter_units.size()) != m.grid.dimension())
+      throw InputError("model file: parameter_units has " + std::to_string(ch.parameter_units.size()) +
+                       " entries for " + std::to_string(m.grid.dimension()) + " parameters");
+    g.setAttribute("parameter_units", ch.parameter_units);
+  }
 }
 
 void writeBank(const h5::Group& root, const std::vector<ModelBankEntry>& bank) {
@@ -144,6 +168,18 @@ void writeBank(const h5::Group& root, const std::vector<ModelBankEntry>& bank) {
 }
 
 }  // namespace
+
+std::string ModelChannels::at(const std::vector<std::string>& v, std::size_t i) {
+  return i < v.size() ? v[i] : std::string();
+}
+std::string ModelChannels::input(std::size_t i) const {
+  const std::string n = at(inputs, i);
+  return n.empty() ? "u" + std::to_string(i) : n;
+}
+std::string ModelChannels::output(std::size_t i) const {
+  const std::string n = at(outputs, i);
+  return n.empty() ? "y" + std::to_string(i) : n;
+}
 
 bool ModelFileContent::isBank() const {
   if (!declared_kind.empty()) return declared_kind == "bank";
@@ -253,11 +289,25 @@ ModelFileContent readModelFileContent(const std::string& path) {
   }
   if (root.hasAttribute("created_by")) c.created_by = root.stringAttribute("created_by");
   if (root.hasAttribute("options")) m.options_json = root.stringAttribute("options");
+  auto readNames = [&](const char* key, std::vector<std::string>& v) {
+    if (root.hasAttribute(key)) v = root.stringsAttribute(key);
+  };
+  readNames("input_names", c.channels.inputs);
+  readNames("input_units", c.channels.input_units);
+  readNames("output_names", c.channels.outputs);
+  readNames("output_units", c.channels.output_units);
+  if (root.hasAttribute("output_range")) {
+    const auto v = root.doublesAttribute("output_range");
+    c.channels.output_range = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+    for (double x : v)
+      if (!(x >= 0) || !std::isfinite(x)) fail("/", "attribute output_range has the entry " + std::to_string(x) + " (must be finite, >= 0)");
+  }
 
   const h5::Group gg = root.group("grid");
   const Eigen::MatrixXd rho = readMatrix(gg, "rho", -1, -1);
   std::vector<std::string> names;
   if (gg.hasAttribute("parameter_names")) names = gg.stringsAttribute("parameter_names");
+  if (gg.hasAttribute("parameter_units")) c.channels.parameter_units = gg.stringsAttribute("parameter_units");
   try {
     m.grid = Grid(rho, names, path + ": grid/rho");
   } catch (const FileError&) {

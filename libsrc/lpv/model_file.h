@@ -5,7 +5,10 @@
 //   /            attrs format = "snaprom-model", version = 1, kind ("lpv" | "bank"), method,
 //                order (n_z), dt, algebraic (h5py-style bool), interpolation, out_of_grid,
 //                created_by, options (JSON string), n_u, n_y, n_x (0 when unknown)
-//   /grid/rho    [n_g, n_rho], attr parameter_names [n_rho]
+//                input_names, input_units [n_u], output_names, output_units [n_y] (strings),
+//                output_range [n_y] (the training outputs' peak-to-peak range per channel, largest
+//                over the grid points: the scale of relative errors, studies/error_metrics.h), all optional
+//   /grid/rho    [n_g, n_rho], attr parameter_names [n_rho], parameter_units [n_rho] (optional)
 //   /basis/V     [n_x, n_z]                                     optional
 //   /points/<id> attrs index (grid index), rho [n_rho], one float attribute per diagnostics entry
 //                F [n_z,n_z] G [n_z,n_u] L [n_z,n_u] H [n_y,n_z] D [n_y,n_u] P [n_y,n_u]
@@ -42,8 +45,19 @@ struct ModelBankEntry {
 
 // Everything a model file holds. `lpv.points` is empty for a pure bank file (aDMDc); then the
 // root attributes come from `lpv.method`, `lpv.dt`, `lpv.grid`, `lpv.interpolation`, `order`.
+// What the channels of a model are, carried from the dataset (optional; empty vectors when unknown).
+struct ModelChannels {
+  std::vector<std::string> inputs, outputs, input_units, output_units, parameter_units;
+  Eigen::VectorXd output_range;  // n_y: the training outputs' range (error scale), empty when unknown
+  // Name / unit of input, output or parameter i: the stored one, else "u<i>" / "y<i>" / "" .
+  std::string input(std::size_t i) const;
+  std::string output(std::size_t i) const;
+  static std::string at(const std::vector<std::string>& v, std::size_t i);
+};
+
 struct ModelFileContent {
   LpvModel lpv;
+  ModelChannels channels;
   std::vector<ModelBankEntry> bank;
   int order = 0;           // n_z; 0 → lpv.nz()
   std::string created_by;  // "" → "snaprom <version>"

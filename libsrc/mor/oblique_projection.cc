@@ -110,8 +110,12 @@ PointFactors gramianFactors(const StateSpace& g, const ObliqueProjectionOptions&
   const LyapunovResult ro = cont ? solveContinuousLyapunov(Ao.transpose(), Co.transpose() * Co, lo)
                                  : solveDiscreteLyapunov(Ao.transpose(), Co.transpose() * Co, lo);
   f.residual = std::max(lyapResidual(rc), lyapResidual(ro));
-  for (const auto& w : rc.warnings) f.warnings.push_back(w);
-  for (const auto& w : ro.warnings) f.warnings.push_back(w);
+  // A and Aᵀ have the same eigenvalues: the two equations' eigenvalue warnings are one finding.
+  for (const auto* ws : {&rc.warnings, &ro.warnings})
+    for (const auto& w : *ws)
+      if (std::none_of(f.warnings.begin(), f.warnings.end(),
+                       [&](const Warning& v) { return v.code == w.code && v.message == w.message; }))
+        f.warnings.push_back(w);
   const Eigen::MatrixXd Lcs = psdFactor(rc.X.topLeftCorner(ns, ns));
   const Eigen::MatrixXd Los = psdFactor(ro.X.topLeftCorner(ns, ns));
   f.Lc = sp.T.leftCols(ns) * Lcs;

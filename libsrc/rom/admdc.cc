@@ -68,8 +68,8 @@ AdmdcFit assemble(const RomData& data, const DmdcOptions& o,
     res.warnings.push_back(
         {"not_lpv",
          "aDMDc bank: every grid point has its own POD basis, so the local models share no "
-         "state and must not be interpolated; use simulateBank() (lifted states are "
-         "interpolated instead)"});
+         "state and must not be interpolated; simulating the bank runs every local model "
+         "and interpolates their outputs and lifted states instead"});
   fit.model.warnings = res.warnings;
   return fit;
 }
@@ -215,8 +215,8 @@ BankSimulationResult simulateBank(const AdmdcBank& bank, const Eigen::Ref<const 
     out.outside_samples += outside ? 1 : 0;
   }
   if (out.outside_samples)
-    out.warnings.push_back({"outside_grid", "simulateBank: " + std::to_string(out.outside_samples) +
-                                                " samples with rho outside the grid (" +
+    out.warnings.push_back({"outside_grid", "bank simulation: " + std::to_string(out.outside_samples) +
+                                                " samples with the parameter outside the grid (" +
                                                 toString(options.out_of_grid) + ")"});
   for (std::size_t j = 0; j < ng; ++j) {
     if (Wt.row(j).cwiseAbs().maxCoeff() == 0) continue;  // member never used

@@ -153,8 +153,8 @@ Eigen::MatrixXd frozenRho(const Eigen::VectorXd& rho, Eigen::Index n) {
 
 // Error curve of one method sweep on one case; optionally keeps the prediction at `detail_order`.
 ErrorCurve evaluate(const MethodSweep& sweep, const Case& c, const RomData& data, int lag,
-                    const std::string& study, int detail_order, Eigen::MatrixXd* detail_prediction,
-                    Eigen::MatrixXd* aligned_truth) {
+                    const ErrorNormalisation& scale, const std::string& study, int detail_order,
+                    Eigen::MatrixXd* detail_prediction, Eigen::MatrixXd* aligned_truth) {
   ErrorCurve curve;
   curve.study = study;
   curve.case_name = c.name;
@@ -170,7 +170,9 @@ ErrorCurve evaluate(const MethodSweep& sweep, const Case& c, const RomData& data
     const Prediction p = predict(m, c.rho, r.u, r.hasStates() ? &x0 : nullptr);
     const Eigen::MatrixXd yhat = p.y.leftCols(M);
     curve.orders.push_back(m.order);
-    curve.errors.push_back(relativeErrorPercent(truth, yhat, ybar));
+    RelativeError e = relativeError(truth, yhat, ybar, scale);
+    curve.errors.push_back(std::move(e.percent));
+    curve.floored.push_back(std::move(e.floored));
     curve.seconds_per_step.push_back(p.seconds_per_step);
     if (detail_prediction && m.order == detail_order) *detail_prediction = yhat;
   }
@@ -249,7 +251,14 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
   CompareResult res;
   res.dataset = dataset_name;
   const Eigen::Index ny = d.ny();
-  for (Eigen::Index i = 0; i < ny; ++i) res.output_names.push_back(outputNameOf(d, i));
+  for (Eigen::Index i = 0; i < ny; ++i) {
+    res.output_names.push_back(outputNameOf(d, i));
+    res.output_units.push_back(i < static_cast<Eigen::Index>(d.channels.output_units.size())
+                                   ? d.channels.output_units[static_cast<std::size_t>(i)]
+                                   : std::string());
+  }
+  if (!d.parameter_names.empty()) res.parameter_name = d.parameter_names.front();
+  if (!d.channels.parameter_units.empty()) res.parameter_unit = d.channels.parameter_units.front();
   res.primary_output = primaryOutputIndex(d, options.primary_output);
   res.other_outputs = otherOutputs(d, res.primary_output);
   for (const auto& p : d.points) res.grid.push_back(p.rho(0));
@@ -259,6 +268,7 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
   const auto t_setup = std::chrono::steady_clock::now();
   Training full = trainingData(d, all);
   const int lag = full.output_lag;
+  res.error_scale.output_range = trainingOutputRange(d);
 
   // Gramians once for all points (a point's Gramian does not depend on the grid).
   std::vector<GramianFactors> gram;
@@ -345,7 +355,7 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
     } else {
       for (const auto& c : s1_cases)
         for (const auto& s : sweeps)
-          res.curves.push_back(evaluate(s, c, full.data, lag, "S1", options.detail_order, nullptr, nullptr));
+          res.curves.push_back(evaluate(s, c, full.data, lag, res.error_scale, "S1", options.detail_order, nullptr, nullptr));
       res.ran.push_back("S1");
     }
   }
@@ -364,7 +374,7 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
         h.order = options.detail_order;
         for (const auto& s : sweeps) {
           Eigen::MatrixXd pred;
-          ErrorCurve curve = evaluate(s, c, full.data, lag, "S2", options.detail_order, &pred, &h.truth);
+          ErrorCurve curve = evaluate(s, c, full.data, lag, res.error_scale, "S2", options.detail_order, &pred, &h.truth);
           for (std::size_t k = 0; k < curve.orders.size(); ++k)
             if (curve.orders[k] == options.detail_order)
               sim[curve.method].push_back(curve.seconds_per_step[k]);
@@ -392,7 +402,8 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
     fitted.push_back(options.detail_order);
     const auto t0 = std::chrono::steady_clock::now();
     res.diagnostics = modelDiagnostics(sweeps, full.data, ops, dc,
-                                       summaryOrders(fitted, options.detail_order), res.primary_output, lag);
+                                       summaryOrders(fitted, options.detail_order), res.primary_output, lag,
+                                       res.error_scale);
     res.timings.emplace_back("diagnostics",
                              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
@@ -415,7 +426,7 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
           for (const auto* r : runs) {
             Case c{p.id + "/" + r->name, signalOf(r->name), r, frozenRho(p.rho, r->u.cols())};
             res.curves.push_back(
-                evaluate(s, c, sub.training.data, lag, "LOSO", options.detail_order, nullptr, nullptr));
+                evaluate(s, c, sub.training.data, lag, res.error_scale, "LOSO", options.detail_order, nullptr, nullptr));
           }
       }
       res.ran.push_back("LOSO");
@@ -444,7 +455,7 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
             Case c = *prbs;
             c.name = cname.str();
             res.curves.push_back(
-                evaluate(s, c, full.data, lag, "S3", options.detail_order, nullptr, nullptr));
+                evaluate(s, c, full.data, lag, res.error_scale, "S3", options.detail_order, nullptr, nullptr));
           }
           continue;
         }
@@ -453,7 +464,7 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
           Case c = *prbs;
           c.name = cname.str();
           res.curves.push_back(
-              evaluate(s, c, sub.training.data, lag, "S3", options.detail_order, nullptr, nullptr));
+              evaluate(s, c, sub.training.data, lag, res.error_scale, "S3", options.detail_order, nullptr, nullptr));
         }
       }
       res.ran.push_back("S3");
@@ -482,7 +493,8 @@ std::string CompareResult::summaryTable(const std::vector<int>& orders_in) const
     orders = summaryOrders(all);
   }
   std::ostringstream os;
-  os << study << ": relative error of " << output_names[primary_output] << " in % (‖y − ŷ‖₂/‖y − ȳ‖₂)\n";
+  os << study << ": relative error of " << output_names[primary_output]
+     << " in % (‖y − ŷ‖₂ / max(‖y − ȳ‖₂, 1 % of the training range), see the report)\n";
   os << std::left << std::setw(28) << "case" << std::setw(8) << "method";
   for (int o : orders) os << std::right << std::setw(9) << ("n_z=" + std::to_string(o));
   os << "\n";

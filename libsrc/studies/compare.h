@@ -17,6 +17,7 @@
 #include "core/progress.h"
 #include "gramian/dataset_gramians.h"
 #include "report/report_writer.h"
+#include "studies/error_metrics.h"
 #include "studies/method_sweep.h"
 #include "studies/model_diagnostics.h"
 
@@ -49,6 +50,7 @@ struct ErrorCurve {
   std::string method;
   std::vector<int> orders;
   std::vector<Eigen::VectorXd> errors;   // per order: n_y percentages
+  std::vector<std::vector<bool>> floored;  // per order and output: measured against the floor
   std::vector<double> seconds_per_step;  // simulation wall time per sample
 };
 
@@ -71,6 +73,9 @@ struct PoleSet {
 struct CompareResult {
   std::string dataset;
   std::vector<std::string> output_names;
+  std::vector<std::string> output_units;  // the dataset's, "" where it has none
+  std::string parameter_name, parameter_unit;
+  ErrorNormalisation error_scale;  // the metric's scale (studies/error_metrics.h), stated in the report
   int primary_output = 0;
   std::vector<int> other_outputs;  // S4: C_L, C_m, C_D by name, else every non-primary output
   std::vector<double> grid;        // first parameter of every point

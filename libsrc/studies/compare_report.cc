@@ -33,6 +33,30 @@ std::string methodColor(const std::string& m) {
   return report::paletteColor(3);
 }
 
+// "C_l on sweeps/ramp_sine (all methods), …": the outputs measured against the floor at `order`.
+std::string flooredList(const CompareResult& r, const std::vector<const ErrorCurve*>& cs, int order) {
+  std::map<std::pair<std::string, std::size_t>, std::vector<std::string>> hit;
+  std::map<std::string, int> methods;
+  for (const auto* c : cs) {
+    methods[c->case_name]++;
+    for (std::size_t k = 0; k < c->orders.size() && k < c->floored.size(); ++k)
+      if (c->orders[k] == order)
+        for (std::size_t i = 0; i < c->floored[k].size(); ++i)
+          if (c->floored[k][i]) hit[{c->case_name, i}].push_back(methodLabel(c->method));
+  }
+  std::string out;
+  for (const auto& [key, ms] : hit) {
+    out += (out.empty() ? "" : "; ") + r.output_names[key.second] + " on " + key.first + " (";
+    if (static_cast<int>(ms.size()) == methods[key.first]) {
+      out += "all methods";
+    } else {
+      for (std::size_t m = 0; m < ms.size(); ++m) out += (m ? ", " : "") + ms[m];
+    }
+    out += ")";
+  }
+  return out;
+}
+
 // Error table of one study: rows = orders, columns = case × method (primary output).
 void studyTables(report::Report& rep, const CompareResult& r, const std::string& study,
                  const std::string& what) {
@@ -62,6 +86,23 @@ void studyTables(report::Report& rep, const CompareResult& r, const std::string&
     t.rows.push_back(row);
   }
   rep.table(t);
+  {
+    std::vector<const ErrorCurve*> floored;
+    for (const auto* c : cs)
+      for (const auto& f : c->floored)
+        if (po < static_cast<int>(f.size()) && f[static_cast<std::size_t>(po)]) {
+          floored.push_back(c);
+          break;
+        }
+    std::set<std::string> names;
+    for (const auto* c : floored) names.insert(c->case_name + " " + methodLabel(c->method));
+    if (!names.empty()) {
+      std::string l;
+      for (const auto& n : names) l += (l.empty() ? "" : ", ") + n;
+      rep.paragraph("At some orders " + r.output_names[po] +
+                    " is measured against the floor (1 % of its training range): " + l + ".");
+    }
+  }
   for (const auto& cn : cases) {
     std::vector<Series> ss;
     for (const auto* c : cs) {
@@ -151,8 +192,7 @@ report::Report comparisonReport(const CompareResult& r) {
   for (const auto& [m, s] : r.fit_seconds)
     facts.push_back("Fit time of the " + methodLabel(m) + " sweep on the full grid: " + formatNumber(s, 3) +
                     " s.");
-  facts.push_back(
-      "Metric: ‖y − ŷ‖₂ / ‖y − ȳ(ρ)‖₂ in %, per output (ȳ = output trim at the current parameter).");
+  facts.push_back("Metric: " + r.error_scale.rule() + ".");
   rep.bullets(facts);
 
   if (!r.curvesOf("S2").empty()) {
@@ -253,6 +293,10 @@ report::Report comparisonReport(const CompareResult& r) {
         t.rows.push_back(row);
       }
     rep.table(t);
+    const std::string fl = flooredList(r, r.curvesOf("S2"), r.histories.front().order);
+    if (!fl.empty())
+      rep.paragraph("Measured against the floor (1 % of the training range, see Metric), because the "
+                    "manoeuvre hardly excites them: " + fl + ".");
     historyFigures(rep, r, r.other_outputs, "s4", "S4");
   }
   if (!r.poles.empty()) {

@@ -65,15 +65,16 @@ void outputLoss(const LpvModel& m, const std::vector<const LinearModel*>& ops, c
   }
 }
 
-double caseError(const StudyModel& m, const DiagnosticCase& c, const RomData& data, int po, int lag) {
+double caseError(const StudyModel& m, const DiagnosticCase& c, const RomData& data, int po, int lag,
+                 const ErrorNormalisation& scale) {
   const Trajectory& r = *c.run;
   const Eigen::Index M = r.u.cols() - lag;
   Eigen::VectorXd x0;
   if (r.hasStates()) x0 = r.x.col(0);
   const Prediction p = predict(m, c.rho, r.u, r.hasStates() ? &x0 : nullptr);
-  const Eigen::VectorXd e = relativeErrorPercent(r.y.middleCols(lag, M), p.y.leftCols(M),
-                                                 outputTrimAlong(data, c.rho.middleCols(lag, M)));
-  return e(po);
+  return relativeError(r.y.middleCols(lag, M), p.y.leftCols(M), outputTrimAlong(data, c.rho.middleCols(lag, M)),
+                       scale)
+      .percent(po);
 }
 
 }  // namespace
@@ -89,7 +90,8 @@ Eigen::MatrixXd stateTrimAlong(const RomData& data, const Eigen::Ref<const Eigen
 std::vector<ModelDiagnostic> modelDiagnostics(const std::vector<MethodSweep>& sweeps, const RomData& training,
                                               const std::vector<const LinearModel*>& operators,
                                               const std::vector<DiagnosticCase>& cases,
-                                              const std::vector<int>& orders, int po, int lag) {
+                                              const std::vector<int>& orders, int po, int lag,
+                                              const ErrorNormalisation& scale) {
   std::vector<ModelDiagnostic> out;
   const bool exact =
       !operators.empty() && operators.size() == training.points.size() &&
@@ -125,11 +127,11 @@ std::vector<ModelDiagnostic> modelDiagnostics(const std::vector<MethodSweep>& sw
       std::vector<double> fitted, projected;
       double lost = 0, total = 0;
       for (const auto& c : cases) {
-        fitted.push_back(caseError(m, c, training, po, lag));
+        fitted.push_back(caseError(m, c, training, po, lag, scale));
         if (exact && m.lpv && m.lpv->hasBasis()) {
           StudyModel pm = m;
           pm.lpv = std::make_shared<const LpvModel>(exactProjection(*m.lpv, operators));
-          projected.push_back(caseError(pm, c, training, po, lag));
+          projected.push_back(caseError(pm, c, training, po, lag, scale));
           if (c.run->hasStates()) outputLoss(*m.lpv, operators, training, c, po, lost, total);
         }
       }

@@ -20,6 +20,7 @@
 #include "core/linear_model.h"
 #include "core/trajectory.h"
 #include "rom/rom_common.h"
+#include "studies/error_metrics.h"
 #include "studies/method_sweep.h"
 
 namespace snaprom {
@@ -57,6 +58,6 @@ std::vector<ModelDiagnostic> modelDiagnostics(const std::vector<MethodSweep>& sw
                                               const std::vector<const LinearModel*>& operators,
                                               const std::vector<DiagnosticCase>& cases,
                                               const std::vector<int>& orders, int primary_output,
-                                              int output_lag);
+                                              int output_lag, const ErrorNormalisation& scale = {});
 
 }  // namespace snaprom
