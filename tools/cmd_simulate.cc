@@ -9,7 +9,7 @@
 // output lag ℓ, ŷ_k is compared with y_{k+ℓ}); R_i the training outputs' range stored in the model
 // (older model files: that of the --input dataset's training runs), f = 1 %, so an output the run does
 // not excite (0 by symmetry) gives a finite number (error_floored marks it). error_percent_absolute
-// uses ‖y_i‖₂ instead.
+// uses ‖y_i‖₂ instead of ‖y_i − ȳ_i‖₂ (same floor).
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -162,14 +162,15 @@ Runner setup(CLI::App& sub, Context& ctx) {
       if (scale.output_range.size() != m.ny()) scale.output_range.resize(0);  // no training runs either
       const Eigen::MatrixXd rec = yr.middleCols(lag, n), pred = y.leftCols(n);
       const RelativeError rel = relativeError(rec, pred, ybar, scale);
+      const RelativeError abs = relativeError(rec, pred, Eigen::MatrixXd::Zero(m.ny(), 1), scale);
       err = nlohmann::json::array();
       err_abs = nlohmann::json::array();
       floored = nlohmann::json::array();
       for (Eigen::Index i = 0; i < m.ny(); ++i) {
-        const double num = (rec.row(i) - pred.row(i)).norm(), dabs = rec.row(i).norm();
-        const double e = rel.percent(i);
+        const double num = (rec.row(i) - pred.row(i)).norm();
+        const double e = rel.percent(i), ea = abs.percent(i);
         err.push_back(std::isfinite(e) ? e : (num > 0 ? INFINITY : 0.0));
-        err_abs.push_back(dabs > 0 ? 100.0 * num / dabs : (num > 0 ? INFINITY : 0.0));
+        err_abs.push_back(std::isfinite(ea) ? ea : (num > 0 ? INFINITY : 0.0));
         floored.push_back(static_cast<bool>(rel.floored[static_cast<std::size_t>(i)]));
       }
     }

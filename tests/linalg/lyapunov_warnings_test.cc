@@ -30,8 +30,8 @@ Eigen::MatrixXd scaledSystem(double r, double theta, double real, const Eigen::V
 
 TEST(LyapunovWarnings, StableBadlyScaledSystemGivesNoSolvabilityWarning) {
   // |λ| = 0.97 and 0.9: min |1 − λ_i λ_j| = 1 − 0.97² ≈ 0.059, far from singular. State scaled over
-  // 4 decades: ‖A‖_F ~ 1e4 (the former rule, 1e-8 ‖A‖_F², warned here).
-  const Eigen::MatrixXd A = scaledSystem(0.97, 0.3, 0.9, Eigen::Vector3d(1.0, 1e3, 1e-1));
+  // 5 decades: ‖A‖_F ~ 1e4 (the former rule, 1e-8 ‖A‖_F², warned here).
+  const Eigen::MatrixXd A = scaledSystem(0.97, 0.3, 0.9, Eigen::Vector3d(1.0, 1e4, 1e-1));
   ASSERT_GT(1e-8 * A.squaredNorm(), 1.0 - 0.97 * 0.97);  // the case that used to warn
   const Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(3, 3);
   const LyapunovResult r = solveDiscreteLyapunov(A, Q, LyapunovOptions{});
@@ -47,7 +47,9 @@ TEST(LyapunovWarnings, NearlySingularSteinEquationWarnsInWords) {
   ASSERT_TRUE(hasCode(r, "ill_conditioned")) << r.summary();
   for (const auto& w : r.warnings) {
     EXPECT_EQ(w.message.find("solveDiscreteLyapunov"), std::string::npos) << w.message;
-    if (w.code == "ill_conditioned") EXPECT_NE(w.message.find("Stein equation"), std::string::npos) << w.message;
+    if (w.code == "ill_conditioned") {
+      EXPECT_NE(w.message.find("Stein equation"), std::string::npos) << w.message;
+    }
   }
 }
 

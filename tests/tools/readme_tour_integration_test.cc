@@ -31,9 +31,10 @@ TEST(ReadmeTour, EveryLineParsesAndEveryInputIsMadeEarlier) {
                                  << "\nis not made by an earlier line";
     }
     if (!t.output.empty()) made.insert(t.output);
-    if (t.needs_shared_data)
+    if (t.needs_shared_data) {
       EXPECT_NE(t.comment.find("../shared/data"), std::string::npos)
           << "a line that needs the third-party data must say so: " << t.command;
+    }
     if (t.command == "./snaprom --help") continue;
     // The subcommand and its options parse (no computation; required options may come from a config).
     const std::string cmd = "cd '" + dir.path().string() + "' && " + test::tourShellCommand(t, " --print-config") +

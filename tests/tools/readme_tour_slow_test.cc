@@ -36,8 +36,9 @@ TEST(ReadmeTour, RunsTopToBottom) {
     EXPECT_EQ(status, 0) << "README tour line failed:\n  " << t.command << "\n"
                          << test::readText(dir / "tour.err") << test::readText(dir / "tour.out");
     if (status != 0) return;  // later lines need this one's output
-    if (!t.output.empty())
+    if (!t.output.empty()) {
       EXPECT_TRUE(std::filesystem::exists(dir.path() / t.output)) << t.output << " not written by\n  " << t.command;
+    }
     ++ran;
   }
   std::cout << "README tour: " << ran << " lines ran, " << skipped << " skipped\n";
