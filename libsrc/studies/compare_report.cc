@@ -320,7 +320,8 @@ report::Report comparisonReport(const CompareResult& r) {
           z.y.push_back(std::abs(s) > 0 ? -s.real() / std::abs(s) : 0.0);
         }
       PlotOptions o;
-      o.xlabel = "scheduling parameter";
+      o.xlabel = r.parameter_name.empty() ? std::string("scheduling parameter") : r.parameter_name;
+      if (!r.parameter_unit.empty()) o.xlabel += " (" + r.parameter_unit + ")";
       o.legend = false;
       o.width = 460;
       o.height = 320;

@@ -18,6 +18,8 @@ py::dict compareDict(const CompareResult& r) {
   py::dict d;
   d["dataset"] = r.dataset;
   d["outputs"] = r.output_names;
+  d["output_units"] = r.output_units;
+  d["error_rule"] = r.error_scale.rule();  // the metric (studies/error_metrics.h)
   d["primary_output"] = r.output_names.empty() ? std::string() : r.output_names[r.primary_output];
   d["studies_run"] = r.ran;
   d["skipped"] = r.skipped;
@@ -38,6 +40,13 @@ py::dict compareDict(const CompareResult& r) {
     x["method"] = c.method;
     x["orders"] = c.orders;
     x["errors_percent"] = e;  // (n_orders, n_y)
+    py::list floored;  // per order and output: measured against 1 % of the training range
+    for (const auto& f : c.floored) {
+      py::list row;
+      for (bool b : f) row.append(py::bool_(b));
+      floored.append(row);
+    }
+    x["error_floored"] = floored;
     x["seconds_per_step"] = c.seconds_per_step;
     curves.append(x);
   }
