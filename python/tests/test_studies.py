@@ -65,4 +65,6 @@ def test_compare_runs_the_studies(workdir, dataset):
     for c in curves:
         assert c["errors_percent"].shape == (2, dataset.ny)
         assert np.all(np.isfinite(c["errors_percent"]))
+        assert len(c["error_floored"]) == 2 and all(len(f) == dataset.ny for f in c["error_floored"])
+    assert "f·R·√M" in r["error_rule"]  # the metric is stated (issue 19)
     assert (workdir / "report" / "report.html").exists()
