@@ -32,6 +32,7 @@
 #include "mor/rate_stability.h"
 #include "reduce_report.h"
 #include "rom/rom_common.h"
+#include "studies/error_metrics.h"
 
 namespace snaprom::cli {
 namespace {
@@ -436,7 +437,22 @@ Runner setup(CLI::App& sub, Context& ctx) {
     }
     ModelWriteOptions wo;
     wo.inputs = {a->input};
-    writeModelFile(model, a->output, wo);
+    ModelFileContent mc;
+    mc.lpv = model;
+    {  // channel names, units and the training outputs' range of the data set (issue 19)
+      const Channels& ch = ds.channels;
+      const auto fits = [](const std::vector<std::string>& v, Eigen::Index n) {
+        return static_cast<Eigen::Index>(v.size()) == n;
+      };
+      if (fits(ch.inputs, model.nu())) mc.channels.inputs = ch.inputs;
+      if (fits(ch.input_units, model.nu())) mc.channels.input_units = ch.input_units;
+      if (fits(ch.outputs, model.ny())) mc.channels.outputs = ch.outputs;
+      if (fits(ch.output_units, model.ny())) mc.channels.output_units = ch.output_units;
+      if (fits(ch.parameter_units, model.grid.dimension())) mc.channels.parameter_units = ch.parameter_units;
+      const Eigen::VectorXd range = trainingOutputRange(ds);
+      if (range.size() == model.ny() && range.maxCoeff() > 0) mc.channels.output_range = range;
+    }
+    writeModelFile(mc, a->output, wo);
     ctx.info("wrote " + a->output + " (n_z = " + std::to_string(model.nz()) + ")");
     if (!a->report.empty()) {
       ReduceReportInput ri;
