@@ -59,8 +59,8 @@ struct PlantFamily {
   std::string name;  // "wing" or "typical_section"
   std::vector<std::string> inputs, outputs, states;
   std::vector<std::string> input_units, output_units;  // SI (PLANT.md), "1" for coefficients
-  double mean_chord = 0.0;  // c̄ for the reduced frequency f_r = V / c̄
-  double dt = 0.0;          // sample time (0 when it depends on V, e.g. CFL = 1)
+  double mean_chord = 0.0;                             // c̄ for the reduced frequency f_r = V / c̄
+  double dt = 0.0;                                     // sample time (0 when it depends on V, e.g. CFL = 1)
   Eigen::Index nx = 0;
   std::string config_json;  // the plant's own configuration, serialised
 };

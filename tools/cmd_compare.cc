@@ -26,9 +26,9 @@ nlohmann::json compareJson(const CompareResult& r) {
   j["primary_output"] = r.output_names[r.primary_output];
   j["error_rule"] = r.error_scale.rule();
   j["error_floor_fraction"] = r.error_scale.floor_fraction;
-  j["training_output_range"] = std::vector<double>(r.error_scale.output_range.data(),
-                                                   r.error_scale.output_range.data() +
-                                                       r.error_scale.output_range.size());
+  j["training_output_range"] =
+      std::vector<double>(r.error_scale.output_range.data(),
+                          r.error_scale.output_range.data() + r.error_scale.output_range.size());
   j["studies_run"] = r.ran;
   j["skipped"] = r.skipped;
   j["findings"] = r.findings;

@@ -216,8 +216,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
                         {"error_floored", floored},
                         {"error_rule", scale.rule()}};
     if (scale.output_range.size() > 0)
-      j["training_output_range"] =
-          std::vector<double>(scale.output_range.data(), scale.output_range.data() + scale.output_range.size());
+      j["training_output_range"] = std::vector<double>(scale.output_range.data(),
+                                                       scale.output_range.data() + scale.output_range.size());
     if (!reader.info().channels.outputs.empty()) j["outputs"] = reader.info().channels.outputs;
     if (!reader.info().channels.output_units.empty()) j["output_units"] = reader.info().channels.output_units;
     if (!a->output.empty()) j["output"] = a->output;

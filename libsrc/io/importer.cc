@@ -293,9 +293,9 @@ ImportResult importWithMapping(const json& m, const std::string& base_dir, const
     ctx.fail("attributes", "expected an object of string values");
   if (m.contains("channels")) {
     const json& c = m.at("channels");
-    ctx.allowKeys(c, "channels",
-                  {"states", "inputs", "outputs", "state_units", "input_units", "output_units",
-                   "parameter_units"});
+    ctx.allowKeys(
+        c, "channels",
+        {"states", "inputs", "outputs", "state_units", "input_units", "output_units", "parameter_units"});
     auto get = [&](const char* k, std::vector<std::string>& dst) {
       if (c.contains(k)) dst = stringList(c.at(k), ctx, std::string("channels.") + k);
     };

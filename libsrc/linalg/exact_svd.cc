@@ -109,10 +109,10 @@ void bidiagonalVectors(const Eigen::VectorXd& d, const Eigen::VectorXd& e, const
       v = z.bottomLeftCorner(n, k);
       return;
     }
-    warnings.push_back({"bdsvdx_failed", "SVD: LAPACK's selected-vector routine (dbdsvdx, info = " +
-                                             std::to_string(info) + ") gave " + std::to_string(ns) + " of " +
-                                             std::to_string(k) +
-                                             " vectors; all vectors were computed instead (slower, same result)"});
+    warnings.push_back(
+        {"bdsvdx_failed", "SVD: LAPACK's selected-vector routine (dbdsvdx, info = " + std::to_string(info) +
+                              ") gave " + std::to_string(ns) + " of " + std::to_string(k) +
+                              " vectors; all vectors were computed instead (slower, same result)"});
   }
   Eigen::VectorXd dd = d;
   Eigen::VectorXd e2 = Eigen::VectorXd::Zero(n);
@@ -262,8 +262,9 @@ SvdResult exactSvd(const Eigen::Ref<const Eigen::MatrixXd>& A, const ExactSvdOpt
       res.method = "gesdd";
       const int info = gesdd(A, vectors, res.U, res.S, res.V);
       if (info != 0) {
-        res.warnings.push_back({"gesdd_failed", "SVD: LAPACK's dgesdd failed (info = " + std::to_string(info) +
-                                                    "); computed by Eigen's BDCSVD instead (same result)"});
+        res.warnings.push_back(
+            {"gesdd_failed", "SVD: LAPACK's dgesdd failed (info = " + std::to_string(info) +
+                                 "); computed by Eigen's BDCSVD instead (same result)"});
         eigenSvd<Eigen::BDCSVD<Eigen::MatrixXd>>(A, vectors, res.U, res.S, res.V);
         res.method = "bdcsvd";
       }

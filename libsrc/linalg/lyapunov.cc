@@ -235,20 +235,22 @@ LyapunovResult solve(Kind kind, const Eigen::Ref<const MatrixXd>& A, const Eigen
   // large without bringing λ_i + λ_j or 1 − λ_i λ_j near 0; accuracy is checked by the residual.
   double radius = 0.0;
   for (const auto& l : ev) radius = std::max(radius, std::abs(l));
-  const double near_scale = kind == Kind::kContinuous ? std::max(radius, 1e-300) : std::max(1.0, radius * radius);
+  const double near_scale =
+      kind == Kind::kContinuous ? std::max(radius, 1e-300) : std::max(1.0, radius * radius);
   if (sep <= 1e-8 * near_scale)
-    res.warnings.push_back({"ill_conditioned", std::string(equationName(kind)) + ": eigenvalues " + formatComplex(li) + " and " +
-                                                   formatComplex(lj) +
-                                                   " nearly violate unique solvability (" +
-                                                   (kind == Kind::kContinuous ? "|lambda_i + lambda_j| = "
-                                                                              : "|1 - lambda_i lambda_j| = ") +
-                                                   num(sep) + "): the Gramian is nearly unbounded"});
+    res.warnings.push_back(
+        {"ill_conditioned",
+         std::string(equationName(kind)) + ": eigenvalues " + formatComplex(li) + " and " +
+             formatComplex(lj) + " nearly violate unique solvability (" +
+             (kind == Kind::kContinuous ? "|lambda_i + lambda_j| = " : "|1 - lambda_i lambda_j| = ") +
+             num(sep) + "): the Gramian is nearly unbounded"});
 
   const bool q_symmetric = (Q - Q.transpose()).norm() <= 1e-12 * Q.norm();
   if (!q_symmetric && options.symmetrize)
-    res.warnings.push_back({"nonsymmetric_q", std::string(equationName(kind)) + ": the right-hand side Q is not symmetric (‖Q − Qᵀ‖/‖Q‖ = " +
-                                                  num((Q - Q.transpose()).norm() / Q.norm()) +
-                                                  "); the solution is symmetrized"});
+    res.warnings.push_back(
+        {"nonsymmetric_q",
+         std::string(equationName(kind)) + ": the right-hand side Q is not symmetric (‖Q − Qᵀ‖/‖Q‖ = " +
+             num((Q - Q.transpose()).norm() / Q.norm()) + "); the solution is symmetrized"});
   {
     ScopedTimer t(res.timings, "solve");
     const MatrixXd C = U.transpose() * Q * U;
@@ -279,8 +281,9 @@ LyapunovResult solve(Kind kind, const Eigen::Ref<const MatrixXd>& A, const Eigen
   }
   if (!res.X.allFinite()) throw NumericalError(who + ": the solution has NaN/Inf entries");
   if (res.relative_residual > options.residual_warning)
-    res.warnings.push_back({"large_residual", std::string(equationName(kind)) + ": relative residual " + num(res.relative_residual) +
-                                                  " exceeds " + num(options.residual_warning)});
+    res.warnings.push_back({"large_residual", std::string(equationName(kind)) + ": relative residual " +
+                                                  num(res.relative_residual) + " exceeds " +
+                                                  num(options.residual_warning)});
   return res;
 }
 
@@ -350,9 +353,10 @@ PsdFactorResult psdFactorDetailed(const Eigen::Ref<const Eigen::MatrixXd>& X, do
     res.warnings.push_back({"not_psd", "Gramian factor: the Gramian has no positive eigenvalue (largest " +
                                            internal::num(lmax) + "); the factor is empty"});
   else if (lmax > 0 && -res.most_negative > 1e-8 * lmax)
-    res.warnings.push_back({"indefinite", "Gramian factor: the Gramian is indefinite beyond round-off (eigenvalue " +
-                                              internal::num(res.most_negative) + " against the largest " +
-                                              internal::num(lmax) + "); the negative part is dropped"});
+    res.warnings.push_back(
+        {"indefinite", "Gramian factor: the Gramian is indefinite beyond round-off (eigenvalue " +
+                           internal::num(res.most_negative) + " against the largest " + internal::num(lmax) +
+                           "); the negative part is dropped"});
   return res;
 }
 

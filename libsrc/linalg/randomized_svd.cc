@@ -331,8 +331,9 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Ref<const Eige
       res.warnings.push_back(
           {"single_precision_off",
            "randomized SVD: the data span a range too wide for single precision (sigma_l / "
-           "sigma_1 of the sketch = " + num(sr(sr.size() - 1) / sr(0)) + " < " +
-               num(options.single_precision_min_ratio) + "); the power iterations ran in double precision"});
+           "sigma_1 of the sketch = " +
+               num(sr(sr.size() - 1) / sr(0)) + " < " + num(options.single_precision_min_ratio) +
+               "); the power iterations ran in double precision"});
     }
   }
   bool have_bt = false;  // Z holds Bᵀ = AᵀQ for the final Q
@@ -395,26 +396,28 @@ SvdResult randomizedSvdImpl(const LinearOperator& A, const Eigen::Ref<const Eige
   }
   const Eigen::VectorXd& s = res.sketch_singular_values;
   if (s(0) == 0.0) {
-    res.warnings.push_back({"zero_operator", "randomized SVD: the data are all zero (every singular value is 0)"});
+    res.warnings.push_back(
+        {"zero_operator", "randomized SVD: the data are all zero (every singular value is 0)"});
   } else if (s(k - 1) <= 1e-14 * s(0)) {
     Eigen::Index r = 0;
     while (r < k && s(r) > 1e-14 * s(0)) ++r;
-    res.warnings.push_back({"rank_deficient", "randomized SVD: the data have numerical rank " + std::to_string(r) +
-                                                  ", fewer than the " + std::to_string(k) +
-                                                  " directions asked for (sigma_k / sigma_1 = " +
-                                                  num(s(k - 1) / s(0)) + "): the extra ones are round-off"});
+    res.warnings.push_back(
+        {"rank_deficient", "randomized SVD: the data have numerical rank " + std::to_string(r) +
+                               ", fewer than the " + std::to_string(k) +
+                               " directions asked for (sigma_k / sigma_1 = " + num(s(k - 1) / s(0)) +
+                               "): the extra ones are round-off"});
   } else if (l > k && s(l - 1) > options.decay_warning_ratio * s(k - 1)) {
     res.warnings.push_back(
-        {"not_decayed", "randomized SVD: the singular values have not decayed beyond rank " + std::to_string(k) +
-                            " (sigma_l / sigma_k = " + num(s(l - 1) / s(k - 1)) + " > " +
+        {"not_decayed", "randomized SVD: the singular values have not decayed beyond rank " +
+                            std::to_string(k) + " (sigma_l / sigma_k = " + num(s(l - 1) / s(k - 1)) + " > " +
                             num(options.decay_warning_ratio) +
                             "): the last singular vectors may be inaccurate (more power iterations help)"});
   }
   if (unfused_cond > 0.0 && (res.warnings.empty() || (res.warnings.back().code != "rank_deficient" &&
                                                       res.warnings.back().code != "zero_operator")))
     res.warnings.push_back(
-        {"power_steps_unfused", "randomized SVD: a power iteration was ill-conditioned (condition " + num(unfused_cond) +
-                                    " > " + num(options.fused_condition_limit) +
+        {"power_steps_unfused", "randomized SVD: a power iteration was ill-conditioned (condition " +
+                                    num(unfused_cond) + " > " + num(options.fused_condition_limit) +
                                     "); the remaining ones re-orthonormalised after every product (slower, "
                                     "as accurate)"});
   return res;

@@ -157,8 +157,9 @@ RankSelection selectRank(const Eigen::Ref<const Eigen::VectorXd>& sigma, Eigen::
       res.rule = "fixed";
       r = options.fixed_rank;
       if (r > p) {
-        res.warnings.push_back({"rank_clamped", "rank selection: the fixed rank " + std::to_string(r) + " exceeds the " +
-                                                    std::to_string(p) + " singular values available; using " +
+        res.warnings.push_back({"rank_clamped", "rank selection: the fixed rank " + std::to_string(r) +
+                                                    " exceeds the " + std::to_string(p) +
+                                                    " singular values available; using " +
                                                     std::to_string(p)});
         r = p;
       }
@@ -170,8 +171,9 @@ RankSelection selectRank(const Eigen::Ref<const Eigen::VectorXd>& sigma, Eigen::
       while (r < p && acc < options.energy_fraction * total) acc += sigma(r) * sigma(r), ++r;
       if (partial)
         res.warnings.push_back(
-            {"partial_spectrum", "rank selection: the energy fraction is measured over the " + std::to_string(p) +
-                                     " leading singular values only (of " + std::to_string(kmin) + ")"});
+            {"partial_spectrum", "rank selection: the energy fraction is measured over the " +
+                                     std::to_string(p) + " leading singular values only (of " +
+                                     std::to_string(kmin) + ")"});
       break;
     }
     case R::kGavishDonohoKnownNoise:
@@ -179,10 +181,10 @@ RankSelection selectRank(const Eigen::Ref<const Eigen::VectorXd>& sigma, Eigen::
       res.threshold = gavishDonohoLambda(res.beta) * std::sqrt(double(kmax)) * options.noise_sigma;
       r = countAbove(res.threshold);
       if (partial && r == p)
-        res.warnings.push_back(
-            {"threshold_below_available", "rank selection: all " + std::to_string(p) +
-                                              " singular values computed exceed the Gavish-Donoho threshold " +
-                                              num(res.threshold) + "; the rank may be larger"});
+        res.warnings.push_back({"threshold_below_available",
+                                "rank selection: all " + std::to_string(p) +
+                                    " singular values computed exceed the Gavish-Donoho threshold " +
+                                    num(res.threshold) + "; the rank may be larger"});
       break;
     case R::kGavishDonohoUnknownNoise: {
       res.rule = "gavish_donoho_unknown";

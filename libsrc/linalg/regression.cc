@@ -105,9 +105,10 @@ RegressionResult leastSquares(const Eigen::Ref<const Eigen::MatrixXd>& Y,
                                                   "): the data do not determine every coefficient; the "
                                                   "smallest (minimum-norm) solution is used"});
   if (res.rank > 0 && res.condition > 1e10)
-    res.warnings.push_back({"ill_conditioned", "regression: the regressors are ill-conditioned (condition number " +
-                                                   num(res.condition) +
-                                                   " > 1e10): the coefficients are sensitive to noise in the data"});
+    res.warnings.push_back(
+        {"ill_conditioned", "regression: the regressors are ill-conditioned (condition number " +
+                                num(res.condition) +
+                                " > 1e10): the coefficients are sensitive to noise in the data"});
   return res;
 }
 

@@ -170,10 +170,12 @@ std::string modelToCHeader(const ModelFileContent& c, const CHeaderOptions& o) {
   const ModelChannels& ch = c.channels;
   os << " * Inputs:";
   for (Eigen::Index i = 0; i < nu; ++i)
-    os << (i ? ", " : " ") << "u[" << i << "] " << channelLabel(ch.inputs, ch.input_units, static_cast<std::size_t>(i), "u");
+    os << (i ? ", " : " ") << "u[" << i << "] "
+       << channelLabel(ch.inputs, ch.input_units, static_cast<std::size_t>(i), "u");
   os << ".\n * Outputs:";
   for (Eigen::Index i = 0; i < ny; ++i)
-    os << (i ? ", " : " ") << "y[" << i << "] " << channelLabel(ch.outputs, ch.output_units, static_cast<std::size_t>(i), "y");
+    os << (i ? ", " : " ") << "y[" << i << "] "
+       << channelLabel(ch.outputs, ch.output_units, static_cast<std::size_t>(i), "y");
   os << ".\n * Parameter:";
   for (Eigen::Index i = 0; i < nr; ++i)
     os << (i ? ", " : " ") << "rho[" << i << "] "
@@ -188,7 +190,8 @@ std::string modelToCHeader(const ModelFileContent& c, const CHeaderOptions& o) {
   // Channel names and units (empty strings where the dataset had none).
   auto strings = [&](const char* name, const std::vector<std::string>& v, Eigen::Index n, const char* macro) {
     os << "static const char* const " << p << "_" << name << "[" << P << "_" << macro << "] = {";
-    for (Eigen::Index i = 0; i < n; ++i) os << (i ? ", " : "") << cString(ModelChannels::at(v, static_cast<std::size_t>(i)));
+    for (Eigen::Index i = 0; i < n; ++i)
+      os << (i ? ", " : "") << cString(ModelChannels::at(v, static_cast<std::size_t>(i)));
     os << "};\n";
   };
   strings("input_names", ch.inputs, nu, "NU");

@@ -298,9 +298,11 @@ ModelFileContent readModelFileContent(const std::string& path) {
   readNames("output_units", c.channels.output_units);
   if (root.hasAttribute("output_range")) {
     const auto v = root.doublesAttribute("output_range");
-    c.channels.output_range = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+    c.channels.output_range =
+        Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
     for (double x : v)
-      if (!(x >= 0) || !std::isfinite(x)) fail("/", "attribute output_range has the entry " + std::to_string(x) + " (must be finite, >= 0)");
+      if (!(x >= 0) || !std::isfinite(x))
+        fail("/", "attribute output_range has the entry " + std::to_string(x) + " (must be finite, >= 0)");
   }
 
   const h5::Group gg = root.group("grid");

@@ -355,7 +355,8 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
     } else {
       for (const auto& c : s1_cases)
         for (const auto& s : sweeps)
-          res.curves.push_back(evaluate(s, c, full.data, lag, res.error_scale, "S1", options.detail_order, nullptr, nullptr));
+          res.curves.push_back(
+              evaluate(s, c, full.data, lag, res.error_scale, "S1", options.detail_order, nullptr, nullptr));
       res.ran.push_back("S1");
     }
   }
@@ -374,7 +375,8 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
         h.order = options.detail_order;
         for (const auto& s : sweeps) {
           Eigen::MatrixXd pred;
-          ErrorCurve curve = evaluate(s, c, full.data, lag, res.error_scale, "S2", options.detail_order, &pred, &h.truth);
+          ErrorCurve curve =
+              evaluate(s, c, full.data, lag, res.error_scale, "S2", options.detail_order, &pred, &h.truth);
           for (std::size_t k = 0; k < curve.orders.size(); ++k)
             if (curve.orders[k] == options.detail_order)
               sim[curve.method].push_back(curve.seconds_per_step[k]);
@@ -401,9 +403,9 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
     std::vector<int> fitted = options.orders;
     fitted.push_back(options.detail_order);
     const auto t0 = std::chrono::steady_clock::now();
-    res.diagnostics = modelDiagnostics(sweeps, full.data, ops, dc,
-                                       summaryOrders(fitted, options.detail_order), res.primary_output, lag,
-                                       res.error_scale);
+    res.diagnostics =
+        modelDiagnostics(sweeps, full.data, ops, dc, summaryOrders(fitted, options.detail_order),
+                         res.primary_output, lag, res.error_scale);
     res.timings.emplace_back("diagnostics",
                              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
@@ -425,8 +427,8 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
         for (const auto& s : sub.sweeps)
           for (const auto* r : runs) {
             Case c{p.id + "/" + r->name, signalOf(r->name), r, frozenRho(p.rho, r->u.cols())};
-            res.curves.push_back(
-                evaluate(s, c, sub.training.data, lag, res.error_scale, "LOSO", options.detail_order, nullptr, nullptr));
+            res.curves.push_back(evaluate(s, c, sub.training.data, lag, res.error_scale, "LOSO",
+                                          options.detail_order, nullptr, nullptr));
           }
       }
       res.ran.push_back("LOSO");
@@ -454,8 +456,8 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
           for (const auto& s : sweeps) {
             Case c = *prbs;
             c.name = cname.str();
-            res.curves.push_back(
-                evaluate(s, c, full.data, lag, res.error_scale, "S3", options.detail_order, nullptr, nullptr));
+            res.curves.push_back(evaluate(s, c, full.data, lag, res.error_scale, "S3", options.detail_order,
+                                          nullptr, nullptr));
           }
           continue;
         }
@@ -463,8 +465,8 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
         for (const auto& s : sub.sweeps) {
           Case c = *prbs;
           c.name = cname.str();
-          res.curves.push_back(
-              evaluate(s, c, sub.training.data, lag, res.error_scale, "S3", options.detail_order, nullptr, nullptr));
+          res.curves.push_back(evaluate(s, c, sub.training.data, lag, res.error_scale, "S3",
+                                        options.detail_order, nullptr, nullptr));
         }
       }
       res.ran.push_back("S3");

@@ -49,9 +49,9 @@ struct ErrorCurve {
   std::string case_name;  // e.g. "sweeps/ramp_sine", "P005/val_sine", "ramp_prbs n_g=4"
   std::string method;
   std::vector<int> orders;
-  std::vector<Eigen::VectorXd> errors;   // per order: n_y percentages
+  std::vector<Eigen::VectorXd> errors;     // per order: n_y percentages
   std::vector<std::vector<bool>> floored;  // per order and output: measured against the floor
-  std::vector<double> seconds_per_step;  // simulation wall time per sample
+  std::vector<double> seconds_per_step;    // simulation wall time per sample
 };
 
 struct TimeHistory {

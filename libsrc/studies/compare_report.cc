@@ -295,8 +295,10 @@ report::Report comparisonReport(const CompareResult& r) {
     rep.table(t);
     const std::string fl = flooredList(r, r.curvesOf("S2"), r.histories.front().order);
     if (!fl.empty())
-      rep.paragraph("Measured against the floor (1 % of the training range, see Metric), because the "
-                    "manoeuvre hardly excites them: " + fl + ".");
+      rep.paragraph(
+          "Measured against the floor (1 % of the training range, see Metric), because the "
+          "manoeuvre hardly excites them: " +
+          fl + ".");
     historyFigures(rep, r, r.other_outputs, "s4", "S4");
   }
   if (!r.poles.empty()) {

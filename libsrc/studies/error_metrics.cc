@@ -25,7 +25,8 @@ std::string ErrorNormalisation::rule() const {
   return os.str();
 }
 
-RelativeError relativeError(const Eigen::Ref<const Eigen::MatrixXd>& y, const Eigen::Ref<const Eigen::MatrixXd>& yhat,
+RelativeError relativeError(const Eigen::Ref<const Eigen::MatrixXd>& y,
+                            const Eigen::Ref<const Eigen::MatrixXd>& yhat,
                             const Eigen::Ref<const Eigen::MatrixXd>& ybar, const ErrorNormalisation& scale) {
   if (y.rows() != yhat.rows() || y.cols() != yhat.cols())
     throw InputError("error metric: prediction is " + std::to_string(yhat.rows()) + " × " +

@@ -29,13 +29,14 @@ struct ErrorNormalisation {
 };
 
 struct RelativeError {
-  Eigen::VectorXd percent;          // n_y
-  std::vector<bool> floored;        // channel measured against the floor f R_i √M
+  Eigen::VectorXd percent;    // n_y
+  std::vector<bool> floored;  // channel measured against the floor f R_i √M
 };
 
 // y, yhat, ybar: n_y × M (ybar may be n_y × 1, broadcast). Throws InputError on mismatched sizes or an
 // output_range of the wrong length.
-RelativeError relativeError(const Eigen::Ref<const Eigen::MatrixXd>& y, const Eigen::Ref<const Eigen::MatrixXd>& yhat,
+RelativeError relativeError(const Eigen::Ref<const Eigen::MatrixXd>& y,
+                            const Eigen::Ref<const Eigen::MatrixXd>& yhat,
                             const Eigen::Ref<const Eigen::MatrixXd>& ybar, const ErrorNormalisation& scale);
 // The paper's ratio without a floor; NaN for a channel whose reference response is identically zero.
 Eigen::VectorXd relativeErrorPercent(const Eigen::Ref<const Eigen::MatrixXd>& y,

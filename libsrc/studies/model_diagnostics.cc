@@ -72,8 +72,8 @@ double caseError(const StudyModel& m, const DiagnosticCase& c, const RomData& da
   Eigen::VectorXd x0;
   if (r.hasStates()) x0 = r.x.col(0);
   const Prediction p = predict(m, c.rho, r.u, r.hasStates() ? &x0 : nullptr);
-  return relativeError(r.y.middleCols(lag, M), p.y.leftCols(M), outputTrimAlong(data, c.rho.middleCols(lag, M)),
-                       scale)
+  return relativeError(r.y.middleCols(lag, M), p.y.leftCols(M),
+                       outputTrimAlong(data, c.rho.middleCols(lag, M)), scale)
       .percent(po);
 }
 

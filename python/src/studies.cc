@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "core/order_spec.h"
 #include "convert.h"
+#include "core/order_spec.h"
 #include "io/dataset_file.h"
 #include "module_types.h"
 #include "solvers/dataset_generator.h"
@@ -40,7 +40,7 @@ py::dict compareDict(const CompareResult& r) {
     x["method"] = c.method;
     x["orders"] = c.orders;
     x["errors_percent"] = e;  // (n_orders, n_y)
-    py::list floored;  // per order and output: measured against 1 % of the training range
+    py::list floored;         // per order and output: measured against 1 % of the training range
     for (const auto& f : c.floored) {
       py::list row;
       for (bool b : f) row.append(py::bool_(b));

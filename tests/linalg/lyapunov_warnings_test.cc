@@ -20,7 +20,8 @@ bool hasCode(const LyapunovResult& r, const std::string& code) {
 // Real Schur-form block of r e^{±iθ} and a real eigenvalue, in coordinates scaled by T = diag(t).
 Eigen::MatrixXd scaledSystem(double r, double theta, double real, const Eigen::Vector3d& t) {
   Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
-  L.topLeftCorner<2, 2>() << r * std::cos(theta), -r * std::sin(theta), r * std::sin(theta), r * std::cos(theta);
+  L.topLeftCorner<2, 2>() << r * std::cos(theta), -r * std::sin(theta), r * std::sin(theta),
+      r * std::cos(theta);
   L(2, 2) = real;
   Eigen::Matrix3d Q;  // a fixed non-orthogonal mixing so that every entry of A is affected by T
   Q << 1, 0.3, -0.2, 0.1, 1, 0.4, -0.3, 0.2, 1;

@@ -98,8 +98,8 @@ TEST(ErrorMetric, TrainingRangeIsTheLargestPeakToPeakOfOnePoint) {
     t.role = RunRole::training;
     t.u = Eigen::MatrixXd::Zero(1, 4);
     t.y.resize(2, 4);
-    t.y.row(0) << 0, 1, -1, 0.5;      // p2p 2
-    t.y.row(1) << 3, 3, 3, 3;          // p2p 0 here
+    t.y.row(0) << 0, 1, -1, 0.5;  // p2p 2
+    t.y.row(1) << 3, 3, 3, 3;     // p2p 0 here
     t.y.array() += 100.0 * j;
     if (j == 1) t.y.row(1) << 100, 103, 101, 100;  // p2p 3 at the second point
     p.runs.push_back(t);

@@ -22,7 +22,8 @@ class ChannelsCli : public ::testing::Test {
     std::ofstream(*tmp / "small.json") << R"({"speeds": [20, 35, 50], "samples": 400, "gramian_samples": 150,
                                             "s1_speeds": [35], "sweep_duration": 1.2})";
     data = (*tmp / "small.h5").string();
-    auto r = test::runCli("-q plant generate --config '" + (*tmp / "small.json").string() + "' -o '" + data + "'");
+    auto r =
+        test::runCli("-q plant generate --config '" + (*tmp / "small.json").string() + "' -o '" + data + "'");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     model = (*tmp / "bmd6.h5").string();
     r = test::runCli("-q fit --method bmd --order 6 '" + data + "' -o '" + model + "'");
@@ -77,8 +78,9 @@ TEST_F(ChannelsCli, ExportsCarryNamesAndUnits) {
   auto r = test::runCli("export '" + model + "' --format c-header -o '" + h + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string text = test::readText(h);
-  EXPECT_NE(text.find("snaprom_output_names[SNAPROM_NY] = {\"eta1\", \"CL\", \"Cm\", \"CD\", \"Cl\", \"tip\"}"),
-            std::string::npos)
+  EXPECT_NE(
+      text.find("snaprom_output_names[SNAPROM_NY] = {\"eta1\", \"CL\", \"Cm\", \"CD\", \"Cl\", \"tip\"}"),
+      std::string::npos)
       << text.substr(0, 2000);
   EXPECT_NE(text.find("snaprom_input_units[SNAPROM_NU] = {\"rad\", \"rad/s\""), std::string::npos);
   EXPECT_NE(text.find("u[0] alpha (rad)"), std::string::npos);
@@ -104,7 +106,8 @@ TEST_F(ChannelsCli, SimulateMeasuresAnUnexcitedOutputAgainstTheFloor) {
   EXPECT_NE(j["error_rule"].get<std::string>().find("f = 1 %"), std::string::npos) << j["error_rule"];
   ASSERT_EQ(j["error_percent"].size(), 6u);
   // The recorded C_l of the symmetric manoeuvre is 0 to round-off; the others respond.
-  const Eigen::MatrixXd y = h5::File::open(data).root().dataset("sweeps/ramp_sine/y").read(h5::Layout::time_major);
+  const Eigen::MatrixXd y =
+      h5::File::open(data).root().dataset("sweeps/ramp_sine/y").read(h5::Layout::time_major);
   const Eigen::MatrixXd yhat = h5::File::open(pred).root().dataset("y").read(h5::Layout::time_major);
   const Eigen::VectorXd R = trainingRange(data);
   ASSERT_LT(y.row(kCl).cwiseAbs().maxCoeff(), 1e-12 * R(kCl));
@@ -122,8 +125,8 @@ TEST_F(ChannelsCli, SimulateMeasuresAnUnexcitedOutputAgainstTheFloor) {
 
 TEST_F(ChannelsCli, CompareStatesTheRuleAndListsFlooredOutputs) {
   const std::string rep = (*tmp / "rep").string();
-  const auto r = test::runCli("-q --json compare '" + data + "' --methods bmd --orders 2,6 --detail-order 6 --study S2,S4 -o '" +
-                              rep + "'");
+  const auto r = test::runCli("-q --json compare '" + data +
+                              "' --methods bmd --orders 2,6 --detail-order 6 --study S2,S4 -o '" + rep + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_NE(j["error_rule"].get<std::string>().find("f = 1 %"), std::string::npos);
@@ -142,7 +145,8 @@ TEST_F(ChannelsCli, CompareStatesTheRuleAndListsFlooredOutputs) {
 
 TEST_F(ChannelsCli, PlantGenerateCompress) {
   const std::string z = (*tmp / "small-z.h5").string();
-  auto r = test::runCli("-q plant generate --config '" + (*tmp / "small.json").string() + "' --compress -o '" + z + "'");
+  auto r = test::runCli("-q plant generate --config '" + (*tmp / "small.json").string() +
+                        "' --compress -o '" + z + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_LT(std::filesystem::file_size(z), std::filesystem::file_size(data));
   // Same content: the fit from the compressed file writes the same model.
@@ -152,7 +156,8 @@ TEST_F(ChannelsCli, PlantGenerateCompress) {
   const Eigen::MatrixXd F1 = h5::File::open(model).root().dataset("points/P001/F").read(h5::Layout::natural);
   const Eigen::MatrixXd F2 = h5::File::open(m2).root().dataset("points/P001/F").read(h5::Layout::natural);
   EXPECT_TRUE(test::matricesNear(F2, F1, 0.0, "F of P001, compressed vs plain file"));
-  r = test::runCli("-q plant generate --config '" + (*tmp / "small.json").string() + "' --compress 12 -o '" + z + "'");
+  r = test::runCli("-q plant generate --config '" + (*tmp / "small.json").string() + "' --compress 12 -o '" +
+                   z + "'");
   EXPECT_EQ(r.exit_code, 2) << r.err;
 }
 

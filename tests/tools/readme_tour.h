@@ -14,7 +14,7 @@ namespace snaprom::test {
 struct TourLine {
   std::string command;  // "./snaprom fit --method bmd ..." (comment removed)
   std::string comment;
-  std::string output;   // the -o argument, "" if none
+  std::string output;  // the -o argument, "" if none
   bool needs_shared_data = false;
 };
 
@@ -52,7 +52,8 @@ inline std::string tourShellCommand(const TourLine& t, const std::string& extra_
   const std::string prog = "./snaprom";
   if (c.rfind(prog, 0) == 0) c = "'" + cliPath() + "'" + extra_global_flags + c.substr(prog.size());
   const std::string shared = "../shared/data";
-  for (std::size_t k; (k = c.find(shared)) != std::string::npos;) c.replace(k, shared.size(), "'" + dataDir().string() + "'");
+  for (std::size_t k; (k = c.find(shared)) != std::string::npos;)
+    c.replace(k, shared.size(), "'" + dataDir().string() + "'");
   return c;
 }
 

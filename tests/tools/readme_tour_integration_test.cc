@@ -37,8 +37,8 @@ TEST(ReadmeTour, EveryLineParsesAndEveryInputIsMadeEarlier) {
     }
     if (t.command == "./snaprom --help") continue;
     // The subcommand and its options parse (no computation; required options may come from a config).
-    const std::string cmd = "cd '" + dir.path().string() + "' && " + test::tourShellCommand(t, " --print-config") +
-                            " >out.txt 2>err.txt </dev/null";
+    const std::string cmd = "cd '" + dir.path().string() + "' && " +
+                            test::tourShellCommand(t, " --print-config") + " >out.txt 2>err.txt </dev/null";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << "README tour line does not parse:\n  " << t.command << "\n"
                                            << test::readText(dir / "err.txt");
   }

@@ -37,7 +37,8 @@ TEST(ReadmeTour, RunsTopToBottom) {
                          << test::readText(dir / "tour.err") << test::readText(dir / "tour.out");
     if (status != 0) return;  // later lines need this one's output
     if (!t.output.empty()) {
-      EXPECT_TRUE(std::filesystem::exists(dir.path() / t.output)) << t.output << " not written by\n  " << t.command;
+      EXPECT_TRUE(std::filesystem::exists(dir.path() / t.output))
+          << t.output << " not written by\n  " << t.command;
     }
     ++ran;
   }

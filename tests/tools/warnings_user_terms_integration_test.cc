@@ -29,9 +29,9 @@ TEST(WarningsCli, InUserTermsAndNoFalseSolvabilityWarning) {
   auto r = test::runCli("plant generate --config '" + (tmp / "small.json").string() + "' -o '" + d + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(inUserTerms(r.err, "plant generate"));
-  for (const std::string fit : {"--method dmdc --orders 2:4:10", "--method admdc --orders 2:4:10",
-                                "--method iorom --orders 2:4:10", "--method bmd --orders 2:4:10",
-                                "--method admdc --order 8 --truncation-rule gavish_donoho"}) {
+  for (const std::string fit :
+       {"--method dmdc --orders 2:4:10", "--method admdc --orders 2:4:10", "--method iorom --orders 2:4:10",
+        "--method bmd --orders 2:4:10", "--method admdc --order 8 --truncation-rule gavish_donoho"}) {
     r = test::runCli("fit " + fit + " '" + d + "' -o '" + (tmp / "m.h5").string() + "'");
     ASSERT_EQ(r.exit_code, 0) << fit << "\n" << r.err;
     EXPECT_TRUE(inUserTerms(r.err, "fit " + fit));
@@ -47,8 +47,10 @@ TEST(WarningsCli, InUserTermsAndNoFalseSolvabilityWarning) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(inUserTerms(r.err, "reduce"));
   EXPECT_EQ(r.err.find("unique solvability"), std::string::npos) << r.err;
-  EXPECT_EQ(test::readText(std::filesystem::path(rep) / "report.html").find("unique solvability"), std::string::npos);
-  r = test::runCli("compare '" + d + "' --orders 2,6 --detail-order 6 --study S2 -o '" + (tmp / "c").string() + "'");
+  EXPECT_EQ(test::readText(std::filesystem::path(rep) / "report.html").find("unique solvability"),
+            std::string::npos);
+  r = test::runCli("compare '" + d + "' --orders 2,6 --detail-order 6 --study S2 -o '" +
+                   (tmp / "c").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(inUserTerms(r.err, "compare"));
   EXPECT_TRUE(inUserTerms(test::readText(tmp / "c" / "report.md"), "the compare report"));
