@@ -47,7 +47,7 @@ struct Args {
   // Not "auto" by default: on FlexWing the data-chosen order is not better than 40
   // (docs/bmd_gramian_order.md).
   std::string gramian_order = "40";
-  std::string stability = "enforce";
+  std::string stability = "check";
   double svd_tolerance = 1e-10;
   std::string svd_route = "automatic";
   std::string truncation_rule = "order_plus_offset";
@@ -137,9 +137,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
       "40, the seed authors' route); auto = chosen among 30:10:80 by leave-one-point-out prediction "
       "error of the fit (needs 3 grid points; else 40); 0 = max(n_z + 10, 40)");
   sub.add_option("--stability", a->stability,
-                 "iorom/bmd: enforce (default: unstable local models get their eigenvalues moved into the "
-                 "unit disc and G, L refitted; the interpolated model is checked on a fine sweep), check "
-                 "(warn only), off")
+                 "iorom/bmd: check (default: the frozen and the interpolated models on a fine sweep, "
+                 "warnings where unstable), enforce (in memory: unstable local models get their "
+                 "eigenvalues moved into the unit disc and G, L refitted), off")
       ->check(CLI::IsMember({"enforce", "check", "off"}));
   sub.add_option("--chunk-columns", a->chunk_columns,
                  "out of core: snapshot columns per chunk (0 = from --memory-limit)")
