@@ -408,8 +408,9 @@ TEST(OutOfCore, SameGramianSourceInAndOutOfCore) {
                                          oocGramians(GramianSource::automatic), {4}, f.ooc(), &rep);
     EXPECT_EQ(used, toString(c.expected));
     EXPECT_EQ(rep.gramian_source, toString(c.expected_ooc));
-    if (c.expected == c.expected_ooc)
+    if (c.expected == c.expected_ooc) {
       EXPECT_LT(invariantDifference(ooc.fits[0].model, mem.fits[0].model, true), kAgree);
+    }
   }
   {
     Fixture f({true, false, false, false});
