@@ -29,6 +29,8 @@ import h5py
 import numpy as np
 import scipy.linalg
 
+from fit_numpy import markov  # [D, HG, HFG, HF²G] per point, the same comparison as bench_fit
+
 EPS = np.finfo(float).eps
 
 
@@ -84,17 +86,6 @@ def bmd_sweep(points, orders):
             models.append(regress(wt @ p["X0"], wt @ p["X1"], p))
         sweep[nz] = models
     return sweep
-
-
-def markov(models):
-    rows = []
-    for m in models:
-        g, blocks = m["G"], [m["D"]]
-        for _ in range(3):
-            blocks.append(m["H"] @ g)
-            g = m["F"] @ g
-        rows.append(np.hstack(blocks))
-    return np.vstack(rows)
 
 
 def markov_of_model_file(path):
