@@ -31,9 +31,17 @@ trap 'rm -rf "$work"' EXIT
 # attribute message, matio sizing a buffer from a damaged tag), not of snaprom: it is kept in
 # fuzz/findings/third_party/ and reported, and fuzzing goes on for the rest of the time. Every other
 # finding fails the run.
+# A timeout is classified the same way by its stack at the alarm (HDF5 1.10's global-heap reader loops
+# on a damaged collection: H5HG_read under H5Aread of a variable-length string). A leak that the replay
+# of its artifact alone does not reproduce depends on state accumulated over the run (libhdf5's free
+# lists); it is kept in fuzz/findings/unreproduced/ and reported, not failed on.
+replay() {  # $1 harness, $2 artifact: the replay's output
+  ASAN_OPTIONS="$ASAN_OPTIONS:fast_unwind_on_malloc=0" "$here/$build/fuzz/fuzz_$1" -timeout=10 \
+      -rss_limit_mb=2048 -malloc_limit_mb=512 "$2" 2>&1 || true
+}
 thirdParty() {  # $1 harness, $2 artifact: 0 when the faulting (or allocating) frame is in libhdf5/libmatio
   local frame
-  frame=$(ASAN_OPTIONS="$ASAN_OPTIONS:fast_unwind_on_malloc=0" "$here/$build/fuzz/fuzz_$1" "$2" 2>&1 |
+  frame=$(replay "$1" "$2" |
           grep -E '^ +#[0-9]+ ' |
           grep -vE 'fuzzer::|__asan|__sanitizer|__interceptor|__lsan| in (malloc|calloc|realloc|operator new)|libc\.so|mem(cpy|move|set)|strlen' |
           head -1)
@@ -57,9 +65,15 @@ for h in mat csv npy dataset model; do
     runs=$(( runs + n ))
     [ $rc -eq 0 ] && break
     moved=0
-    for f in "fuzz/findings/$h"/crash-* "fuzz/findings/$h"/leak-* "fuzz/findings/$h"/oom-*; do
+    for f in "fuzz/findings/$h"/crash-* "fuzz/findings/$h"/leak-* "fuzz/findings/$h"/oom-* \
+             "fuzz/findings/$h"/timeout-*; do
       [ -e "$f" ] || continue
-      if thirdParty "$h" "$f"; then
+      if [[ "$(basename "$f")" == leak-* ]] && ! replay "$h" "$f" | grep -q 'ERROR: LeakSanitizer'; then
+        mkdir -p fuzz/findings/unreproduced
+        mv "$f" fuzz/findings/unreproduced/"$h-$(basename "$f")"
+        echo "fuzz $h: a leak that its artifact alone does not reproduce: fuzz/findings/unreproduced/$h-$(basename "$f")" >&2
+        moved=1
+      elif thirdParty "$h" "$f"; then
         mv "$f" fuzz/findings/third_party/"$h-$(basename "$f")"
         third=$(( third + 1 ))
         moved=1

@@ -15,11 +15,11 @@
 #     harnesses) runs the unit and integration labels except tests/install and the 64 MiB
 #     --memory-limit fits (ASan's own memory is above it) — any failed test or
 #     sanitizer report, including a leak, fails CI;
-#  5. advisory (SNAPROM_FUZZ_GATING=1 makes it fatal, until the open libhdf5/libmatio hangs and
-#     out-of-memories are classified as third-party): the libFuzzer harnesses run for
+#  5. gating (SNAPROM_FUZZ_GATING=0 makes it advisory): the libFuzzer harnesses run for
 #     SNAPROM_FUZZ_SECONDS (default 30) each on seeds written by fuzz_make_seeds (scripts/fuzz.sh);
 #     a crash, a leak, a timeout or an out-of-memory is a finding (except one whose faulting frame
-#     lies in libhdf5/libmatio: kept in fuzz/findings/third_party/).
+#     lies in libhdf5/libmatio: kept in fuzz/findings/third_party/; a leak its artifact alone does not
+#     reproduce: fuzz/findings/unreproduced/).
 #  Steps 4 and 5 get what is left of the budget; running out of it is a loud WARNING naming the step
 #  that was not completed (so that CI's own limit is never hit), any failure within it fails CI.
 # SNAPROM_SKIP_SANITIZE=1 / SNAPROM_SKIP_FUZZ=1 leave steps 4 / 5 out.
@@ -112,12 +112,18 @@ if [ "$ci" = true ] && [ "${SNAPROM_SKIP_SANITIZE:-0}" != "1" ]; then
     fuzz_seconds=0
   fi
   if [ "$fuzz_seconds" -gt 0 ]; then
-    # Advisory until the open libhdf5/libmatio findings (docs/hostile_inputs.md) are classified by
-    # fuzz.sh; SNAPROM_FUZZ_GATING=1 makes a fuzz failure fatal.
+    # Gating: a finding in snaprom's code fails CI (fuzz.sh classifies the libhdf5/libmatio ones,
+    # docs/hostile_inputs.md); running out of the budget is the loud NOT CHECKED warning of step 4.
     budget=$(left 0)
-    if ! timeout "$budget" env SNAPROM_FUZZ_BUILD_DIR="$asan" bash scripts/fuzz.sh "$fuzz_seconds"; then
-      [ "${SNAPROM_FUZZ_GATING:-0}" = "1" ] && fail "fuzzing (a finding, see fuzz/findings/, or the time budget)"
-      echo "snaprom: WARNING: the fuzz job FAILED (see fuzz/findings/); advisory until validated" >&2
+    set +e
+    timeout "$budget" env SNAPROM_FUZZ_BUILD_DIR="$asan" bash scripts/fuzz.sh "$fuzz_seconds"
+    rc=$?
+    set -e
+    if [ $rc -eq 124 ]; then
+      echo "snaprom: WARNING: fuzzing NOT CHECKED to the end: the CI time budget ran out" >&2
+    elif [ $rc -ne 0 ]; then
+      [ "${SNAPROM_FUZZ_GATING:-1}" = "1" ] && fail "fuzzing (a finding, see fuzz/findings/)"
+      echo "snaprom: WARNING: the fuzz job FAILED (see fuzz/findings/); advisory (SNAPROM_FUZZ_GATING=0)" >&2
     fi
   fi
   echo "snaprom: sanitizer + fuzz job finished in $(( $(date +%s) - asan_start )) s"

@@ -2,6 +2,7 @@
 
 #include <matio.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -11,6 +12,7 @@
 
 #include "core/error.h"
 #include "core/file_checks.h"
+#include "core/memory_budget.h"
 #include "io/h5.h"
 
 namespace snaprom {
@@ -194,6 +196,33 @@ void checkV5Layout(const std::string& path) {
   }
 }
 
+// Bytes the data of `v` (read by Mat_VarReadInfo: header only) will take once read: numeric and char
+// arrays prod(dims) × element size (× 2 when complex), structs and cells the sum over their elements'
+// fields, as a double (no overflow). Checked before Mat_VarRead, which allocates the declared size
+// without comparing it with the file (a 664-byte file declared 20 GB; found by fuzz_mat).
+double declaredBytes(matvar_t* v, int depth = 0) {
+  if (!v || depth > 64) return 0.0;
+  double count = 1.0;
+  for (int i = 0; i < v->rank; ++i) count *= static_cast<double>(v->dims[i]);
+  if (v->class_type == MAT_C_STRUCT) {
+    const unsigned nf = Mat_VarGetNumberOfFields(v);
+    double sum = count * nf * sizeof(void*);
+    const double n = std::min(count, 1.0e6);  // headers of at most 10^6 elements are looked at
+    for (double j = 0; j < n; ++j)
+      for (unsigned f = 0; f < nf; ++f)
+        sum += declaredBytes(Mat_VarGetStructFieldByIndex(v, f, static_cast<size_t>(j)), depth + 1);
+    return sum;
+  }
+  if (v->class_type == MAT_C_CELL) {
+    double sum = count * sizeof(void*);
+    const double n = std::min(count, 1.0e6);
+    for (double j = 0; j < n; ++j) sum += declaredBytes(Mat_VarGetCell(v, static_cast<int>(j)), depth + 1);
+    return sum;
+  }
+  const double element = std::max<double>(1.0, static_cast<double>(Mat_SizeOfClass(v->class_type)));
+  return count * element * (v->isComplex ? 2.0 : 1.0);
+}
+
 }  // namespace
 
 struct MatFile::Impl {
@@ -241,6 +270,14 @@ std::vector<std::string> MatFile::variables() const {
 
 Eigen::MatrixXd MatFile::read(const std::string& name) const {
   const auto parts = split(name);
+  if (VarPtr info{Mat_VarReadInfo(impl_->mat, parts[0].c_str())}) {
+    try {
+      checkMemoryEstimate(declaredBytes(info.get()), "variable '" + parts[0] + "'",
+                          "the size its header declares");
+    } catch (const InputError& e) {
+      throw FileError(path_, name, std::string(e.what()) + " (file corrupted or not a data file)");
+    }
+  }
   VarPtr top(Mat_VarRead(impl_->mat, parts[0].c_str()));
   if (!top)
     throw FileError(path_, name,

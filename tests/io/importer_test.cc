@@ -228,6 +228,36 @@ TEST(Importer, MatIntegerClassesAndErrors) {
   EXPECT_NE(errorOf([&] { MatFile x(notmat); }).find("not a MATLAB .mat file"), std::string::npos);
 }
 
+// fuzz_mat finding: matio's Mat_VarRead allocates the size a variable's header declares without
+// comparing it with the file. A 2e9 × 2e9 double matrix declared in a 200-byte v5 file must be refused
+// as a corrupted file naming the file and the variable, before any allocation.
+TEST(Importer, MatDeclaredSizeBeyondMemoryIsRefusedBeforeAllocating) {
+  test::TempDir tmp;
+  const std::string path = (tmp.path() / "huge.mat").string();
+  {
+    MatWriter w(path);
+    w.add("x", Eigen::MatrixXd::Constant(3, 2, 1.0));
+    w.close();
+  }
+  // v5 layout: 128-byte header, miMATRIX tag (8), array flags (8 + 8), dimensions tag (8), then the
+  // int32 dimensions at byte 160.
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  std::int32_t dims[2];
+  f.seekg(160);
+  f.read(reinterpret_cast<char*>(dims), sizeof dims);
+  ASSERT_EQ(dims[0], 3);
+  ASSERT_EQ(dims[1], 2);
+  dims[0] = dims[1] = 2000000000;
+  f.seekp(160);
+  f.write(reinterpret_cast<const char*>(dims), sizeof dims);
+  f.close();
+  const MatFile m(path);
+  const std::string e = errorOf([&] { m.read("x"); });
+  EXPECT_NE(e.find(path), std::string::npos) << e;
+  EXPECT_NE(e.find("variable 'x'"), std::string::npos) << e;
+  EXPECT_NE(e.find("corrupted"), std::string::npos) << e;
+}
+
 TEST(Importer, MappingErrorsNameKeyFileAndVariable) {
   Files f(false);
   json m = f.mapping();
