@@ -374,6 +374,12 @@ int main(int argc, char** argv) {
   } catch (const std::length_error& e) {
     std::cerr << "snaprom: error: a requested size is too large (" << e.what() << ")\n";
     return 2;
+  } catch (const snaprom::NumericalError& e) {
+    // Valid input on which a computation failed (a singular solve, no convergence): exit 1, named as
+    // such, neither "bad input" (exit 2) nor an internal error.
+    ctx.flushWarnings();
+    std::cerr << "snaprom: error: numerical failure: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     ctx.flushWarnings();
     std::cerr << "snaprom: internal error: " << e.what() << "\n";
