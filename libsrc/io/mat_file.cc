@@ -204,8 +204,13 @@ double declaredBytes(matvar_t* v, int depth = 0) {
   if (!v || depth > 64) return 0.0;
   double count = 1.0;
   for (int i = 0; i < v->rank; ++i) count *= static_cast<double>(v->dims[i]);
+  // Header-only reads may leave the fields / cells of a (damaged) struct or cell unread (data null):
+  // then only the element count is known.
+  // The same when the pointer array is shorter than the declared elements (× fields) need.
+  if ((v->class_type == MAT_C_STRUCT || v->class_type == MAT_C_CELL) && !v->data) return count * 8.0;
   if (v->class_type == MAT_C_STRUCT) {
     const unsigned nf = Mat_VarGetNumberOfFields(v);
+    if (static_cast<double>(v->nbytes) < count * nf * sizeof(matvar_t*)) return count * 8.0;
     double sum = count * nf * sizeof(void*);
     const double n = std::min(count, 1.0e6);  // headers of at most 10^6 elements are looked at
     for (double j = 0; j < n; ++j)
@@ -214,6 +219,7 @@ double declaredBytes(matvar_t* v, int depth = 0) {
     return sum;
   }
   if (v->class_type == MAT_C_CELL) {
+    if (static_cast<double>(v->nbytes) < count * sizeof(matvar_t*)) return count * 8.0;
     double sum = count * sizeof(void*);
     const double n = std::min(count, 1.0e6);
     for (double j = 0; j < n; ++j) sum += declaredBytes(Mat_VarGetCell(v, static_cast<int>(j)), depth + 1);
