@@ -7,6 +7,7 @@
 # frame) are written to fuzz/findings/<harness>/ and fail the run. New interesting inputs go to a
 # scratch corpus. The seed corpus is written at each run by our own writers (fuzz_make_seeds), so no
 # binary files are kept in the repository.
+# SNAPROM_FUZZ_HARNESSES="dataset model" runs a subset.
 # Prints per harness: executions, seconds, executions per second, findings.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -43,11 +44,11 @@ thirdParty() {  # $1 harness, $2 artifact: 0 when the faulting (or allocating) f
   local frame
   frame=$(replay "$1" "$2" |
           grep -E '^ +#[0-9]+ ' |
-          grep -vE 'fuzzer::|__asan|__sanitizer|__interceptor|__lsan| in (malloc|calloc|realloc|operator new)|libc\.so|mem(cpy|move|set)|strlen' |
+          grep -vE 'fuzzer::|__asan|__sanitizer|__interceptor|__lsan| in (malloc|calloc|realloc|free|operator new|operator delete)|libc\.so|mem(cpy|move|set)|strlen' |
           head -1)
   [[ "$frame" == *libhdf5* || "$frame" == *libmatio* ]]
 }
-for h in mat csv npy dataset model; do
+for h in ${SNAPROM_FUZZ_HARNESSES:-mat csv npy dataset model}; do
   mkdir -p "$work/$h" "fuzz/findings/$h" fuzz/findings/third_party
   log="$work/$h.log"
   start=$(date +%s)
