@@ -87,25 +87,6 @@ double oneNorm(const Eigen::MatrixXcd& M) {
   return M.cwiseAbs().colwise().sum().maxCoeff();
 }
 
-// ‖Π_I Π_J Π_I‖₁ / ‖Π_I‖₁ for a subset I at point k and a group J of eigenvalues at k+1: Π_I Π_J Π_I
-// = V_I (W_Iᵀ V_J)(V_Iᵀ W_J)ᵀ W_Iᵀ from the rows of the two cross products.
-double subsetMetric(const ModalDecomposition& mk, const std::vector<Eigen::Index>& I,
-                    const Eigen::MatrixXcd& WtV, const Eigen::MatrixXcd& VtW,
-                    const std::vector<Eigen::Index>& J) {
-  const Eigen::Index n = mk.V.rows(), r = static_cast<Eigen::Index>(I.size()),
-                     q = static_cast<Eigen::Index>(J.size());
-  Eigen::MatrixXcd VI(n, r), WI(n, r), a(r, q), b(r, q);
-  for (Eigen::Index c = 0; c < r; ++c) {
-    VI.col(c) = mk.V.col(I[c]);
-    WI.col(c) = mk.W.col(I[c]);
-    for (Eigen::Index e = 0; e < q; ++e) {
-      a(c, e) = WtV(I[c], J[e]);
-      b(c, e) = VtW(I[c], J[e]);
-    }
-  }
-  return oneNorm(VI * (a * b.transpose()) * WI.transpose()) / oneNorm(VI * WI.transpose());
-}
-
 // Real basis / test basis of the projector Σ_{i∈idx} v_i w_iᵀ (idx closed under conjugation).
 void realBases(const ModalDecomposition& md, const std::vector<Eigen::Index>& idx, Eigen::MatrixXd& V,
                Eigen::MatrixXd& W) {
@@ -174,8 +155,10 @@ std::string classify(const std::vector<ModalDecomposition>& md, std::size_t k,
 
 }  // namespace
 
-ModalMatchingResult modalMatching(const std::vector<StateSpace>& points0, const Grid& grid,
-                                  const ModalMatchingOptions& opt) {
+namespace {
+
+ModalMatchingResult matchImpl(const std::vector<StateSpace>& points0, const Grid& grid,
+                              const ModalMatchingOptions& opt, std::vector<ModalDecomposition>* given) {
   opt.validate();
   ModalMatchingResult res;
   const std::size_t ng = points0.size();
@@ -195,13 +178,25 @@ ModalMatchingResult modalMatching(const std::vector<StateSpace>& points0, const 
                        std::to_string(pts[0].ny()) + "/" + std::to_string(pts[0].dt));
   }
   const Eigen::Index n = pts[0].nx();
-  {
+  if (given) {
+    if (given->size() != ng)
+      throw InputError("modal matching: " + std::to_string(given->size()) + " decompositions for " +
+                       std::to_string(ng) + " grid points");
+    for (std::size_t k = 0; k < ng; ++k) {
+      const ModalDecomposition& d = (*given)[k];
+      if (d.lambda.size() != n || d.V.rows() != n || d.V.cols() != n || d.W.rows() != n || d.W.cols() != n ||
+          static_cast<Eigen::Index>(d.conjugate.size()) != n)
+        throw InputError("modal matching: decomposition " + std::to_string(k) + " does not have " +
+                         std::to_string(n) + " terms of length " + std::to_string(n));
+    }
+    res.decompositions = std::move(*given);
+  } else {
     ScopedTimer t(res.timings, "eigendecomposition");
     res.decompositions = modalDecompositions(pts, opt.modal);
-    for (std::size_t k = 0; k < ng; ++k)
-      for (const auto& w : res.decompositions[k].warnings)
-        res.warnings.push_back({w.code, "point " + std::to_string(k) + ": " + w.message});
   }
+  for (std::size_t k = 0; k < ng; ++k)
+    for (const auto& w : res.decompositions[k].warnings)
+      res.warnings.push_back({w.code, "point " + std::to_string(k) + ": " + w.message});
   const auto& md = res.decompositions;
   // Step 1: one subset per eigenvalue at the first point.
   auto repeated = [&](std::size_t k, Eigen::Index a, Eigen::Index b) {
@@ -262,26 +257,35 @@ ModalMatchingResult modalMatching(const std::vector<StateSpace>& points0, const 
       for (Eigen::Index a = 0; a < n; ++a)
         for (Eigen::Index b = a + 1; b < n; ++b)
           if (repeated(k + 1, a, b)) uf.unite(ns + a, ns + b);
-      Eigen::Index nspecial_entries = 0;
-      for (Eigen::Index s = 0; s < ns; ++s) {
-        Eigen::Index row_special = 0;
-        std::vector<Eigen::Index> J;
-        for (Eigen::Index j = 0; j < n; ++j) {
-          if (M(s, j) >= opt.tol) uf.unite(s, ns + j), J.push_back(j);
-          if (M(s, j) >= opt.tol && std::abs(M(s, j) - 1.0) >= opt.tol) ++row_special;
+      for (Eigen::Index s = 0; s < ns; ++s)
+        for (Eigen::Index j = 0; j < n; ++j)
+          if (M(s, j) >= opt.tol) uf.unite(s, ns + j);
+      // Step 2 of Sec. 3.4 on the rank-one projectors of the two points (independent of the subsets
+      // formed so far): entries neither paired nor unpaired. "Most" of them out of tolerance means the
+      // step is too large; a few mean close trajectories. Eigenvalues repeated at their point are left
+      // out (their eigenvectors are not unique, eq. 13), and so is the subset structure: after a merge
+      // of trajectories that separate again their rank-one terms match cleanly (no false alarm).
+      std::vector<char> repK(n, 0), repK1(n, 0);
+      for (Eigen::Index a = 0; a < n; ++a)
+        for (Eigen::Index b = a + 1; b < n; ++b) {
+          if (repeated(k, a, b)) repK[a] = repK[b] = 1;
+          if (repeated(k + 1, a, b)) repK1[a] = repK1[b] = 1;
         }
-        // A merged subset I (rank r > 1) spreads its metric over its r continuations j (each M_Ij < 1
-        // even for well-separated eigenvalues): it matches when the group J of its continuations does,
-        // ‖Π_I Π_J Π_I‖₁ / ‖Π_I‖₁ ≈ 1 with |J| = r (eq. 23 for subsets), so it is no sign of a coarse grid.
-        if (row_special > 0 && S[s].members[k].size() > 1 && J.size() == S[s].members[k].size() &&
-            std::abs(subsetMetric(md[k], S[s].members[k], WtV, VtW, J) - 1.0) < opt.tol)
-          row_special = 0;
-        nspecial_entries += row_special;
+      Eigen::Index nspecial_entries = 0;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        if (repK[i]) continue;
+        for (Eigen::Index j = 0; j < n; ++j) {
+          if (repK1[j]) continue;
+          const double m1 = std::abs(WtV(i, j)) * std::abs(VtW(i, j));
+          if (m1 >= opt.tol && std::abs(m1 - 1.0) >= opt.tol) ++nspecial_entries;
+        }
       }
-      if (nspecial_entries > std::max<Eigen::Index>(2, n / 2))
+      if (nspecial_entries > std::max<Eigen::Index>(2, n / 2)) {
+        res.coarse_steps.push_back(static_cast<Eigen::Index>(k));
         res.warnings.push_back({"coarse_grid", "step " + std::to_string(k) + " → " + std::to_string(k + 1) +
                                                    ": " + std::to_string(nspecial_entries) +
                                                    " metric entries outside the tolerance; refine the grid"});
+      }
       std::map<Eigen::Index, std::pair<std::vector<Eigen::Index>, std::vector<Eigen::Index>>> comp;
       for (Eigen::Index s = 0; s < ns; ++s)
         if (!S[s].members[k].empty()) comp[uf.find(s)].first.push_back(s);
@@ -323,6 +327,8 @@ ModalMatchingResult modalMatching(const std::vector<StateSpace>& points0, const 
         }
         if (rank_k != static_cast<Eigen::Index>(modes.size())) {
           res.consistent = false;
+          if (res.coarse_steps.empty() || res.coarse_steps.back() != static_cast<Eigen::Index>(k))
+            res.coarse_steps.push_back(static_cast<Eigen::Index>(k));
           res.warnings.push_back({"rank_change", "step " + std::to_string(k) + " → " + std::to_string(k + 1) +
                                                      ": a group of " + std::to_string(rank_k) +
                                                      " eigenvalues maps to " + std::to_string(modes.size()) +
@@ -481,6 +487,94 @@ ModalMatchingResult modalMatching(const std::vector<StateSpace>& points0, const 
   }
   lpv.validate();
   return res;
+}
+
+}  // namespace
+
+ModalMatchingResult modalMatching(const std::vector<StateSpace>& points, const Grid& grid,
+                                  const ModalMatchingOptions& options) {
+  return matchImpl(points, grid, options, nullptr);
+}
+
+ModalMatchingResult modalMatching(const std::vector<StateSpace>& points, const Grid& grid,
+                                  const ModalMatchingOptions& options,
+                                  std::vector<ModalDecomposition> decompositions) {
+  return matchImpl(points, grid, options, &decompositions);
+}
+
+void GridRefinementOptions::validate() const {
+  if (max_rounds < 0)
+    throw OptionError("grid_refinement.max_rounds", std::to_string(max_rounds), "must be ≥ 0");
+  if (max_points < 2)
+    throw OptionError("grid_refinement.max_points", std::to_string(max_points), "must be ≥ 2");
+}
+
+std::string RefinedModalMatching::summary() const {
+  std::ostringstream s;
+  s << "grid refinement (seed 000 Sec. 3.4 step 2): " << added.size() << " points added in " << rounds
+    << " rounds, " << grid.size() << " points"
+    << (converged ? ", every step matches" : ", STILL FLAGGED steps (limit reached)") << "\n"
+    << matching.summary();
+  return s.str();
+}
+
+RefinedModalMatching modalMatchingWithRefinement(const std::vector<StateSpace>& points, const Grid& grid,
+                                                 const ModelAtParameter& model_at,
+                                                 const ModalMatchingOptions& options,
+                                                 const GridRefinementOptions& refinement) {
+  options.validate();
+  refinement.validate();
+  if (grid.dimension() != 1)
+    throw OptionError("grid_refinement", std::to_string(grid.dimension()) + "-D grid",
+                      "midpoint refinement needs a 1-D grid");
+  if (static_cast<Eigen::Index>(points.size()) != grid.size())
+    throw InputError("modal matching: " + std::to_string(points.size()) + " models for " +
+                     std::to_string(grid.size()) + " grid points");
+  if (!model_at) throw InputError("grid refinement: no model source for new grid points");
+  RefinedModalMatching out;
+  out.points = points;
+  std::vector<double> rho(static_cast<std::size_t>(grid.size()));
+  for (Eigen::Index k = 0; k < grid.size(); ++k) rho[static_cast<std::size_t>(k)] = grid.value(k);
+  std::vector<ModalDecomposition> md = modalDecompositions(out.points, options.modal);
+  ModalMatchingOptions probe = options;
+  probe.match_only = true;
+  Warnings stopped;
+  for (;;) {
+    const ModalMatchingResult r = modalMatching(
+        out.points, Grid::fromValues(rho, grid.parameterNames().empty() ? "rho" : grid.parameterNames()[0]),
+        probe, md);
+    if (r.coarse_steps.empty()) break;
+    if (out.rounds >= refinement.max_rounds ||
+        static_cast<Eigen::Index>(rho.size() + r.coarse_steps.size()) > refinement.max_points) {
+      out.converged = false;
+      stopped.push_back({"refinement_limit", std::to_string(r.coarse_steps.size()) +
+                                                 " steps still flagged after " + std::to_string(out.rounds) +
+                                                 " rounds (max_rounds " +
+                                                 std::to_string(refinement.max_rounds) + ", max_points " +
+                                                 std::to_string(refinement.max_points) + ")"});
+      break;
+    }
+    // Insert from the back so the indices of earlier steps stay valid.
+    for (auto it = r.coarse_steps.rbegin(); it != r.coarse_steps.rend(); ++it) {
+      const std::size_t k = static_cast<std::size_t>(*it);
+      const double mid = 0.5 * (rho[k] + rho[k + 1]);
+      StateSpace s = model_at(Eigen::VectorXd::Constant(1, mid));
+      s.validate("model at ρ = " + std::to_string(mid));
+      const StateSpace& p0 = out.points[0];
+      if (s.nx() != p0.nx() || s.nu() != p0.nu() || s.ny() != p0.ny() || s.dt != p0.dt)
+        throw InputError("grid refinement: the model at ρ = " + std::to_string(mid) +
+                         " does not have the grid's n_x/n_u/n_y/dt");
+      md.insert(md.begin() + static_cast<std::ptrdiff_t>(k + 1), modalDecomposition(s.A, options.modal));
+      out.points.insert(out.points.begin() + static_cast<std::ptrdiff_t>(k + 1), std::move(s));
+      rho.insert(rho.begin() + static_cast<std::ptrdiff_t>(k + 1), mid);
+      out.added.push_back(mid);
+    }
+    ++out.rounds;
+  }
+  out.grid = Grid::fromValues(rho, grid.parameterNames().empty() ? "rho" : grid.parameterNames()[0]);
+  out.matching = modalMatching(out.points, out.grid, options, std::move(md));
+  for (auto& w : stopped) out.matching.warnings.push_back(w);
+  return out;
 }
 
 }  // namespace snaprom

@@ -15,6 +15,7 @@
 //     optional modal residualization of the truncated subsets (eq. 32).
 // Frozen-point models are A_r = W_rᵀ A V_r etc. (the rate term −W_rᵀ V̇_r of eq. 5 is not modelled).
 #include <Eigen/Dense>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -70,6 +71,9 @@ struct ModalMatchingResult {
   // Metric of eq. (23) per step k → k+1: rows = subsets at k (in the order they had then), columns =
   // eigenvalues at k+1.
   std::vector<Eigen::MatrixXd> metrics;
+  // Steps k (k → k+1) where "most" metric entries fall outside the tolerance (warning coarse_grid) or a
+  // group changes rank (rank_change): seed 000 Sec. 3.4 step 2 says refine the grid there and restart.
+  std::vector<Eigen::Index> coarse_steps;
   Eigen::Index merges = 0;                 // special merges performed (not counting conjugate pairs)
   bool consistent = true;                  // every subset has the same rank at every point
   std::vector<Eigen::MatrixXd> Vr, Wr;     // per point, n_x × n_r, W_rᵀ V_r = I
@@ -83,6 +87,43 @@ struct ModalMatchingResult {
 // `points` are the frozen models at the grid points (same n_x, n_u, n_y, dt), in grid order.
 ModalMatchingResult modalMatching(const std::vector<StateSpace>& points, const Grid& grid,
                                   const ModalMatchingOptions& options = {});
+
+// The same matching on given decompositions: n pairs (λ, v, w) per point with Wᵀ V = I, not necessarily
+// eigenpairs of A_k, e.g. the balancing ones of seed 000 Remark 3 (mor/balanced_matching.h); the
+// reduced model is still W_rᵀ A_k V_r etc. of `points`. Throws InputError when a decomposition does not fit
+// its point.
+ModalMatchingResult modalMatching(const std::vector<StateSpace>& points, const Grid& grid,
+                                  const ModalMatchingOptions& options,
+                                  std::vector<ModalDecomposition> decompositions);
+
+// Seed 000 Sec. 3.4 step 2: where the metric says two neighbouring points do not match (coarse_steps),
+// the grid is refined and the matching restarted. Midpoints of the flagged steps are inserted (1-D
+// grids only), their models taken from `model_at`, until no step is flagged or a limit is reached.
+struct GridRefinementOptions {
+  // Rounds of midpoint insertion; each round halves the flagged steps.
+  int max_rounds = 4;
+  // Bound on the refined grid's size (a flagged step that would exceed it stops the refinement).
+  Eigen::Index max_points = 200;
+  void validate() const;
+};
+
+// The frozen model at a parameter value (same n_x, n_u, n_y, dt and state coordinates as the grid's).
+using ModelAtParameter = std::function<StateSpace(const Eigen::VectorXd& rho)>;
+
+struct RefinedModalMatching {
+  ModalMatchingResult matching;    // on the refined grid
+  Grid grid;                       // the refined grid
+  std::vector<StateSpace> points;  // its models
+  std::vector<double> added;       // inserted parameter values, in order of insertion
+  int rounds = 0;                  // rounds that inserted points
+  bool converged = true;           // no step flagged on the final grid
+  std::string summary() const;
+};
+
+RefinedModalMatching modalMatchingWithRefinement(const std::vector<StateSpace>& points, const Grid& grid,
+                                                 const ModelAtParameter& model_at,
+                                                 const ModalMatchingOptions& options = {},
+                                                 const GridRefinementOptions& refinement = {});
 
 // The matching metric of step 2 for rank-one subsets: M_ij = |w_{k,i}ᵀ v_{k+1,j}| |w_{k+1,j}ᵀ v_{k,i}|.
 Eigen::MatrixXd rankOneMatchingMetric(const ModalDecomposition& k, const ModalDecomposition& k1);
