@@ -705,7 +705,9 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
   return res;
 }
 
-void addLinearModels(Dataset& d, const Progress& progress) {
+namespace {
+
+DatasetGeneratorOptions generatorOptionsOf(const Dataset& d) {
   const auto it = d.attributes.find("generator_options");
   if (it == d.attributes.end())
     throw InputError(
@@ -716,6 +718,29 @@ void addLinearModels(Dataset& d, const Progress& progress) {
   } catch (const nlohmann::json::exception& e) {
     throw InputError(std::string("dataset attribute generator_options is not valid JSON: ") + e.what());
   }
+  return o;
+}
+
+LinearModel linearModelOf(const FrozenPlant& p) {
+  const PlantMatrices m = p.explicitOperators();
+  LinearModel lm;
+  lm.A = m.A;
+  lm.B = m.B;
+  lm.R = m.R;
+  lm.C = m.C;
+  lm.D = m.D;
+  lm.P = m.P;
+  return lm;
+}
+
+}  // namespace
+
+LinearModel plantLinearModel(const Dataset& d, double speed) {
+  return linearModelOf(*makePlant(generatorOptionsOf(d), speed));
+}
+
+void addLinearModels(Dataset& d, const Progress& progress) {
+  const DatasetGeneratorOptions o = generatorOptionsOf(d);
   const int n = static_cast<int>(d.points.size());
   const SerialBlas serial_blas;  // as above
   std::size_t done = 0;
@@ -725,18 +750,10 @@ void addLinearModels(Dataset& d, const Progress& progress) {
       if (g.rho.size() != 1)
         throw InputError("points/" + g.id + ": rho has " + std::to_string(g.rho.size()) +
                          " entries, expected 1 (V)");
-      const auto p = makePlant(o, g.rho(0));
-      const PlantMatrices m = p->explicitOperators();
-      if (d.nx() > 0 && m.A.rows() != d.nx())
-        throw InputError("points/" + g.id + ": plant n_x = " + std::to_string(m.A.rows()) +
+      LinearModel lm = linearModelOf(*makePlant(o, g.rho(0)));
+      if (d.nx() > 0 && lm.A.rows() != d.nx())
+        throw InputError("points/" + g.id + ": plant n_x = " + std::to_string(lm.A.rows()) +
                          ", dataset n_x = " + std::to_string(d.nx()));
-      LinearModel lm;
-      lm.A = m.A;
-      lm.B = m.B;
-      lm.R = m.R;
-      lm.C = m.C;
-      lm.D = m.D;
-      lm.P = m.P;
       g.model = std::move(lm);
     }
 #pragma omp critical

@@ -83,4 +83,8 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& options, c
 // when the attribute is absent or the dataset's grid does not match.
 void addLinearModels(Dataset& dataset, const Progress& progress = {});
 
+// The same plant's exact linear operators at any speed V (e.g. new points of a refined grid, seed 000
+// Sec. 3.4 step 2). Throws InputError when `dataset` has no "generator_options" attribute.
+LinearModel plantLinearModel(const Dataset& dataset, double speed);
+
 }  // namespace snaprom

@@ -24,6 +24,7 @@
 #include "io/snapshot_conventions.h"
 #include "lpv/model_file.h"
 #include "mor/agssd.h"
+#include "mor/balanced_matching.h"
 #include "mor/cmca.h"
 #include "mor/modal_alignment.h"
 #include "mor/modal_matching.h"
@@ -32,6 +33,7 @@
 #include "mor/rate_stability.h"
 #include "reduce_report.h"
 #include "rom/rom_common.h"
+#include "solvers/dataset_generator.h"
 #include "stage_progress.h"
 #include "studies/error_metrics.h"
 
@@ -54,6 +56,9 @@ struct Args {
   bool epsilon_absolute = false;
   int stability_degree = 1;
   double stability_max_condition = 1e6;
+  // Seed 000 Remark 3 (HSV pairing of the final balanced truncation); Sec. 3.4 step 2 (refinement).
+  bool hsv_pairing = false;
+  int refine_grid = 0;
 };
 
 std::vector<double> parseList(const std::string& s, const std::string& field) {
@@ -147,6 +152,14 @@ Runner setup(CLI::App& sub, Context& ctx) {
       "--reference-point", a->reference_point,
       "modal: point id whose Π_r defines V_0 (seed 000 eq. 31, Remark 1; default: the middle point)");
   sub.add_flag("--residualize", a->residualize, "modal: residualize the truncated subsets (eq. 32)");
+  sub.add_flag("--hsv-pairing", a->hsv_pairing,
+               "modal with --order: pointwise balanced truncation whose Hankel singular values are paired "
+               "along the grid by the matching metric (seed 000 Remark 3) instead of one fixed basis");
+  sub.add_option("--refine-grid", a->refine_grid,
+                 "modal: up to N rounds of midpoints where the metric says neighbouring points do not match "
+                 "(seed 000 Sec. 3.4 step 2); the new points' models come from the built-in plant that "
+                 "generated the data set")
+      ->check(CLI::Range(0, 10));
   sub.add_option("--delta", a->delta, "align: AGSSD error bound δ (0 = keep every grid point)")
       ->check(kNonNegative);
   sub.add_option("--modes", a->modes, "align: keep the N modes of largest composite modal cost (0 = all)")
@@ -181,6 +194,11 @@ Runner setup(CLI::App& sub, Context& ctx) {
     if (a->method.empty()) throw OptionError("method", "\"\"", "--method oblique|modal|align is required");
     if (a->method != "modal" && !a->reference_point.empty())
       throw OptionError("reference-point", a->reference_point, "only --method modal uses it");
+    if (a->method != "modal" && (a->hsv_pairing || a->refine_grid > 0))
+      throw OptionError(a->hsv_pairing ? "hsv-pairing" : "refine-grid", "given",
+                        "only --method modal uses it");
+    if (a->hsv_pairing && a->order <= 0)
+      throw OptionError("hsv-pairing", "given", "needs --order N > 0 (the final balanced truncation)");
     if (a->method != "align" &&
         (!a->disturbance_inputs.empty() || !a->intensity.empty() || a->cmca_omit_unstable))
       throw OptionError(!a->disturbance_inputs.empty() ? "disturbance-inputs"
@@ -283,10 +301,35 @@ Runner setup(CLI::App& sub, Context& ctx) {
           }
         }
       }
-      const ModalMatchingResult r = modalMatching(full, grid, o);
+      ModalMatchingResult r;
+      if (a->refine_grid > 0) {
+        if (grid.dimension() != 1)
+          throw OptionError("refine-grid", std::to_string(a->refine_grid), "needs a 1-D grid");
+        GridRefinementOptions ro;
+        ro.max_rounds = a->refine_grid;
+        const ModelAtParameter at = [&](const Eigen::VectorXd& rho) {
+          return fromLinearModel(plantLinearModel(ds, rho(0)), ds.dt,
+                                 "plant at " + grid.parameterNames()[0] + " = " + std::to_string(rho(0)));
+        };
+        RefinedModalMatching rr = modalMatchingWithRefinement(full, grid, at, o, ro);
+        summary = rr.summary() + "\n";
+        info["refined_points"] = rr.added;
+        info["refinement_converged"] = rr.converged;
+        std::vector<std::string> rids;
+        for (Eigen::Index k = 0; k < rr.grid.size(); ++k) {
+          const Eigen::Index j = grid.find(rr.grid.point(k));
+          rids.push_back(j >= 0 ? ids[static_cast<std::size_t>(j)] : "refined_" + std::to_string(k));
+        }
+        ids = rids;
+        gridUsed = rr.grid;
+        fullUsed = rr.points;
+        r = std::move(rr.matching);
+      } else {
+        r = modalMatching(full, grid, o);
+      }
       for (const auto& w : r.warnings) ctx.warn(w.message);
       model = r.reduced;
-      summary = r.summary();
+      summary += r.summary();
       info["subsets"] = r.subsets.size();
       info["special_merges"] = r.merges;
       nlohmann::json subs = nlohmann::json::array();
@@ -300,17 +343,31 @@ Runner setup(CLI::App& sub, Context& ctx) {
       if (a->order > 0) {
         std::vector<StateSpace> red;
         for (const auto& p : model.points) red.push_back(fromLocalModel(p, model.dt));
-        ObliqueProjectionOptions bo;
-        bo.order = a->order;
-        const ObliqueProjectionResult b = obliqueProjection(red, grid, bo);
-        for (const auto& w : b.warnings) ctx.warn(w.message);
-        for (std::size_t k = 0; k < b.reduced.points.size(); ++k) {
-          LocalModel lm = b.reduced.points[k];
-          lm.W = r.Wr[k] * b.W[k];  // composed test space in the original coordinates
-          model.points[k] = lm;
+        std::vector<Eigen::MatrixXd> Wb;
+        if (a->hsv_pairing) {
+          BalancedMatchingOptions bo;
+          bo.order = a->order;
+          bo.matching.tol = a->tol;
+          const BalancedMatchingResult b = balancedTruncationMatching(red, gridUsed, bo);
+          for (const auto& w : b.warnings) ctx.warn(w.message);
+          for (std::size_t k = 0; k < b.reduced.points.size(); ++k) model.points[k] = b.reduced.points[k];
+          Wb = b.matching.Wr;
+          model.method = "modal_matching+balanced_matching";
+          summary += "\n" + b.summary();
+          info["hsv_bound_max"] = b.max_bound;
+          info["hsv_bound_mean"] = b.mean_bound;
+        } else {
+          ObliqueProjectionOptions bo;
+          bo.order = a->order;
+          const ObliqueProjectionResult b = obliqueProjection(red, gridUsed, bo);
+          for (const auto& w : b.warnings) ctx.warn(w.message);
+          for (std::size_t k = 0; k < b.reduced.points.size(); ++k) model.points[k] = b.reduced.points[k];
+          Wb = b.W;
+          model.method = "modal_matching+balanced_truncation";
+          summary += "\n" + b.summary();
         }
-        model.method = "modal_matching+balanced_truncation";
-        summary += "\n" + b.summary();
+        for (std::size_t k = 0; k < model.points.size(); ++k)
+          model.points[k].W = r.Wr[k] * Wb[k];  // composed test space in the original coordinates
       }
       model.V.resize(0, 0);  // parameter-varying basis V_r(ρ): not a fixed basis
     } else {
@@ -479,6 +536,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       }
       ri.progress = stages.stage("report");
       if (polesFull.size() == fullUsed.size()) ri.poles_full = polesFull;
+      ri.refined_grid = a->refine_grid > 0;
       const nlohmann::json rj = writeReduceReport(ri, a->report);
       stages.done();
       for (const auto& [k, v] : rj.items()) info[k] = v;

@@ -415,6 +415,12 @@ nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesys
     } else if (in.method == "modal") {
       t.rows.push_back({"mode matching metric and tolerance", "seed 000 eqs. (23)–(24)"});
       t.rows.push_back({"reduced model V_r, W_r; residualization", "seed 000 eqs. (29)–(31); eq. (32)"});
+      if (in.refined_grid)
+        t.rows.push_back({"grid refined where neighbouring points do not match", "seed 000 Sec. 3.4 step 2"});
+      if (in.model.method == "modal_matching+balanced_matching")
+        t.rows.push_back({"final balanced truncation, HSVs paired along the grid", "seed 000 Remark 3"});
+      else if (in.model.method == "modal_matching+balanced_truncation")
+        t.rows.push_back({"final balanced truncation, one fixed basis", "seed 002 Prop. 3 eq. (23)"});
     } else if (in.method == "align") {
       t.rows.push_back({"σ-shifted H2/H∞ mode distances, assignment", "seed 001 eq. (7), Sec. 3"});
       t.rows.push_back({"AGSSD grid thinning", "seed 001 Algorithm 2"});

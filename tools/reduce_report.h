@@ -33,6 +33,7 @@ struct ReduceReportInput {
   const RateStabilityResult* stability = nullptr;  // seed 002 Sec. III-C test of the reduced model
   Progress progress;                               // the frequency sweeps (mor/reduction_check.h)
   std::vector<Eigen::VectorXcd> poles_full;        // optional: eigenvalues of `full`, one per point
+  bool refined_grid = false;                       // modal: grid refined by seed 000 Sec. 3.4 step 2
 };
 
 // Writes the report into `dir` and returns its headline figures (max ν-gap at grid points and

@@ -402,9 +402,14 @@ ModalMatchingResult matchImpl(const std::vector<StateSpace>& points0, const Grid
   }
   res.subsets = S;
   if (opt.match_only) return res;
-  if (!res.consistent)
-    throw NumericalError(
-        "modal matching: subset ranks change along the grid (see warnings); refine the grid");
+  if (!res.consistent) {
+    std::string where;
+    std::size_t listed = 0, more = 0;
+    for (const auto& w : res.warnings)
+      if (w.code == "rank_change") (listed < 3 ? (where += "; " + w.message, ++listed) : ++more);
+    if (more) where += "; " + std::to_string(more) + " more rank changes";
+    throw NumericalError("modal matching: subset ranks change along the grid" + where + "; refine the grid");
+  }
 
   ScopedTimer t(res.timings, "reconstruction");
   auto indexSet = [&](std::size_t k, bool kept) {

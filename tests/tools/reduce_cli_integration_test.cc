@@ -14,6 +14,7 @@
 #include "io/dataset_file.h"
 #include "lpv/model_file.h"
 #include "mor/agssd.h"
+#include "mor/balanced_matching.h"
 #include "mor/cmca.h"
 #include "mor/modal_alignment.h"
 #include "mor/modal_matching.h"
@@ -157,6 +158,72 @@ TEST(ReduceCli, AlignAndModalOptionsFollowTheLibrary) {
                           "reduce --method align --intensity 0 d.h5 -o b.h5",
                           "reduce --method align --disturbance-inputs 7 d.h5 -o b.h5",
                           "reduce --method oblique --intensity 1 d.h5 -o b.h5"}) {
+    const auto r = test::runCli(bad, tmp.path());
+    EXPECT_EQ(r.exit_code, 2) << bad << "\n" << r.err;
+  }
+}
+
+// Seed 000 Remark 3 and Sec. 3.4 step 2 from the CLI: `--order N --hsv-pairing` is the library's
+// balancedTruncationMatching on the modal-matching models (tests/mor/modal_refinement_test.cc checks it
+// against closed forms), named in the report's table of sources; `--refine-grid` changes nothing where
+// every step matches, and where a step does not match it asks the plant that generated the data set for
+// the midpoint's model (this synthetic data set has none: exit 2 naming the missing attribute).
+TEST(ReduceCli, HsvPairingAndGridRefinementFollowTheLibrary) {
+  if (test::cliPath().empty()) GTEST_SKIP() << "snaprom CLI not built";
+  test::TempDir tmp;
+  const Dataset d = gridDataset(true);
+  writeDataset(d, (tmp / "d.h5").string());
+  std::vector<StateSpace> full;
+  for (const auto& p : d.points) full.push_back(fromLinearModel(*p.model, 0.0));
+  {
+    const auto r = test::runCli(
+        "--json reduce --method modal --order 2 --hsv-pairing --refine-grid 2 d.h5 -o h.h5 --report rep",
+        tmp.path());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_TRUE(j.at("refined_points").empty()) << r.out;
+    EXPECT_TRUE(j.at("refinement_converged").get<bool>());
+    const ModalMatchingResult mm = modalMatching(full, d.grid());
+    std::vector<StateSpace> red;
+    for (const auto& p : mm.reduced.points) red.push_back(fromLocalModel(p, 0.0));
+    BalancedMatchingOptions bo;
+    bo.order = 2;
+    const BalancedMatchingResult lib = balancedTruncationMatching(red, d.grid(), bo);
+    EXPECT_NEAR(j.at("hsv_bound_max").get<double>(), lib.max_bound, 1e-12 * lib.max_bound);
+    const LpvModel m = readModelFile((tmp / "h.h5").string());
+    EXPECT_EQ(m.method, "modal_matching+balanced_matching");
+    ASSERT_EQ(m.nz(), 2);
+    for (int k = 0; k < 3; ++k) {
+      FrequencyResponse a(fromLocalModel(m.points[k], 0.0)), b(fromLocalModel(lib.reduced.points[k], 0.0));
+      EXPECT_LT((a.at(1.1) - b.at(1.1)).norm(), 1e-10 * b.at(1.1).norm()) << "point " << k;
+      // The composed test space acts on the original states: W_kᵀ B = G_k.
+      EXPECT_LT((m.points[k].W.transpose() * full[k].B - m.points[k].G).norm(), 1e-9 * m.points[k].G.norm());
+    }
+    EXPECT_NE(test::readText(tmp / "rep" / "report.md").find("seed 000 Remark 3"), std::string::npos);
+  }
+  {
+    // Eigenvectors rotating by 0.9 rad per step: sin² = 0.61, every step is flagged.
+    Dataset rd = d;
+    for (int k = 0; k < 3; ++k) {
+      const double t = 0.9 * k, c = std::cos(t), s = std::sin(t);
+      Eigen::Matrix2d R;
+      R << c, -s, s, c;
+      LinearModel lm;
+      lm.A = R * Eigen::Vector2d(-1.0, -3.0).asDiagonal() * R.transpose();
+      lm.B = Eigen::Matrix2d::Identity();
+      lm.C = Eigen::Matrix2d::Identity();
+      lm.D = Eigen::Matrix2d::Zero();
+      rd.points[k].model = lm;
+      for (auto& run : rd.points[k].runs) run.x = Eigen::MatrixXd::Zero(2, 3);
+    }
+    writeDataset(rd, (tmp / "rot.h5").string());
+    const auto r = test::runCli("reduce --method modal --refine-grid 1 rot.h5 -o r.h5", tmp.path());
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("generator_options"), std::string::npos) << r.err;
+  }
+  for (const char* bad : {"reduce --method modal --hsv-pairing d.h5 -o b.h5",
+                          "reduce --method oblique --order 2 --hsv-pairing d.h5 -o b.h5",
+                          "reduce --method align --refine-grid 1 d.h5 -o b.h5"}) {
     const auto r = test::runCli(bad, tmp.path());
     EXPECT_EQ(r.exit_code, 2) << bad << "\n" << r.err;
   }
