@@ -15,6 +15,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "linalg/lyapunov.h"
 #include "mor/balanced_matching.h"
 #include "mor/modal_matching.h"
 #include "support/test_support.h"
@@ -175,6 +176,42 @@ TEST(BalancedMatching, HsvPairingKeepsTheSameChannelThroughACrossing) {
   EXPECT_THROW(balancedTruncationMatching(bad, c.grid, o), InputError);
   o.order = 0;
   EXPECT_THROW(balancedTruncationMatching(c.points, c.grid, o), OptionError);
+}
+
+// The balancing decomposition is a balanced realization: with T = V, T⁻¹ = Wᵀ, the Gramians become
+// T⁻¹ P T⁻ᵀ = Tᵀ Q T = diag(σ) (continuous and discrete), on a random stable system.
+TEST(BalancedMatching, BalancingDecompositionBalancesTheGramians) {
+  std::mt19937_64 gen(test::testSeed() + 32);
+  std::normal_distribution<double> nd;
+  const int n = 6;
+  Eigen::MatrixXd A(n, n), B(n, 2), C(3, n);
+  for (auto* M : {&A, &B, &C})
+    for (Eigen::Index i = 0; i < M->size(); ++i) M->data()[i] = nd(gen);
+  for (double dt : {0.0, 0.1}) {
+    StateSpace s{A, B, C, Eigen::MatrixXd::Zero(3, 2), dt};
+    const double shift =
+        dt == 0.0 ? Eigen::EigenSolver<Eigen::MatrixXd>(A).eigenvalues().real().maxCoeff() + 0.5 : 0.0;
+    if (dt == 0.0)
+      s.A -= shift * Eigen::MatrixXd::Identity(n, n);
+    else
+      s.A /= 1.2 * Eigen::EigenSolver<Eigen::MatrixXd>(A).eigenvalues().cwiseAbs().maxCoeff();
+    const Eigen::MatrixXd P = dt == 0.0 ? solveContinuousLyapunov(s.A, s.B * s.B.transpose())
+                                        : solveDiscreteLyapunov(s.A, s.B * s.B.transpose());
+    const Eigen::MatrixXd Q = dt == 0.0 ? solveContinuousLyapunov(s.A.transpose(), s.C.transpose() * s.C)
+                                        : solveDiscreteLyapunov(s.A.transpose(), s.C.transpose() * s.C);
+    Eigen::VectorXd hsv;
+    const ModalDecomposition d = balancingDecomposition(s, 1.0, &hsv);
+    const Eigen::MatrixXd T = d.V.real(), Ti = d.W.real().transpose();
+    EXPECT_EQ(d.V.imag().norm() + d.W.imag().norm(), 0.0);  // real by construction
+    const Eigen::MatrixXd S = hsv.asDiagonal();
+    EXPECT_TRUE(test::matricesNearAbs(Ti * T, Eigen::MatrixXd::Identity(n, n), 1e-9, "T⁻¹T"));
+    EXPECT_TRUE(test::matricesNearAbs(Ti * P * Ti.transpose(), S, 1e-9 * hsv(0), "T⁻¹PT⁻ᵀ")) << "dt " << dt;
+    EXPECT_TRUE(test::matricesNearAbs(T.transpose() * Q * T, S, 1e-9 * hsv(0), "TᵀQT")) << "dt " << dt;
+    // σ² are the eigenvalues of P Q.
+    Eigen::VectorXd ev = Eigen::EigenSolver<Eigen::MatrixXd>(P * Q).eigenvalues().real();
+    std::sort(ev.data(), ev.data() + n, std::greater<double>());
+    EXPECT_TRUE(test::matricesNearAbs(ev.cwiseSqrt(), hsv, 1e-8 * hsv(0), "sqrt eig(PQ)"));
+  }
 }
 
 }  // namespace
