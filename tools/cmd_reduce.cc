@@ -308,8 +308,14 @@ Runner setup(CLI::App& sub, Context& ctx) {
         GridRefinementOptions ro;
         ro.max_rounds = a->refine_grid;
         const ModelAtParameter at = [&](const Eigen::VectorXd& rho) {
-          return fromLinearModel(plantLinearModel(ds, rho(0)), ds.dt,
-                                 "plant at " + grid.parameterNames()[0] + " = " + std::to_string(rho(0)));
+          const std::string where =
+              (grid.parameterNames().empty() ? std::string("rho") : grid.parameterNames()[0]) + " = " +
+              std::to_string(rho(0));
+          try {
+            return fromLinearModel(plantLinearModel(ds, rho(0)), ds.dt, "plant at " + where);
+          } catch (const InputError& e) {
+            throw InputError("--refine-grid needs the model at the new point " + where + ": " + e.what());
+          }
         };
         RefinedModalMatching rr = modalMatchingWithRefinement(full, grid, at, o, ro);
         summary = rr.summary() + "\n";
