@@ -57,8 +57,9 @@ AgssdResult agssd(const std::vector<StateSpace>& G, const Grid& grid, double sig
   if (cont && opt.distance == ModalDistance::h2 && opt.ignore_feedthrough && !(opt.feedthrough_band > 0)) {
     for (Eigen::Index i = 1; i < p; ++i)
       if ((G[i].D - G[0].D).norm() > 0) {
-        r.warnings.push_back(
-            {"feedthrough_ignored", "D varies over the grid; H2 distances use strictly proper parts (feedthrough_band > 0, reduce --h2-band, includes D over a band)"});
+        r.warnings.push_back({"feedthrough_ignored",
+                              "D varies over the grid; H2 distances use strictly proper parts "
+                              "(feedthrough_band > 0, reduce --h2-band, includes D over a band)"});
         break;
       }
   }
