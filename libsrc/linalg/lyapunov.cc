@@ -166,7 +166,7 @@ MatrixXd solveQuasiTriangular(Kind kind, const MatrixXd& T, const MatrixXd& C, c
 // Bartels–Stewart on a given real Schur form A = U T Uᵀ (the residual is checked against A itself).
 LyapunovResult solveOnSchur(Kind kind, const Eigen::Ref<const MatrixXd>& A, const MatrixXd& T,
                             const MatrixXd& U, const Eigen::Ref<const MatrixXd>& Q,
-                            const LyapunovOptions& options, LyapunovResult res);
+                            const LyapunovOptions& options, LyapunovResult res, const MatrixXd* factor = nullptr);
 
 LyapunovResult solve(Kind kind, const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const MatrixXd>& Q,
                      const LyapunovOptions& options) {
@@ -195,7 +195,7 @@ LyapunovResult solve(Kind kind, const Eigen::Ref<const MatrixXd>& A, const Eigen
 
 LyapunovResult solveGivenSchur(Kind kind, const RealSchurForm& schur, const Eigen::Ref<const MatrixXd>& A,
                                const Eigen::Ref<const MatrixXd>& Q, bool transposed,
-                               const LyapunovOptions& options) {
+                               const LyapunovOptions& options, const MatrixXd* factor = nullptr) {
   options.validate();
   checkInputs(kind, A, Q);
   const Index n = A.rows();
@@ -207,17 +207,17 @@ LyapunovResult solveGivenSchur(Kind kind, const RealSchurForm& schur, const Eige
     res.X.resize(0, 0);
     return res;
   }
-  if (!transposed) return solveOnSchur(kind, A, schur.T, schur.U, Q, options, std::move(res));
+  if (!transposed) return solveOnSchur(kind, A, schur.T, schur.U, Q, options, std::move(res), factor);
   // Aᵀ = U Tᵀ Uᵀ = (U J)(J Tᵀ J)(U J)ᵀ with J the flip: J Tᵀ J is quasi-upper-triangular again.
   const MatrixXd Tf = schur.T.transpose().reverse();
   const MatrixXd Uf = schur.U.rowwise().reverse();
   const MatrixXd At = A.transpose();
-  return solveOnSchur(kind, At, Tf, Uf, Q, options, std::move(res));
+  return solveOnSchur(kind, At, Tf, Uf, Q, options, std::move(res), factor);
 }
 
 LyapunovResult solveOnSchur(Kind kind, const Eigen::Ref<const MatrixXd>& A, const MatrixXd& T,
                             const MatrixXd& U, const Eigen::Ref<const MatrixXd>& Q,
-                            const LyapunovOptions& options, LyapunovResult res) {
+                            const LyapunovOptions& options, LyapunovResult res, const MatrixXd* factor) {
   const Index n = A.rows();
   const std::string who = name(kind);
   const Blocks blk = schurBlocks(T);
@@ -288,7 +288,14 @@ LyapunovResult solveOnSchur(Kind kind, const Eigen::Ref<const MatrixXd>& A, cons
              num((Q - Q.transpose()).norm() / Q.norm()) + "); the solution is symmetrized"});
   {
     ScopedTimer t(res.timings, "solve");
-    const MatrixXd C = U.transpose() * Q * U;
+    // Q = F Fᵀ: Uᵀ Q U = (Uᵀ F)(Uᵀ F)ᵀ costs 2n²m + n²m instead of 4n³.
+    MatrixXd C;
+    if (factor) {
+      const MatrixXd W = U.transpose() * *factor;
+      C.noalias() = W * W.transpose();
+    } else {
+      C.noalias() = U.transpose() * Q * U;
+    }
     const MatrixXd Y = solveQuasiTriangular(kind, T, C, blk);
     res.X.noalias() = U * Y * U.transpose();
     if (options.symmetrize) res.X = (0.5 * (res.X + res.X.transpose())).eval();
@@ -394,6 +401,34 @@ LyapunovResult solveDiscreteLyapunov(const RealSchurForm& schur, const Eigen::Re
                                      const Eigen::Ref<const Eigen::MatrixXd>& Q, bool transposed,
                                      const LyapunovOptions& options) {
   return internal::solveGivenSchur(internal::Kind::kDiscrete, schur, A, Q, transposed, options);
+}
+
+namespace {
+LyapunovResult solveFactored(internal::Kind kind, const RealSchurForm& schur,
+                             const Eigen::Ref<const Eigen::MatrixXd>& A,
+                             const Eigen::Ref<const Eigen::MatrixXd>& F, bool transposed,
+                             const LyapunovOptions& options) {
+  if (F.rows() != A.rows())
+    throw InputError(std::string(internal::name(kind)) + ": the factor F has " + std::to_string(F.rows()) +
+                     " rows for A of size " + std::to_string(A.rows()));
+  if (!F.allFinite()) throw InputError(std::string(internal::name(kind)) + ": F has a NaN or Inf entry");
+  const Eigen::MatrixXd f = F;
+  const Eigen::MatrixXd Q = f * f.transpose();
+  return internal::solveGivenSchur(kind, schur, A, Q, transposed, options, &f);
+}
+}  // namespace
+
+LyapunovResult solveContinuousLyapunovFactored(const RealSchurForm& schur,
+                                               const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                               const Eigen::Ref<const Eigen::MatrixXd>& F, bool transposed,
+                                               const LyapunovOptions& options) {
+  return solveFactored(internal::Kind::kContinuous, schur, A, F, transposed, options);
+}
+LyapunovResult solveDiscreteLyapunovFactored(const RealSchurForm& schur,
+                                             const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                             const Eigen::Ref<const Eigen::MatrixXd>& F, bool transposed,
+                                             const LyapunovOptions& options) {
+  return solveFactored(internal::Kind::kDiscrete, schur, A, F, transposed, options);
 }
 
 PsdFactorResult psdFactorDetailed(const Eigen::Ref<const Eigen::MatrixXd>& X, double rel_tol) {

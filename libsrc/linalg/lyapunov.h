@@ -80,6 +80,18 @@ LyapunovResult solveDiscreteLyapunov(const RealSchurForm& schur, const Eigen::Re
                                      const Eigen::Ref<const Eigen::MatrixXd>& Q, bool transposed,
                                      const LyapunovOptions& options);
 
+// The same with a low-rank right-hand side Q = F Fᵀ (F n × m, e.g. B or Cᵀ): the transformed
+// right-hand side is (Uᵀ F)(Uᵀ F)ᵀ, O(n²m) instead of the O(n³) of Uᵀ Q U. InputError when F has the
+// wrong number of rows or non-finite entries; otherwise as above.
+LyapunovResult solveContinuousLyapunovFactored(const RealSchurForm& schur,
+                                               const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                               const Eigen::Ref<const Eigen::MatrixXd>& F, bool transposed,
+                                               const LyapunovOptions& options);
+LyapunovResult solveDiscreteLyapunovFactored(const RealSchurForm& schur,
+                                             const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                             const Eigen::Ref<const Eigen::MatrixXd>& F, bool transposed,
+                                             const LyapunovOptions& options);
+
 struct PsdFactorResult {
   Eigen::MatrixXd L;            // n × r, columns ordered by decreasing eigenvalue, X ≈ L Lᵀ
   Eigen::VectorXd eigenvalues;  // all eigenvalues of (X + Xᵀ)/2, decreasing

@@ -83,11 +83,12 @@ bool stableGramianFactors(const StateSpace& g, const ObliqueProjectionOptions& o
       return false;
   LyapunovOptions lo;
   const bool cont = g.continuous();
-  const Eigen::MatrixXd Qc = g.B * g.B.transpose(), Qo = g.C.transpose() * g.C;
-  const LyapunovResult rc =
-      cont ? solveContinuousLyapunov(sf, g.A, Qc, false, lo) : solveDiscreteLyapunov(sf, g.A, Qc, false, lo);
-  const LyapunovResult ro =
-      cont ? solveContinuousLyapunov(sf, g.A, Qo, true, lo) : solveDiscreteLyapunov(sf, g.A, Qo, true, lo);
+  // Low-rank right-hand sides B Bᵀ and Cᵀ C (seed 002 eq. 4), factored.
+  const Eigen::MatrixXd Ct = g.C.transpose();
+  const LyapunovResult rc = cont ? solveContinuousLyapunovFactored(sf, g.A, g.B, false, lo)
+                                 : solveDiscreteLyapunovFactored(sf, g.A, g.B, false, lo);
+  const LyapunovResult ro = cont ? solveContinuousLyapunovFactored(sf, g.A, Ct, true, lo)
+                                 : solveDiscreteLyapunovFactored(sf, g.A, Ct, true, lo);
   f.residual = std::max(lyapResidual(rc), lyapResidual(ro));
   for (const auto& w : rc.warnings) f.warnings.push_back(w);
   for (const auto& w : ro.warnings) f.warnings.push_back(w);

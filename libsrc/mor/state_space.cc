@@ -5,6 +5,11 @@
 
 #include "core/error.h"
 
+#ifdef EIGEN_USE_LAPACKE
+// Eigen bundles the LAPACKE declarations (Eigen/src/misc/lapacke.h) when EIGEN_USE_LAPACKE is set.
+#define SNAPROM_STATE_SPACE_HAVE_LAPACKE 1
+#endif
+
 namespace snaprom {
 
 namespace {
@@ -118,12 +123,34 @@ double spectralAbscissaOrRadius(const StateSpace& g) {
 }
 
 FrequencyResponse::FrequencyResponse(const StateSpace& g) : D_(g.D), dt_(g.dt) {
-  if (g.nx() > 0) {
+  const Eigen::Index n = g.nx();
+  if (n > 0) {
+#ifdef SNAPROM_STATE_SPACE_HAVE_LAPACKE
+    // Blocked Householder reduction (dgehrd); Qᵀ B and C Q applied from the reflectors (dormhr)
+    // without forming Q.
+    const lapack_int ni = static_cast<lapack_int>(n), mi = static_cast<lapack_int>(g.nu()),
+                     pi = static_cast<lapack_int>(g.ny());
+    Eigen::MatrixXd a = g.A;
+    Eigen::VectorXd tau(std::max<Eigen::Index>(1, n - 1));
+    lapack_int info = LAPACKE_dgehrd(LAPACK_COL_MAJOR, ni, 1, ni, a.data(), ni, tau.data());
+    if (info != 0) throw NumericalError("frequency response: dgehrd failed (info " + std::to_string(info) + ")");
+    Bt_ = g.B;
+    Ct_ = g.C;
+    if (mi > 0)
+      info = LAPACKE_dormhr(LAPACK_COL_MAJOR, 'L', 'T', ni, mi, 1, ni, a.data(), ni, tau.data(), Bt_.data(), ni);
+    if (info == 0 && pi > 0)
+      info = LAPACKE_dormhr(LAPACK_COL_MAJOR, 'R', 'N', pi, ni, 1, ni, a.data(), ni, tau.data(), Ct_.data(),
+                            std::max<lapack_int>(1, pi));
+    if (info != 0) throw NumericalError("frequency response: dormhr failed (info " + std::to_string(info) + ")");
+    for (Eigen::Index j = 0; j + 2 < n; ++j) a.col(j).tail(n - j - 2).setZero();
+    H_ = a;
+#else
     Eigen::HessenbergDecomposition<Eigen::MatrixXd> hd(g.A);
     H_ = hd.matrixH();
     const Eigen::MatrixXd Q = hd.matrixQ();
     Bt_ = Q.transpose() * g.B;
     Ct_ = g.C * Q;
+#endif
   } else {
     H_.resize(0, 0);
     Bt_.resize(0, g.B.cols());

@@ -144,6 +144,37 @@ TEST_P(LyapunovRandom, SharedSchurFormBothGramians) {
       InputError);
 }
 
+TEST_P(LyapunovRandom, FactoredRightHandSideSolvesTheSameEquation) {
+  // Q = F Fᵀ given as its factor (B, or Cᵀ for the observability form): each solution is checked by
+  // its own residual against A and Q = F Fᵀ, and equals the solution from Q itself to round-off.
+  const int n = GetParam();
+  std::mt19937_64 g(test::testSeed() + 4000 + n);
+  const Eigen::MatrixXd Ad = stableDiscrete(n, g), Ac = stableContinuous(n, g);
+  const Eigen::MatrixXd B = gaussian(n, 2, g), Ct = gaussian(n, 3, g);
+  const Eigen::MatrixXd Qc = B * B.transpose(), Qo = Ct * Ct.transpose();
+  const RealSchurForm sd = realSchurForm(Ad), sc = realSchurForm(Ac);
+  const LyapunovOptions o;
+  const LyapunovResult xd = solveDiscreteLyapunovFactored(sd, Ad, B, false, o);
+  const LyapunovResult yd = solveDiscreteLyapunovFactored(sd, Ad, Ct, true, o);
+  const LyapunovResult xc = solveContinuousLyapunovFactored(sc, Ac, B, false, o);
+  const LyapunovResult yc = solveContinuousLyapunovFactored(sc, Ac, Ct, true, o);
+  EXPECT_LE((Ad * xd.X * Ad.transpose() - xd.X + Qc).norm() / Qc.norm(), kResidualTol) << xd.summary();
+  EXPECT_LE((Ad.transpose() * yd.X * Ad - yd.X + Qo).norm() / Qo.norm(), kResidualTol) << yd.summary();
+  EXPECT_LE((Ac * xc.X + xc.X * Ac.transpose() + Qc).norm() / Qc.norm(), kResidualTol) << xc.summary();
+  EXPECT_LE((Ac.transpose() * yc.X + yc.X * Ac + Qo).norm() / Qo.norm(), kResidualTol) << yc.summary();
+  // Same solution as the unfactored call: both solve one well-conditioned equation, so they agree to
+  // the residual level times the condition number's scale (≤ 1/(1 − ρ²) here).
+  const LyapunovResult xd0 = solveDiscreteLyapunov(sd, Ad, Qc, false, o);
+  const LyapunovResult yc0 = solveContinuousLyapunov(sc, Ac, Qo, true, o);
+  EXPECT_LE((xd.X - xd0.X).norm(), 1e3 * kResidualTol * xd0.X.norm());
+  EXPECT_LE((yc.X - yc0.X).norm(), 1e3 * kResidualTol * yc0.X.norm());
+  for (const LyapunovResult* r : {&xd, &yd, &xc, &yc}) {
+    EXPECT_LE(r->relative_residual, kResidualTol);
+    EXPECT_TRUE(r->warnings.empty()) << r->summary();
+  }
+  EXPECT_THROW(solveDiscreteLyapunovFactored(sd, Ad, B.topRows(n - 1), false, o), InputError);
+}
+
 INSTANTIATE_TEST_SUITE_P(Sizes, LyapunovRandom, ::testing::Values(5, 50, 300));
 
 // Independent reference: the n² × n² Kronecker form (I⊗A + A⊗I) vec X = −vec Q solved by LU.
