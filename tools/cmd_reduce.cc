@@ -5,8 +5,8 @@
 //                     residualization and balanced truncation afterwards (--order);
 //   --method align    modal alignment (seed 001), AGSSD grid thinning (--delta), CMCA mode selection
 //                     (--modes N).
-// Writes the model file and, with --report DIR, the report of reduce_report.h (pole maps and migration,
-// ν-gap over frequency and grid, Bode at chosen points; md + html + csv + svg).
+// Writes the model file and, with --report DIR, the report of studies/reduce_report.h (pole maps and
+// migration, ν-gap over frequency and grid, Bode at chosen points; md + html + csv + svg).
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -30,10 +30,10 @@
 #include "mor/norms.h"
 #include "mor/oblique_projection.h"
 #include "mor/rate_stability.h"
-#include "reduce_report.h"
 #include "rom/rom_common.h"
 #include "stage_progress.h"
 #include "studies/error_metrics.h"
+#include "studies/reduce_report.h"
 
 namespace snaprom::cli {
 namespace {
@@ -470,16 +470,16 @@ Runner setup(CLI::App& sub, Context& ctx) {
       ri.grid = gridUsed;
       ri.full = fullUsed;
       ri.model = model;
-      ri.wmin = a->wmin;
-      ri.wmax = a->wmax;
+      ReduceReportOptions ro;
+      ro.wmin = a->wmin;
+      ro.wmax = a->wmax;
       if (stability) ri.stability = &*stability;
       if (!a->bode_points.empty()) {
         std::stringstream ss(a->bode_points);
-        for (std::string t; std::getline(ss, t, ',');) ri.bode_points.push_back(t);
+        for (std::string t; std::getline(ss, t, ',');) ro.bode_points.push_back(t);
       }
-      ri.progress = stages.stage("report");
       if (polesFull.size() == fullUsed.size()) ri.poles_full = polesFull;
-      const nlohmann::json rj = writeReduceReport(ri, a->report);
+      const nlohmann::json rj = writeReduceReport(ri, ro, a->report, stages.stage("report")).toJson();
       stages.done();
       for (const auto& [k, v] : rj.items()) info[k] = v;
       ctx.info("report written to " + a->report);

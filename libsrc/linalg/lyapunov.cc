@@ -166,7 +166,8 @@ MatrixXd solveQuasiTriangular(Kind kind, const MatrixXd& T, const MatrixXd& C, c
 // Bartels–Stewart on a given real Schur form A = U T Uᵀ (the residual is checked against A itself).
 LyapunovResult solveOnSchur(Kind kind, const Eigen::Ref<const MatrixXd>& A, const MatrixXd& T,
                             const MatrixXd& U, const Eigen::Ref<const MatrixXd>& Q,
-                            const LyapunovOptions& options, LyapunovResult res, const MatrixXd* factor = nullptr);
+                            const LyapunovOptions& options, LyapunovResult res,
+                            const MatrixXd* factor = nullptr);
 
 LyapunovResult solve(Kind kind, const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const MatrixXd>& Q,
                      const LyapunovOptions& options) {

@@ -133,15 +133,18 @@ FrequencyResponse::FrequencyResponse(const StateSpace& g) : D_(g.D), dt_(g.dt) {
     Eigen::MatrixXd a = g.A;
     Eigen::VectorXd tau(std::max<Eigen::Index>(1, n - 1));
     lapack_int info = LAPACKE_dgehrd(LAPACK_COL_MAJOR, ni, 1, ni, a.data(), ni, tau.data());
-    if (info != 0) throw NumericalError("frequency response: dgehrd failed (info " + std::to_string(info) + ")");
+    if (info != 0)
+      throw NumericalError("frequency response: dgehrd failed (info " + std::to_string(info) + ")");
     Bt_ = g.B;
     Ct_ = g.C;
     if (mi > 0)
-      info = LAPACKE_dormhr(LAPACK_COL_MAJOR, 'L', 'T', ni, mi, 1, ni, a.data(), ni, tau.data(), Bt_.data(), ni);
+      info =
+          LAPACKE_dormhr(LAPACK_COL_MAJOR, 'L', 'T', ni, mi, 1, ni, a.data(), ni, tau.data(), Bt_.data(), ni);
     if (info == 0 && pi > 0)
       info = LAPACKE_dormhr(LAPACK_COL_MAJOR, 'R', 'N', pi, ni, 1, ni, a.data(), ni, tau.data(), Ct_.data(),
                             std::max<lapack_int>(1, pi));
-    if (info != 0) throw NumericalError("frequency response: dormhr failed (info " + std::to_string(info) + ")");
+    if (info != 0)
+      throw NumericalError("frequency response: dormhr failed (info " + std::to_string(info) + ")");
     for (Eigen::Index j = 0; j + 2 < n; ++j) a.col(j).tail(n - j - 2).setZero();
     H_ = a;
 #else

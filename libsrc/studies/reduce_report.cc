@@ -1,4 +1,4 @@
-#include "reduce_report.h"
+#include "studies/reduce_report.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include "report/report_writer.h"
 #include "report/svg_plot.h"
 
-namespace snaprom::cli {
+namespace snaprom {
 namespace {
 
 using report::formatNumber;
@@ -40,7 +40,27 @@ std::string num(double v) {
 
 }  // namespace
 
-nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesystem::path& dir) {
+void ReduceReportOptions::validate() const {
+  if (!(wmin > 0) || !std::isfinite(wmin))
+    throw OptionError("wmin", num(wmin), "must be a finite frequency > 0 rad/s");
+  if (!(wmax > wmin) || !std::isfinite(wmax))
+    throw OptionError("wmax", num(wmax), "must be finite and above wmin = " + num(wmin) + " rad/s");
+  if (frequencies < 1) throw OptionError("frequencies", std::to_string(frequencies), "must be ≥ 1");
+}
+
+nlohmann::json ReduceReportResult::toJson() const {
+  nlohmann::json j = {{"max_nu_gap_grid", max_nu_gap_grid},
+                      {"unstable_reduced_points", unstable_reduced_points},
+                      {"report", report.string()}};
+  if (max_nu_gap_mid) j["max_nu_gap_mid"] = *max_nu_gap_mid;
+  if (max_entry_jump) j["max_entry_jump"] = *max_entry_jump;
+  if (rate_stability_status) j["rate_stability_status"] = *rate_stability_status;
+  return j;
+}
+
+ReduceReportResult writeReduceReport(const ReduceReportInput& in, const ReduceReportOptions& options,
+                                     const std::filesystem::path& dir, const Progress& progress) {
+  options.validate();
   namespace fs = std::filesystem;
   const std::size_t ng = in.full.size();
   if (ng == 0 || in.model.points.size() != ng || in.ids.size() != ng ||
@@ -50,12 +70,12 @@ nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesys
                      std::to_string(in.ids.size()) + " ids and " + std::to_string(in.grid.size()) +
                      " grid points must agree");
   const double dt = in.full[0].dt;
-  const double wmax = dt > 0 ? std::min(in.wmax, M_PI / dt) : in.wmax;
-  if (!(in.wmin > 0 && wmax > in.wmin))
-    throw OptionError("wmin", std::to_string(in.wmin),
+  const double wmax = dt > 0 ? std::min(options.wmax, M_PI / dt) : options.wmax;
+  if (!(options.wmin > 0 && wmax > options.wmin))
+    throw OptionError("wmin", std::to_string(options.wmin),
                       "need 0 < wmin < wmax = " + std::to_string(wmax) + (dt > 0 ? " (capped at π/dt)" : ""));
-  const Eigen::VectorXd w = logspace(in.wmin, wmax, in.frequencies);
-  const ReductionCheck chk = checkReduction(in.full, in.grid, in.model, w, in.progress,
+  const Eigen::VectorXd w = logspace(options.wmin, wmax, options.frequencies);
+  const ReductionCheck chk = checkReduction(in.full, in.grid, in.model, w, progress,
                                             in.poles_full.empty() ? nullptr : &in.poles_full);
   const bool oneD = in.grid.dimension() == 1;
   auto rho = [&](std::size_t k) { return oneD ? in.grid.value(static_cast<Eigen::Index>(k)) : double(k); };
@@ -113,9 +133,9 @@ nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesys
   rep.paragraph("Model-based reduction of the gridded linear models of **" + in.dataset + "** (" +
                 (dt == 0.0 ? std::string("continuous time") : "discrete time, dt = " + num(dt) + " s") +
                 "): n_x = " + std::to_string(in.full[0].nx()) + " → n_z = " + std::to_string(in.model.nz()) +
-                " at " + std::to_string(ng) + " grid points. Frequencies " + num(in.wmin) + " … " +
+                " at " + std::to_string(ng) + " grid points. Frequencies " + num(options.wmin) + " … " +
                 num(wmax) + " rad/s" +
-                (dt > 0 && in.wmax > wmax ? " (capped at the Nyquist frequency π/dt)" : "") + ", " +
+                (dt > 0 && options.wmax > wmax ? " (capped at the Nyquist frequency π/dt)" : "") + ", " +
                 std::to_string(w.size()) + " points, logarithmic.");
   {
     std::vector<std::string> lines;
@@ -232,7 +252,7 @@ nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesys
         for (Eigen::Index i = 0; i < p.size(); ++i) {
           const std::complex<double> s = sPlane(p(i), dt);
           const double wn = std::abs(s);
-          if (!std::isfinite(wn) || wn < in.wmin || wn > wmax || p(i).imag() < 0) continue;
+          if (!std::isfinite(wn) || wn < options.wmin || wn > wmax || p(i).imag() < 0) continue;
           (which == 0 ? fw : rw).x.push_back(rho(k));
           (which == 0 ? fw : rw).y.push_back(wn);
           (which == 0 ? fz : rz).x.push_back(rho(k));
@@ -249,7 +269,7 @@ nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesys
         {"pole_migration_frequency",
          "Natural frequency |s| of the poles (upper half plane; discrete: s = ln z / dt) over the grid, "
          "full (grey) and reduced (orange), " +
-             num(in.wmin) + " ≤ ω_n ≤ " + num(wmax) + " rad/s",
+             num(options.wmin) + " ≤ ω_n ≤ " + num(wmax) + " rad/s",
          report::linePlot({fw, rw}, o)});
     o.title = "Pole migration: damping ratio";
     o.ylabel = "ζ = −Re s / |s|";
@@ -315,11 +335,11 @@ nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesys
 
   // Bode (σ_max) at chosen points.
   std::vector<std::size_t> chosen;
-  if (in.bode_points.empty()) {
+  if (options.bode_points.empty()) {
     chosen = {0, ng / 2, ng - 1};
     chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
   } else {
-    for (const auto& id : in.bode_points) {
+    for (const auto& id : options.bode_points) {
       const auto it = std::find(in.ids.begin(), in.ids.end(), id);
       if (it == in.ids.end())
         throw OptionError("bode-points", id, "not a (kept) grid point id of " + in.dataset);
@@ -429,13 +449,14 @@ nlohmann::json writeReduceReport(const ReduceReportInput& in, const std::filesys
       "models at every point).");
   rep.write(dir);
 
-  nlohmann::json j = {{"max_nu_gap_grid", worstGrid},
-                      {"unstable_reduced_points", unstableReduced},
-                      {"report", (dir / "report.html").string()}};
-  if (chk.nu_gap_mid.cols() > 0) j["max_nu_gap_mid"] = worstMid;
-  if (chk.entry_jump.size() > 0) j["max_entry_jump"] = chk.entry_jump.maxCoeff();
-  if (in.stability) j["rate_stability_status"] = toString(in.stability->status);
-  return j;
+  ReduceReportResult res;
+  res.max_nu_gap_grid = worstGrid;
+  res.unstable_reduced_points = unstableReduced;
+  res.report = dir / "report.html";
+  if (chk.nu_gap_mid.cols() > 0) res.max_nu_gap_mid = worstMid;
+  if (chk.entry_jump.size() > 0) res.max_entry_jump = chk.entry_jump.maxCoeff();
+  if (in.stability) res.rate_stability_status = toString(in.stability->status);
+  return res;
 }
 
-}  // namespace snaprom::cli
+}  // namespace snaprom
