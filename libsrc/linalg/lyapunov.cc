@@ -120,6 +120,11 @@ MatrixXd solveQuasiTriangular(Kind kind, const MatrixXd& T, const MatrixXd& C, c
   const Index n = T.rows();
   const Index nb = static_cast<Index>(blk.start.size());
   MatrixXd Y = MatrixXd::Zero(n, n);
+  // Discrete: Z = T Y, block column by block column. T Σ_{l>j} Y_l T_jlᵀ = Σ_{l>j} Z_l T_jlᵀ, and Z_j
+  // comes out of the row sweep of column j (V_j holds the strictly block-upper part of T Y_j), so no
+  // n × n × q product with T is needed per block column.
+  MatrixXd Z;
+  if (kind == Kind::kDiscrete) Z = MatrixXd::Zero(n, n);
   MatrixXd R(n, 2), V(n, 2);
   for (Index jb = nb - 1; jb >= 0; --jb) {
     const Index j = blk.start[jb], q = blk.size[jb];
@@ -127,12 +132,10 @@ MatrixXd solveQuasiTriangular(Kind kind, const MatrixXd& T, const MatrixXd& C, c
     auto Rj = R.leftCols(q);
     Rj = -C.middleCols(j, q);
     if (tail > 0) {
-      if (kind == Kind::kContinuous) {
-        Rj.noalias() -= Y.rightCols(tail) * T.block(j, j + q, q, tail).transpose();
-      } else {
-        MatrixXd W = Y.rightCols(tail) * T.block(j, j + q, q, tail).transpose();
-        Rj.noalias() -= T * W;
-      }
+      // One matrix-vector product per column (q ≤ 2): a matrix product would pack the n × tail block.
+      const MatrixXd& S = kind == Kind::kContinuous ? Y : Z;
+      for (Index c = 0; c < q; ++c)
+        Rj.col(c).noalias() -= S.rightCols(tail) * T.block(j + c, j + q, 1, tail).transpose();
     }
     auto Vj = V.leftCols(q);  // discrete: accumulates Σ_{k>i} T_ik Y_kj
     Vj.setZero();
@@ -141,24 +144,29 @@ MatrixXd solveQuasiTriangular(Kind kind, const MatrixXd& T, const MatrixXd& C, c
       const Index i = blk.start[ib], p = blk.size[ib];
       SmallMatrix rhs = Rj.middleRows(i, p);
       if (kind == Kind::kDiscrete) rhs -= Vj.middleRows(i, p) * S;
-      SmallMatrix Z(p, q);
+      SmallMatrix Zb(p, q);
       if (p == 1 && q == 1) {
         const double k = kind == Kind::kContinuous ? T(i, i) + T(j, j) : T(i, i) * T(j, j) - 1.0;
-        Z(0, 0) = rhs(0, 0) / k;
+        Zb(0, 0) = rhs(0, 0) / k;
       } else {
         const SmallMatrix K = kroneckerBlock(kind, T, i, p, j, q);
         const SmallVector z = K.fullPivLu().solve(Eigen::Map<const SmallVector>(rhs.data(), p * q));
-        Z = Eigen::Map<const SmallMatrix>(z.data(), p, q);
+        Zb = Eigen::Map<const SmallMatrix>(z.data(), p, q);
       }
-      Y.block(i, j, p, q) = Z;
+      Y.block(i, j, p, q) = Zb;
       // Column axpys instead of a (tall × p)·(p × q) product: a BLAS call per block would dominate.
       if (i > 0) {
         auto target = kind == Kind::kContinuous ? Rj.topRows(i) : Vj.topRows(i);
         const double sign = kind == Kind::kContinuous ? -1.0 : 1.0;
         for (Index c = 0; c < q; ++c)
-          for (Index s = 0; s < p; ++s) target.col(c) += (sign * Z(s, c)) * T.col(i + s).head(i);
+          for (Index s = 0; s < p; ++s) target.col(c) += (sign * Zb(s, c)) * T.col(i + s).head(i);
       }
     }
+    if (kind == Kind::kDiscrete)
+      for (Index ib = 0; ib < nb; ++ib) {
+        const Index i = blk.start[ib], p = blk.size[ib];
+        Z.block(i, j, p, q) = Vj.middleRows(i, p) + T.block(i, i, p, p) * Y.block(i, j, p, q);
+      }
   }
   return Y;
 }

@@ -162,9 +162,60 @@ FrequencyResponse::FrequencyResponse(const StateSpace& g) : D_(g.D), dt_(g.dt) {
   if (D_.size() == 0) D_ = Eigen::MatrixXd::Zero(g.C.rows(), g.B.cols());
 }
 
+namespace {
+
+// Σ_j (ar_j + i ai_j)(xr_j + i xi_j) for two right-hand sides at once (one pass over the row of M),
+// subtracted from (yr, yi). Compiled for AVX2/FMA and AVX-512 besides the baseline, chosen at load time.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void rowDot2(
+    const double* ar, const double* ai, Eigen::Index len, const double* xr0, const double* xi0,
+    const double* xr1, const double* xi1, double* y) {
+  double s0r = 0, s0i = 0, s1r = 0, s1i = 0;
+#pragma omp simd reduction(+ : s0r, s0i, s1r, s1i)
+  for (Eigen::Index j = 0; j < len; ++j) {
+    s0r += ar[j] * xr0[j] - ai[j] * xi0[j];
+    s0i += ar[j] * xi0[j] + ai[j] * xr0[j];
+    s1r += ar[j] * xr1[j] - ai[j] * xi1[j];
+    s1i += ar[j] * xi1[j] + ai[j] * xr1[j];
+  }
+  y[0] = s0r, y[1] = s0i, y[2] = s1r, y[3] = s1i;
+}
+
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void rowDot1(
+    const double* ar, const double* ai, Eigen::Index len, const double* xr, const double* xi, double* y) {
+  double sr = 0, si = 0;
+#pragma omp simd reduction(+ : sr, si)
+  for (Eigen::Index j = 0; j < len; ++j) {
+    sr += ar[j] * xr[j] - ai[j] * xi[j];
+    si += ar[j] * xi[j] + ai[j] * xr[j];
+  }
+  y[0] = sr, y[1] = si;
+}
+
+// One elimination step on rows a (pivot) and b of split complex storage: b −= l a.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void rowUpdate(
+    double lr, double li, Eigen::Index len, const double* ar, const double* ai, double* br, double* bi) {
+#pragma omp simd
+  for (Eigen::Index j = 0; j < len; ++j) {
+    const double r = ar[j], i = ai[j];
+    br[j] -= lr * r - li * i;
+    bi[j] -= lr * i + li * r;
+  }
+}
+
+}  // namespace
+
+struct FrequencyResponse::Workspace {
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Mr, Mi;
+  Eigen::MatrixXd Xr, Xi;
+};
+
 Eigen::MatrixXcd FrequencyResponse::atPoint(std::complex<double> s) const {
+  Workspace ws;
+  return solve(s, ws);
+}
+
+Eigen::MatrixXcd FrequencyResponse::solve(std::complex<double> s, Workspace& ws) const {
   using C = std::complex<double>;
-  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   using RowMap = Eigen::Map<Eigen::RowVectorXd>;
   const Eigen::Index n = H_.rows(), m = Bt_.cols();
   Eigen::MatrixXcd G = D_.cast<C>();
@@ -172,8 +223,12 @@ Eigen::MatrixXcd FrequencyResponse::atPoint(std::complex<double> s) const {
   // (sI − H) X = B̃ by Gaussian elimination with partial pivoting on the Hessenberg structure, in real
   // arithmetic on split real/imaginary parts (vectorizes; the complex product of std::complex does
   // not). M is row-major (the elimination runs along rows) and only its Hessenberg part is set and
-  // read; X is column-major (the back substitution takes dot products down its columns).
-  RowMatrix Mr(n, n), Mi(n, n);
+  // read; X is column-major (the back substitution takes dot products down its columns). The
+  // workspace is reused across the frequencies of one model.
+  auto& Mr = ws.Mr;
+  auto& Mi = ws.Mi;
+  Mr.resize(n, n);
+  Mi.resize(n, n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Index j0 = i > 0 ? i - 1 : 0;
     Mr.row(i).segment(j0, n - j0) = -H_.row(i).segment(j0, n - j0);
@@ -181,7 +236,10 @@ Eigen::MatrixXcd FrequencyResponse::atPoint(std::complex<double> s) const {
     Mr(i, i) += s.real();
     Mi(i, i) += s.imag();
   }
-  Eigen::MatrixXd Xr = Bt_, Xi = Eigen::MatrixXd::Zero(n, m);
+  Eigen::MatrixXd& Xr = ws.Xr;
+  Eigen::MatrixXd& Xi = ws.Xi;
+  Xr = Bt_;
+  Xi.setZero(n, m);
   for (Eigen::Index k = 0; k + 1 < n; ++k) {
     const Eigen::Index len = n - k;
     RowMap ar(&Mr(k, k), len), ai(&Mi(k, k), len), br(&Mr(k + 1, k), len), bi(&Mi(k + 1, k), len);
@@ -194,19 +252,30 @@ Eigen::MatrixXcd FrequencyResponse::atPoint(std::complex<double> s) const {
     if (br(0) == 0.0 && bi(0) == 0.0) continue;
     const C l = C(br(0), bi(0)) / C(ar(0), ai(0));
     const double lr = l.real(), li = l.imag();
-    br -= lr * ar - li * ai;
-    bi -= lr * ai + li * ar;
-    Xr.row(k + 1) -= lr * Xr.row(k) - li * Xi.row(k);
-    Xi.row(k + 1) -= lr * Xi.row(k) + li * Xr.row(k);
+    rowUpdate(lr, li, len, ar.data(), ai.data(), br.data(), bi.data());
+    for (Eigen::Index c = 0; c < m; ++c) {
+      const double r = Xr(k, c), i = Xi(k, c);
+      Xr(k + 1, c) -= lr * r - li * i;
+      Xi(k + 1, c) -= lr * i + li * r;
+    }
   }
   for (Eigen::Index k = n - 1; k >= 0; --k) {
     if (k + 1 < n) {
       const Eigen::Index len = n - k - 1;
-      const RowMap ar(&Mr(k, k + 1), len), ai(&Mi(k, k + 1), len);
-      for (Eigen::Index c = 0; c < m; ++c) {
-        const auto xr = Xr.col(c).segment(k + 1, len), xi = Xi.col(c).segment(k + 1, len);
-        Xr(k, c) -= ar.dot(xr.transpose()) - ai.dot(xi.transpose());
-        Xi(k, c) -= ar.dot(xi.transpose()) + ai.dot(xr.transpose());
+      const double *ar = &Mr(k, k + 1), *ai = &Mi(k, k + 1);
+      double y[4];
+      Eigen::Index c = 0;
+      for (; c + 1 < m; c += 2) {
+        rowDot2(ar, ai, len, &Xr(k + 1, c), &Xi(k + 1, c), &Xr(k + 1, c + 1), &Xi(k + 1, c + 1), y);
+        Xr(k, c) -= y[0];
+        Xi(k, c) -= y[1];
+        Xr(k, c + 1) -= y[2];
+        Xi(k, c + 1) -= y[3];
+      }
+      if (c < m) {
+        rowDot1(ar, ai, len, &Xr(k + 1, c), &Xi(k + 1, c), y);
+        Xr(k, c) -= y[0];
+        Xi(k, c) -= y[1];
       }
     }
     const C d(Mr(k, k), Mi(k, k));
@@ -232,7 +301,10 @@ Eigen::MatrixXcd FrequencyResponse::at(double omega) const {
 std::vector<Eigen::MatrixXcd> FrequencyResponse::at(const Eigen::Ref<const Eigen::VectorXd>& omega) const {
   std::vector<Eigen::MatrixXcd> g;
   g.reserve(static_cast<std::size_t>(omega.size()));
-  for (Eigen::Index q = 0; q < omega.size(); ++q) g.push_back(at(omega(q)));
+  Workspace ws;
+  for (Eigen::Index q = 0; q < omega.size(); ++q)
+    g.push_back(
+        solve(dt_ == 0.0 ? std::complex<double>(0.0, omega(q)) : std::polar(1.0, omega(q) * dt_), ws));
   return g;
 }
 

@@ -62,6 +62,8 @@ class FrequencyResponse {
   double sigmaMax(double omega) const;
 
  private:
+  struct Workspace;
+  Eigen::MatrixXcd solve(std::complex<double> s, Workspace& ws) const;
   // Row-major: the elimination in atPoint works along rows.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> H_;
   Eigen::MatrixXd Bt_, Ct_, D_;
