@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "core/memory_budget.h"
 #include "io/atomic_file.h"
+#include "studies/reduce_report.h"
 
 namespace snaprom::cli {
 
@@ -20,10 +21,10 @@ std::string num(double v) {
 
 void checkReduceReportOptions(const std::string& dir, double wmin, double wmax) {
   checkOutputFolder(dir);
-  if (!(wmin > 0) || !std::isfinite(wmin))
-    throw OptionError("wmin", num(wmin), "must be a finite frequency > 0 rad/s");
-  if (!(wmax > wmin) || !std::isfinite(wmax))
-    throw OptionError("wmax", num(wmax), "must be finite and above wmin = " + num(wmin) + " rad/s");
+  ReduceReportOptions o;  // one rule for the CLI and the library (studies/reduce_report.h)
+  o.wmin = wmin;
+  o.wmax = wmax;
+  o.validate();
 }
 
 void checkListedIds(const std::string& field, const std::string& list, const std::vector<std::string>& ids,

@@ -41,10 +41,15 @@ std::string num(double v) {
 }  // namespace
 
 void ReduceReportOptions::validate() const {
+  auto plain = [](double v) {  // the value as the user typed it (6 significant digits)
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
   if (!(wmin > 0) || !std::isfinite(wmin))
-    throw OptionError("wmin", num(wmin), "must be a finite frequency > 0 rad/s");
+    throw OptionError("wmin", plain(wmin), "must be a finite frequency > 0 rad/s");
   if (!(wmax > wmin) || !std::isfinite(wmax))
-    throw OptionError("wmax", num(wmax), "must be finite and above wmin = " + num(wmin) + " rad/s");
+    throw OptionError("wmax", plain(wmax), "must be finite and above wmin = " + plain(wmin) + " rad/s");
   if (frequencies < 1) throw OptionError("frequencies", std::to_string(frequencies), "must be ≥ 1");
 }
 
