@@ -5,6 +5,12 @@
 
 #include "core/error.h"
 
+#if defined(__clang__)
+// At -O1 (the sanitizer build) clang does not vectorize the omp simd loops below and reports it as a
+// warning, an error under SNAPROM_WERROR; the loops are correct unvectorized.
+#pragma clang diagnostic ignored "-Wpass-failed"
+#endif
+
 #ifdef EIGEN_USE_LAPACKE
 // Eigen bundles the LAPACKE declarations (Eigen/src/misc/lapacke.h) when EIGEN_USE_LAPACKE is set.
 #define SNAPROM_STATE_SPACE_HAVE_LAPACKE 1
