@@ -120,6 +120,11 @@ MatrixXd solveQuasiTriangular(Kind kind, const MatrixXd& T, const MatrixXd& C, c
   const Index n = T.rows();
   const Index nb = static_cast<Index>(blk.start.size());
   MatrixXd Y = MatrixXd::Zero(n, n);
+  // Discrete: Z = T Y, block column by block column. T Σ_{l>j} Y_l T_jlᵀ = Σ_{l>j} Z_l T_jlᵀ, and Z_j
+  // comes out of the row sweep of column j (V_j holds the strictly block-upper part of T Y_j), so no
+  // n × n × q product with T is needed per block column.
+  MatrixXd Z;
+  if (kind == Kind::kDiscrete) Z = MatrixXd::Zero(n, n);
   MatrixXd R(n, 2), V(n, 2);
   for (Index jb = nb - 1; jb >= 0; --jb) {
     const Index j = blk.start[jb], q = blk.size[jb];
@@ -127,12 +132,10 @@ MatrixXd solveQuasiTriangular(Kind kind, const MatrixXd& T, const MatrixXd& C, c
     auto Rj = R.leftCols(q);
     Rj = -C.middleCols(j, q);
     if (tail > 0) {
-      if (kind == Kind::kContinuous) {
-        Rj.noalias() -= Y.rightCols(tail) * T.block(j, j + q, q, tail).transpose();
-      } else {
-        MatrixXd W = Y.rightCols(tail) * T.block(j, j + q, q, tail).transpose();
-        Rj.noalias() -= T * W;
-      }
+      // One matrix-vector product per column (q ≤ 2): a matrix product would pack the n × tail block.
+      const MatrixXd& S = kind == Kind::kContinuous ? Y : Z;
+      for (Index c = 0; c < q; ++c)
+        Rj.col(c).noalias() -= S.rightCols(tail) * T.block(j + c, j + q, 1, tail).transpose();
     }
     auto Vj = V.leftCols(q);  // discrete: accumulates Σ_{k>i} T_ik Y_kj
     Vj.setZero();
@@ -141,24 +144,29 @@ MatrixXd solveQuasiTriangular(Kind kind, const MatrixXd& T, const MatrixXd& C, c
       const Index i = blk.start[ib], p = blk.size[ib];
       SmallMatrix rhs = Rj.middleRows(i, p);
       if (kind == Kind::kDiscrete) rhs -= Vj.middleRows(i, p) * S;
-      SmallMatrix Z(p, q);
+      SmallMatrix Zb(p, q);
       if (p == 1 && q == 1) {
         const double k = kind == Kind::kContinuous ? T(i, i) + T(j, j) : T(i, i) * T(j, j) - 1.0;
-        Z(0, 0) = rhs(0, 0) / k;
+        Zb(0, 0) = rhs(0, 0) / k;
       } else {
         const SmallMatrix K = kroneckerBlock(kind, T, i, p, j, q);
         const SmallVector z = K.fullPivLu().solve(Eigen::Map<const SmallVector>(rhs.data(), p * q));
-        Z = Eigen::Map<const SmallMatrix>(z.data(), p, q);
+        Zb = Eigen::Map<const SmallMatrix>(z.data(), p, q);
       }
-      Y.block(i, j, p, q) = Z;
+      Y.block(i, j, p, q) = Zb;
       // Column axpys instead of a (tall × p)·(p × q) product: a BLAS call per block would dominate.
       if (i > 0) {
         auto target = kind == Kind::kContinuous ? Rj.topRows(i) : Vj.topRows(i);
         const double sign = kind == Kind::kContinuous ? -1.0 : 1.0;
         for (Index c = 0; c < q; ++c)
-          for (Index s = 0; s < p; ++s) target.col(c) += (sign * Z(s, c)) * T.col(i + s).head(i);
+          for (Index s = 0; s < p; ++s) target.col(c) += (sign * Zb(s, c)) * T.col(i + s).head(i);
       }
     }
+    if (kind == Kind::kDiscrete)
+      for (Index ib = 0; ib < nb; ++ib) {
+        const Index i = blk.start[ib], p = blk.size[ib];
+        Z.block(i, j, p, q) = Vj.middleRows(i, p) + T.block(i, i, p, p) * Y.block(i, j, p, q);
+      }
   }
   return Y;
 }
@@ -166,7 +174,8 @@ MatrixXd solveQuasiTriangular(Kind kind, const MatrixXd& T, const MatrixXd& C, c
 // Bartels–Stewart on a given real Schur form A = U T Uᵀ (the residual is checked against A itself).
 LyapunovResult solveOnSchur(Kind kind, const Eigen::Ref<const MatrixXd>& A, const MatrixXd& T,
                             const MatrixXd& U, const Eigen::Ref<const MatrixXd>& Q,
-                            const LyapunovOptions& options, LyapunovResult res);
+                            const LyapunovOptions& options, LyapunovResult res,
+                            const MatrixXd* factor = nullptr);
 
 LyapunovResult solve(Kind kind, const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const MatrixXd>& Q,
                      const LyapunovOptions& options) {
@@ -195,7 +204,7 @@ LyapunovResult solve(Kind kind, const Eigen::Ref<const MatrixXd>& A, const Eigen
 
 LyapunovResult solveGivenSchur(Kind kind, const RealSchurForm& schur, const Eigen::Ref<const MatrixXd>& A,
                                const Eigen::Ref<const MatrixXd>& Q, bool transposed,
-                               const LyapunovOptions& options) {
+                               const LyapunovOptions& options, const MatrixXd* factor = nullptr) {
   options.validate();
   checkInputs(kind, A, Q);
   const Index n = A.rows();
@@ -207,17 +216,17 @@ LyapunovResult solveGivenSchur(Kind kind, const RealSchurForm& schur, const Eige
     res.X.resize(0, 0);
     return res;
   }
-  if (!transposed) return solveOnSchur(kind, A, schur.T, schur.U, Q, options, std::move(res));
+  if (!transposed) return solveOnSchur(kind, A, schur.T, schur.U, Q, options, std::move(res), factor);
   // Aᵀ = U Tᵀ Uᵀ = (U J)(J Tᵀ J)(U J)ᵀ with J the flip: J Tᵀ J is quasi-upper-triangular again.
   const MatrixXd Tf = schur.T.transpose().reverse();
   const MatrixXd Uf = schur.U.rowwise().reverse();
   const MatrixXd At = A.transpose();
-  return solveOnSchur(kind, At, Tf, Uf, Q, options, std::move(res));
+  return solveOnSchur(kind, At, Tf, Uf, Q, options, std::move(res), factor);
 }
 
 LyapunovResult solveOnSchur(Kind kind, const Eigen::Ref<const MatrixXd>& A, const MatrixXd& T,
                             const MatrixXd& U, const Eigen::Ref<const MatrixXd>& Q,
-                            const LyapunovOptions& options, LyapunovResult res) {
+                            const LyapunovOptions& options, LyapunovResult res, const MatrixXd* factor) {
   const Index n = A.rows();
   const std::string who = name(kind);
   const Blocks blk = schurBlocks(T);
@@ -288,7 +297,14 @@ LyapunovResult solveOnSchur(Kind kind, const Eigen::Ref<const MatrixXd>& A, cons
              num((Q - Q.transpose()).norm() / Q.norm()) + "); the solution is symmetrized"});
   {
     ScopedTimer t(res.timings, "solve");
-    const MatrixXd C = U.transpose() * Q * U;
+    // Q = F Fᵀ: Uᵀ Q U = (Uᵀ F)(Uᵀ F)ᵀ costs 2n²m + n²m instead of 4n³.
+    MatrixXd C;
+    if (factor) {
+      const MatrixXd W = U.transpose() * *factor;
+      C.noalias() = W * W.transpose();
+    } else {
+      C.noalias() = U.transpose() * Q * U;
+    }
     const MatrixXd Y = solveQuasiTriangular(kind, T, C, blk);
     res.X.noalias() = U * Y * U.transpose();
     if (options.symmetrize) res.X = (0.5 * (res.X + res.X.transpose())).eval();
@@ -394,6 +410,34 @@ LyapunovResult solveDiscreteLyapunov(const RealSchurForm& schur, const Eigen::Re
                                      const Eigen::Ref<const Eigen::MatrixXd>& Q, bool transposed,
                                      const LyapunovOptions& options) {
   return internal::solveGivenSchur(internal::Kind::kDiscrete, schur, A, Q, transposed, options);
+}
+
+namespace {
+LyapunovResult solveFactored(internal::Kind kind, const RealSchurForm& schur,
+                             const Eigen::Ref<const Eigen::MatrixXd>& A,
+                             const Eigen::Ref<const Eigen::MatrixXd>& F, bool transposed,
+                             const LyapunovOptions& options) {
+  if (F.rows() != A.rows())
+    throw InputError(std::string(internal::name(kind)) + ": the factor F has " + std::to_string(F.rows()) +
+                     " rows for A of size " + std::to_string(A.rows()));
+  if (!F.allFinite()) throw InputError(std::string(internal::name(kind)) + ": F has a NaN or Inf entry");
+  const Eigen::MatrixXd f = F;
+  const Eigen::MatrixXd Q = f * f.transpose();
+  return internal::solveGivenSchur(kind, schur, A, Q, transposed, options, &f);
+}
+}  // namespace
+
+LyapunovResult solveContinuousLyapunovFactored(const RealSchurForm& schur,
+                                               const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                               const Eigen::Ref<const Eigen::MatrixXd>& F, bool transposed,
+                                               const LyapunovOptions& options) {
+  return solveFactored(internal::Kind::kContinuous, schur, A, F, transposed, options);
+}
+LyapunovResult solveDiscreteLyapunovFactored(const RealSchurForm& schur,
+                                             const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                             const Eigen::Ref<const Eigen::MatrixXd>& F, bool transposed,
+                                             const LyapunovOptions& options) {
+  return solveFactored(internal::Kind::kDiscrete, schur, A, F, transposed, options);
 }
 
 PsdFactorResult psdFactorDetailed(const Eigen::Ref<const Eigen::MatrixXd>& X, double rel_tol) {
