@@ -52,7 +52,7 @@ snaprom_area(rom     DIR libsrc/rom     DEPS snaprom_gramian snaprom_lpv)
 snaprom_area(mor     DIR libsrc/mor     DEPS snaprom_lpv snaprom_linalg)
 snaprom_area(mpc     DIR libsrc/mpc     DEPS snaprom_lpv Ceres::ceres)
 snaprom_area(solvers DIR solvers        DEPS snaprom_core snaprom_signals snaprom_io)
-snaprom_area(studies DIR libsrc/studies DEPS snaprom_rom snaprom_lpv snaprom_io snaprom_report snaprom_mpc
+snaprom_area(studies DIR libsrc/studies DEPS snaprom_rom snaprom_lpv snaprom_io snaprom_report snaprom_mpc snaprom_mor
                                              snaprom_solvers snaprom_signals)
 
 add_library(snaprom INTERFACE)

@@ -3,6 +3,7 @@
 // (seed 003 eq. (3), trims per the file's conventions; Eigen BDCSVD). For a model file: method, order,
 // grid, sizes, per-point poles and spectral radius, HSVs, diagnostics and warnings (lpv/model_summary.h).
 #include <Eigen/SVD>
+#include <algorithm>
 #include <iostream>
 #include <sstream>
 
@@ -68,6 +69,21 @@ int describeModel(const std::string& file, const Context& ctx) {
                       {"parameter_names", s.parameter_names},
                       {"created_by", s.created_by},
                       {"stability_measure", discrete ? "spectral_radius" : "spectral_abscissa"}};
+  // Channels: the stored names (u<i>/y<i> where none) with their units ("" when unknown).
+  auto channelList = [](Eigen::Index n, const std::vector<std::string>& units, auto name) {
+    nlohmann::json a = nlohmann::json::array();
+    for (Eigen::Index i = 0; i < n; ++i)
+      a.push_back({{"name", name(static_cast<std::size_t>(i))},
+                   {"unit", ModelChannels::at(units, static_cast<std::size_t>(i))}});
+    return a;
+  };
+  const ModelChannels& ch = s.channels;
+  j["inputs"] = channelList(std::max<Eigen::Index>(s.nu, static_cast<Eigen::Index>(ch.inputs.size())), ch.input_units, [&](std::size_t i) { return ch.input(i); });
+  j["outputs"] = channelList(std::max<Eigen::Index>(s.ny, static_cast<Eigen::Index>(ch.outputs.size())), ch.output_units, [&](std::size_t i) { return ch.output(i); });
+  j["parameters"] = channelList(static_cast<Eigen::Index>(s.parameter_names.size()), ch.parameter_units,
+                                [&](std::size_t i) { return s.parameter_names[i]; });
+  if (ch.output_range.size() > 0)
+    j["output_range"] = std::vector<double>(ch.output_range.data(), ch.output_range.data() + ch.output_range.size());
   nlohmann::json pts = nlohmann::json::array();
   for (const auto& p : s.points) {
     nlohmann::json pj = {{"id", p.id},
@@ -98,11 +114,23 @@ int describeModel(const std::string& file, const Context& ctx) {
   std::cout << "\n  grid: " << s.points.size() << " points";
   if (!s.parameter_names.empty()) {
     std::cout << " of (";
-    for (std::size_t i = 0; i < s.parameter_names.size(); ++i)
-      std::cout << (i ? ", " : "") << s.parameter_names[i];
+    for (std::size_t i = 0; i < s.parameter_names.size(); ++i) {
+      const std::string u = ModelChannels::at(ch.parameter_units, i);
+      std::cout << (i ? ", " : "") << s.parameter_names[i] << (u.empty() ? "" : " [" + u + "]");
+    }
     std::cout << ")";
   }
   std::cout << ", interpolation " << s.interpolation << ", outside the grid: " << s.out_of_grid << "\n";
+  auto printChannels = [](const char* what, const nlohmann::json& list) {
+    std::cout << "  " << what << ":";
+    for (const auto& c : list) {
+      std::cout << " " << c["name"].get<std::string>();
+      if (!c["unit"].get<std::string>().empty()) std::cout << " [" << c["unit"].get<std::string>() << "]";
+    }
+    std::cout << "\n";
+  };
+  printChannels("inputs", j["inputs"]);
+  printChannels("outputs", j["outputs"]);
   std::cout << "  " << (discrete ? "spectral radius |z|max" : "spectral abscissa Re(s)max")
             << " per point:\n";
   for (const auto& p : s.points) {

@@ -24,6 +24,7 @@ ModelSummary summarizeModel(const ModelFileContent& content) {
   s.nu = m.nu();
   s.ny = m.ny();
   s.parameter_names = m.grid.parameterNames();
+  s.channels = content.channels;
   s.warnings = m.warnings;
   const bool discrete = m.dt > 0.0;
   for (std::size_t j = 0; j < m.points.size(); ++j) {

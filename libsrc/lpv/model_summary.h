@@ -31,6 +31,7 @@ struct ModelSummary {
   bool algebraic = false, has_basis = false, has_test_spaces = false;
   Eigen::Index nx = 0, nu = 0, ny = 0;  // nx = rows of the basis (0 without one)
   std::vector<std::string> parameter_names;
+  ModelChannels channels;  // names and units of inputs, outputs and parameters as stored (may be empty)
   std::vector<ModelPointSummary> points;
   Warnings warnings;  // unstable points, stored model warnings
 };

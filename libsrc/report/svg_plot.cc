@@ -55,6 +55,20 @@ std::string paletteColor(std::size_t i) {
   return p[i % (sizeof p / sizeof p[0])];
 }
 
+std::string sequentialColor(double t) {
+  // Viridis at 0, 0.25, 0.5, 0.75, 1, linearly interpolated.
+  static const double k[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+  t = std::isfinite(t) ? std::clamp(t, 0.0, 1.0) : 0.0;
+  const double f = t * 4;
+  const int i = std::min(3, static_cast<int>(f));
+  const double w = f - i;
+  char b[8];
+  std::snprintf(b, sizeof b, "#%02x%02x%02x", static_cast<int>(std::lround(k[i][0] + w * (k[i + 1][0] - k[i][0]))),
+                static_cast<int>(std::lround(k[i][1] + w * (k[i + 1][1] - k[i][1]))),
+                static_cast<int>(std::lround(k[i][2] + w * (k[i + 1][2] - k[i][2]))));
+  return b;
+}
+
 std::vector<double> niceTicks(double lo, double hi, int target) {
   std::vector<double> t;
   if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi)) {
@@ -76,22 +90,33 @@ std::vector<double> niceTicks(double lo, double hi, int target) {
 }
 
 std::string linePlot(const std::vector<Series>& series, const PlotOptions& o) {
-  const double ml = 70, mr = o.legend ? 150 : 20, mt = o.title.empty() ? 15 : 35, mb = 50;
+  const bool right = std::any_of(series.begin(), series.end(), [](const Series& x) { return x.right_axis; });
+  const double raxis = right ? 60 : 0;
+  const double ml = 70, mr = (o.legend ? 150 : 20) + raxis, mt = o.title.empty() ? 15 : 35, mb = 50;
   const double pw = o.width - ml - mr, ph = o.height - mt - mb;
   auto ty = [&](double y) { return o.log_y ? std::log10(y) : y; };
   auto tx = [&](double x) { return o.log_x ? std::log10(x) : x; };
   auto valid = [&](double x, double y) {
     return std::isfinite(x) && std::isfinite(y) && !(o.log_y && y <= 0) && !(o.log_x && x <= 0);
   };
-  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY, r0 = INFINITY, r1 = -INFINITY;
   for (const auto& s : series)
     for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
+      if (s.right_axis) {
+        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || (o.log_x && s.x[i] <= 0)) continue;
+        x0 = std::min(x0, tx(s.x[i]));
+        x1 = std::max(x1, tx(s.x[i]));
+        r0 = std::min(r0, s.y[i]);
+        r1 = std::max(r1, s.y[i]);
+        continue;
+      }
       if (!valid(s.x[i], s.y[i])) continue;
       x0 = std::min(x0, tx(s.x[i]));
       x1 = std::max(x1, tx(s.x[i]));
       y0 = std::min(y0, ty(s.y[i]));
       y1 = std::max(y1, ty(s.y[i]));
     }
+  if (!std::isfinite(y0)) y0 = 0, y1 = 1;
   if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
   if (!std::isnan(o.xmin)) x0 = tx(o.xmin);
   if (!std::isnan(o.xmax)) x1 = tx(o.xmax);
@@ -130,8 +155,15 @@ std::string linePlot(const std::vector<Series>& series, const PlotOptions& o) {
       x1 = c + 0.5 * sy * pw;
     }
   }
+  if (right) {
+    if (!(r1 - r0 > 1e-12 * std::max(std::abs(r0), std::abs(r1)))) r1 = r0 + std::max(1.0, std::abs(r0) * 0.1);
+    const double pad = 0.05 * (r1 - r0);
+    r0 -= pad;
+    r1 += pad;
+  }
   auto px = [&](double x) { return ml + (x - x0) / (x1 - x0) * pw; };
   auto py = [&](double y) { return mt + ph - (y - y0) / (y1 - y0) * ph; };
+  auto pr = [&](double y) { return mt + ph - (y - r0) / (r1 - r0) * ph; };
 
   std::ostringstream s;
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << o.width << "\" height=\"" << o.height
@@ -173,20 +205,37 @@ std::string linePlot(const std::vector<Series>& series, const PlotOptions& o) {
   if (!o.ylabel.empty())
     s << "<text transform=\"translate(16," << num(mt + ph / 2) << ") rotate(-90)\" text-anchor=\"middle\">"
       << esc(o.ylabel) << "</text>\n";
+  if (right) {
+    for (double v : niceTicks(r0, r1, 5)) {
+      if (v < r0 - 1e-12 || v > r1 + 1e-12) continue;
+      s << "<line x1=\"" << num(ml + pw) << "\" y1=\"" << num(pr(v)) << "\" x2=\"" << num(ml + pw + 4)
+        << "\" y2=\"" << num(pr(v)) << "\" stroke=\"#333\"/>\n";
+      s << "<text x=\"" << num(ml + pw + 6) << "\" y=\"" << num(pr(v) + 4) << "\" text-anchor=\"start\">"
+        << fmt(v) << "</text>\n";
+    }
+    if (!o.y2label.empty())
+      s << "<text transform=\"translate(" << num(ml + pw + raxis - 8) << "," << num(mt + ph / 2)
+        << ") rotate(-90)\" text-anchor=\"middle\">" << esc(o.y2label) << "</text>\n";
+  }
   // Series, clipped to the plot area.
   s << "<defs><clipPath id=\"plotarea\"><rect x=\"" << num(ml) << "\" y=\"" << num(mt) << "\" width=\""
     << num(pw) << "\" height=\"" << num(ph) << "\"/></clipPath></defs>\n<g clip-path=\"url(#plotarea)\">\n";
   for (std::size_t k = 0; k < series.size(); ++k) {
     const auto& se = series[k];
     const std::string c = se.color.empty() ? paletteColor(k) : se.color;
+    auto ok = [&](std::size_t i) {
+      return se.right_axis ? std::isfinite(se.x[i]) && std::isfinite(se.y[i]) && !(o.log_x && se.x[i] <= 0)
+                           : valid(se.x[i], se.y[i]);
+    };
+    auto yy = [&](std::size_t i) { return se.right_axis ? pr(se.y[i]) : py(ty(se.y[i])); };
     std::ostringstream path;
     bool pen = false;
     for (std::size_t i = 0; i < std::min(se.x.size(), se.y.size()); ++i) {
-      if (!valid(se.x[i], se.y[i])) {
+      if (!ok(i)) {
         pen = false;
         continue;
       }
-      path << (pen ? " L" : " M") << num(px(tx(se.x[i]))) << "," << num(py(ty(se.y[i])));
+      path << (pen ? " L" : " M") << num(px(tx(se.x[i]))) << "," << num(yy(i));
       pen = true;
     }
     if (se.line && !path.str().empty())
@@ -194,23 +243,25 @@ std::string linePlot(const std::vector<Series>& series, const PlotOptions& o) {
         << (se.dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n";
     if (se.markers)
       for (std::size_t i = 0; i < std::min(se.x.size(), se.y.size()); ++i)
-        if (valid(se.x[i], se.y[i]))
-          s << "<circle cx=\"" << num(px(tx(se.x[i]))) << "\" cy=\"" << num(py(ty(se.y[i]))) << "\" r=\""
+        if (ok(i))
+          s << "<circle cx=\"" << num(px(tx(se.x[i]))) << "\" cy=\"" << num(yy(i)) << "\" r=\""
             << num(se.marker_radius) << "\" fill=\"" << c << "\"/>\n";
   }
   s << "</g>\n";
   if (o.legend) {
     double ly = mt + 10;
+    const double lx = ml + pw + raxis;
     for (std::size_t k = 0; k < series.size(); ++k) {
+      if (!series[k].in_legend) continue;
       const std::string c = series[k].color.empty() ? paletteColor(k) : series[k].color;
       if (series[k].line || !series[k].markers)
-        s << "<line x1=\"" << num(ml + pw + 10) << "\" y1=\"" << num(ly) << "\" x2=\"" << num(ml + pw + 34)
+        s << "<line x1=\"" << num(lx + 10) << "\" y1=\"" << num(ly) << "\" x2=\"" << num(lx + 34)
           << "\" y2=\"" << num(ly) << "\" stroke=\"" << c << "\" stroke-width=\"2\""
           << (series[k].dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n";
       else  // scatter series: a marker in the legend
-        s << "<circle cx=\"" << num(ml + pw + 22) << "\" cy=\"" << num(ly) << "\" r=\""
+        s << "<circle cx=\"" << num(lx + 22) << "\" cy=\"" << num(ly) << "\" r=\""
           << num(std::max(3.0, series[k].marker_radius)) << "\" fill=\"" << c << "\"/>\n";
-      s << "<text x=\"" << num(ml + pw + 40) << "\" y=\"" << num(ly + 4) << "\">" << esc(series[k].label)
+      s << "<text x=\"" << num(lx + 40) << "\" y=\"" << num(ly + 4) << "\">" << esc(series[k].label)
         << "</text>\n";
       ly += 18;
     }

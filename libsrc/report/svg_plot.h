@@ -15,6 +15,8 @@ struct Series {
   bool line = true;      // connect the points
   bool dashed = false;
   double marker_radius = 2.5;  // pixels (scatter plots: markers = true, line = false)
+  bool in_legend = true;       // false: drawn but not listed (reference curves, many-point maps)
+  bool right_axis = false;     // plotted against the right y axis (PlotOptions::y2label), linear
 };
 
 struct PlotOptions {
@@ -24,6 +26,9 @@ struct PlotOptions {
   bool log_x = false;             // log10 x axis (non-positive values are skipped), e.g. Bode plots
   bool equal_aspect = false;      // same data units per pixel on both axes (pole maps); linear axes only
   bool legend = true;
+  // Right y axis for the series with right_axis = true (e.g. the scheduling parameter V(t) under a
+  // time history); drawn only when such a series exists.
+  std::string y2label;
   // Axis limits; NaN = automatic.
   double xmin = std::numeric_limits<double>::quiet_NaN(), xmax = std::numeric_limits<double>::quiet_NaN();
   double ymin = std::numeric_limits<double>::quiet_NaN(), ymax = std::numeric_limits<double>::quiet_NaN();
@@ -34,6 +39,10 @@ std::string linePlot(const std::vector<Series>& series, const PlotOptions& optio
 
 // Default palette colour i (colour-blind friendly, cycles).
 std::string paletteColor(std::size_t i);
+
+// Colour of t in [0, 1] on a perceptually ordered dark-blue → green → yellow scale (viridis-like),
+// for series coloured by a parameter value.
+std::string sequentialColor(double t);
 
 // "Nice" tick positions covering [lo, hi] with about `target` ticks.
 std::vector<double> niceTicks(double lo, double hi, int target = 6);
