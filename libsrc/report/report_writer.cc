@@ -148,11 +148,13 @@ void Report::write(const fs::path& dir) const {
        << "</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 "
           "1em;color:#222}"
           "table{border-collapse:collapse;margin:1em 0;font-size:13px}td,th{border:1px solid "
-          "#bbb;padding:3px 8px;"
+          "#bbb;padding:3px 6px;"
           "text-align:right}th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}"
           "figure{margin:1.5em "
           "0}figcaption{font-size:13px;color:#555}caption{caption-side:top;text-align:left;"
-          "font-size:13px;color:#555;padding-bottom:4px}</style></head><body>\n<h1>"
+          "font-size:13px;color:#555;padding-bottom:4px}"
+          "div.table{max-width:100%;overflow-x:auto}"
+          "svg{max-width:100%;height:auto}</style></head><body>\n<h1>"
        << htmlEscape(title_) << "</h1>\n";
   for (const auto& b : blocks_) {
     switch (b.kind) {
@@ -195,15 +197,22 @@ void Report::write(const fs::path& dir) const {
           md << "\n";
         }
         md << "\n";
-        html << "<table><caption>" << inlineMd(t.caption) << "</caption><tr>";
-        for (const auto& h : t.header) html << "<th>" << htmlEscape(h) << "</th>";
+        // Long headers wrap (CSS above); a table that cannot fit even so scrolls in its own box, the
+        // page never does.
+        html << "<div class=\"table\"><table><caption>" << inlineMd(t.caption) << "</caption><tr>";
+        // Headers may break after a '/' (case names like sweeps/ramp_prbs have no spaces).
+        for (const auto& h : t.header) {
+          std::string e = htmlEscape(h);
+          for (std::size_t p = e.find('/'); p != std::string::npos; p = e.find('/', p + 6)) e.insert(p + 1, "<wbr>");
+          html << "<th>" << e << "</th>";
+        }
         html << "</tr>\n";
         for (const auto& r : t.rows) {
           html << "<tr>";
           for (const auto& v : r) html << "<td>" << htmlEscape(v) << "</td>";
           html << "</tr>\n";
         }
-        html << "</table>\n";
+        html << "</table></div>\n";
         break;
       }
       case Kind::figure: {

@@ -129,39 +129,55 @@ void studyTables(report::Report& rep, const CompareResult& r, const std::string&
 
 void historyFigures(report::Report& rep, const CompareResult& r, const std::vector<int>& outputs,
                     const std::string& prefix, const std::string& what) {
+  std::string plabel = r.parameter_name.empty() ? std::string("scheduling parameter") : r.parameter_name;
+  if (!r.parameter_unit.empty()) plabel += " (" + r.parameter_unit + ")";
   for (const auto& h : r.histories) {
     for (int out : outputs) {
-      const double scale = std::max(1e-300, h.truth.row(out).cwiseAbs().maxCoeff());
+      const std::size_t o_ = static_cast<std::size_t>(out);
+      const std::string unit = o_ < r.output_units.size() ? r.output_units[o_] : std::string();
       std::vector<Series> ss;
       Series truth;
       truth.label = "truth";
       truth.color = "#000000";
       for (Eigen::Index k = 0; k < h.t.size(); ++k) {
         truth.x.push_back(h.t(k));
-        truth.y.push_back(h.truth(out, k) / scale);
+        truth.y.push_back(h.truth(out, k));
       }
       ss.push_back(truth);
       for (const auto& [m, y] : h.predicted) {
         Series s;
         s.label = methodLabel(m);
         s.color = methodColor(m);
-        s.dashed = true;
+        // Dashes turn fast (PRBS) histories into a block; solid lines in the method colours stay legible.
+        s.dashed = false;
         for (Eigen::Index k = 0; k < h.t.size(); ++k) {
           s.x.push_back(h.t(k));
-          s.y.push_back(y(out, k) / scale);
+          s.y.push_back(y(out, k));
         }
         ss.push_back(s);
       }
+      // The scheduling parameter along the run, against the right axis.
+      if (h.rho.size() == h.t.size() && h.rho.size() > 0) {
+        Series v;
+        v.label = r.parameter_name.empty() ? std::string("parameter") : r.parameter_name;
+        v.color = "#999999";
+        v.dashed = true;
+        v.right_axis = true;
+        v.x.assign(h.t.data(), h.t.data() + h.t.size());
+        v.y.assign(h.rho.data(), h.rho.data() + h.rho.size());
+        ss.push_back(v);
+      }
       PlotOptions o;
-      o.title = r.output_names[out] + ", " + h.case_name + ", n_z = " + std::to_string(h.order);
+      o.title = r.output_names[o_] + ", " + h.case_name + ", n_z = " + std::to_string(h.order);
       o.xlabel = "time (s)";
-      o.ylabel = r.output_names[out] + " / max |truth|";
+      o.ylabel = r.output_names[o_] + (unit.empty() ? "" : " (" + unit + ")");
+      o.y2label = plabel;
       o.width = 900;
       o.height = 320;
-      rep.figure(
-          {slug(prefix + "_" + h.case_name + "_" + r.output_names[out]),
-           what + ": " + r.output_names[out] + " normalised by its largest recorded value, " + h.case_name,
-           linePlot(ss, o)});
+      rep.figure({slug(prefix + "_" + h.case_name + "_" + r.output_names[o_]),
+                  what + ": " + r.output_names[o_] + (unit.empty() ? "" : " in " + unit) + ", " + h.case_name +
+                      "; grey dashed: " + plabel + " along the run (right axis)",
+                  linePlot(ss, o)});
     }
   }
 }

@@ -181,4 +181,35 @@ BrowserRender renderInBrowser(const fs::path& html, const fs::path& workdir, int
   return r;
 }
 
+PageLayout measurePage(const fs::path& html, const fs::path& workdir, int width, int height) {
+  PageLayout l;
+  std::string page = slurp(html);
+  const std::string script =
+      "<script>window.addEventListener('load',function(){var r=0,v=0;"
+      "document.querySelectorAll('table,figure,svg,pre').forEach(function(e){"
+      "r=Math.max(r,Math.ceil(e.getBoundingClientRect().right));});"
+      "document.querySelectorAll('svg').forEach(function(e){var b=e.getBoundingClientRect();"
+      "if(b.width>0&&b.height>0)v++;});"
+      "var p=document.createElement('pre');p.id='snaprom-layout';p.textContent='layout '+"
+      "document.documentElement.scrollWidth+' '+window.innerWidth+' '+r+' '+v+' end';"
+      "document.body.appendChild(p);});</script>";
+  const auto at = page.rfind("</body>");
+  page.insert(at == std::string::npos ? page.size() : at, script);
+  // Next to the original, so relative links still resolve.
+  const fs::path copy = html.parent_path() / ("layout_check_" + html.filename().string());
+  {
+    std::ofstream(copy) << page;
+  }
+  l.render = renderInBrowser(copy, workdir, width, height);
+  fs::remove(copy);
+  const std::string mark = "id=\"snaprom-layout\">layout ";
+  const auto p = l.render.dom.find(mark);
+  if (p != std::string::npos) {
+    std::istringstream in(l.render.dom.substr(p + mark.size()));
+    in >> l.scroll_width >> l.window_width >> l.widest_right >> l.visible_svgs;
+    if (!in) l.scroll_width = -1;
+  }
+  return l;
+}
+
 }  // namespace snaprom::test

@@ -76,4 +76,15 @@ std::string chromiumPath();  // empty when not installed
 BrowserRender renderInBrowser(const std::filesystem::path& html, const std::filesystem::path& workdir,
                               int width = 1200, int height = 2000);
 
+// Layout of a page rendered `width` pixels wide (a copy of `html` with a script that records, after
+// load, document.documentElement.scrollWidth, window.innerWidth, the rightmost edge of any table or
+// figure and the number of SVG figures with a non-zero rendered size), plus the render itself.
+struct PageLayout {
+  BrowserRender render;
+  int scroll_width = -1, window_width = -1, widest_right = -1, visible_svgs = -1;
+  bool measured() const { return scroll_width >= 0; }
+};
+PageLayout measurePage(const std::filesystem::path& html, const std::filesystem::path& workdir,
+                       int width = 1100, int height = 2000);
+
 }  // namespace snaprom::test
