@@ -324,6 +324,50 @@ CompareResult runComparison(const Dataset& d, const CompareOptions& options, con
       res.poles.push_back(std::move(ps));
     }
 
+  // The detail-order models as `snaprom plot` shows them (studies/model_plots.h), without their bases.
+  {
+    std::vector<ReferenceModel> refs;
+    for (const auto& p : d.points)
+      if (p.model) refs.push_back({p.id, p.rho, *p.model});
+    ModelChannels ch;
+    ch.parameter_units = d.channels.parameter_units;
+    ch.inputs = d.channels.inputs;
+    ch.input_units = d.channels.input_units;
+    ch.outputs = res.output_names;
+    ch.output_units = res.output_units;
+    for (const auto& s : sweeps)
+      for (const auto& m : s.models) {
+        if (m.order != options.detail_order) continue;
+        ModelFileContent c;
+        if (m.lpv) {
+          c.lpv.method = m.lpv->method;
+          // The rom fits leave dt to the caller (fit writes it into the model file): the data's.
+          c.lpv.dt = m.lpv->dt > 0 ? m.lpv->dt : d.dt;
+          c.lpv.grid = m.lpv->grid;
+          c.lpv.points = m.lpv->points;
+        } else {
+          c.lpv.method = toString(s.method);
+          c.lpv.dt = d.dt;
+          c.lpv.grid = m.bank->grid;
+          for (const auto& mem : m.bank->members) c.lpv.points.push_back(mem.model);
+        }
+        for (auto& p : c.lpv.points) p.W.resize(0, 0), p.xbar.resize(0);
+        c.order = m.order;
+        c.channels = ch;
+        ModelPlotSet mp;
+        mp.method = toString(s.method);
+        mp.summary = summarizeModel(c);
+        mp.channels = ch;
+        try {
+          mp.sigma = sigmaMaxPlot(c, refs, {}, "sigma_max_" + mp.method);
+        } catch (const InputError& e) {
+          res.warnings.push_back({"plot_skipped", mp.method + ": no σ_max plot: " + e.what()});
+        }
+        for (auto& w : mp.sigma.warnings) res.warnings.push_back(w);
+        res.model_plots.push_back(std::move(mp));
+      }
+  }
+
   // Cases.
   std::vector<Case> s1_cases, sweep_cases;
   for (const auto& p : d.points)

@@ -20,6 +20,7 @@
 #include "studies/error_metrics.h"
 #include "studies/method_sweep.h"
 #include "studies/model_diagnostics.h"
+#include "studies/model_plots.h"
 
 namespace snaprom {
 
@@ -70,11 +71,21 @@ struct PoleSet {
   std::vector<Eigen::VectorXcd> poles;  // continuous-equivalent s = log(λ)/dt (or λ if dt = 0)
 };
 
+// A fitted model at the detail order as `snaprom plot` shows it: its summary (poles, HSVs, stability),
+// channels, and σ_max at the first, middle and last grid point against the data's linear models.
+struct ModelPlotSet {
+  std::string method;
+  ModelSummary summary;
+  ModelChannels channels;
+  SigmaMaxPlot sigma;
+};
+
 struct CompareResult {
   std::string dataset;
   std::vector<std::string> output_names;
   std::vector<std::string> output_units;  // the dataset's, "" where it has none
   std::string parameter_name, parameter_unit;
+  std::vector<ModelPlotSet> model_plots;  // per method at the detail order
   ErrorNormalisation error_scale;  // the metric's scale (studies/error_metrics.h), stated in the report
   int primary_output = 0;
   std::vector<int> other_outputs;  // S4: C_L, C_m, C_D by name, else every non-primary output

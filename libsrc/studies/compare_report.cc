@@ -353,6 +353,36 @@ report::Report comparisonReport(const CompareResult& r) {
                   linePlot({z}, o)});
     }
   }
+  if (!r.model_plots.empty()) {
+    rep.heading("Fitted models at n_z = " + std::to_string(r.model_plots.front().summary.order) +
+                ": poles, Hankel singular values, σ_max");
+    rep.paragraph(
+        "What `snaprom plot MODEL.h5` shows for a model file: the eigenvalues of every local model in the "
+        "z-plane coloured by " +
+        parameterLabel(r.model_plots.front().summary, r.model_plots.front().channels) +
+        ", the stored Hankel singular values, and σ_max of the local models at the first, middle and last "
+        "grid point" +
+        std::string(std::any_of(r.model_plots.begin(), r.model_plots.end(),
+                                [](const ModelPlotSet& m) {
+                                  for (const auto& x : m.sigma.reference_sigma)
+                                    if (x.size() > 0) return true;
+                                  return false;
+                                })
+                        ? " against the data set's exact linear models (dashed)."
+                        : " (the data set stores no linear models; `snaprom plant export-linear` adds them)."));
+    for (const auto& mp : r.model_plots) {
+      const std::string label = methodLabel(mp.method) + ": ";
+      report::Figure f = poleMapFigure(mp.summary, mp.channels, slug("model_poles_" + mp.method), label);
+      rep.figure(f);
+      if (hsvFigure(mp.summary, mp.channels, slug("model_hsv_" + mp.method), &f, label)) rep.figure(f);
+      if (!mp.sigma.figure.svg.empty()) {
+        f = mp.sigma.figure;
+        f.name = slug("model_sigma_max_" + mp.method);
+        f.caption = label + f.caption;
+        rep.figure(f);
+      }
+    }
+  }
   if (!r.warnings.empty()) {
     rep.heading("Warnings");
     std::vector<std::string> w;

@@ -259,7 +259,7 @@ SigmaMaxPlot sigmaMaxPlot(const ModelFileContent& content, const std::vector<Ref
     r.reference_sigma.push_back(rs);
   }
   PlotOptions o;
-  o.title = "σ_max of the local models, n_z = " + std::to_string(s.order);
+  o.title = "σ_max of the local models (" + m.method + "), n_z = " + std::to_string(s.order);
   o.xlabel = "frequency (Hz)";
   o.ylabel = "σ_max(G)";
   o.log_x = o.log_y = true;

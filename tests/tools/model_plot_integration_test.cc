@@ -130,11 +130,23 @@ TEST_F(ModelPlotCli, PlotReportRendersWithinThePage) {
 
 TEST_F(ModelPlotCli, CompareReportRendersWithinThePage) {
   if (test::chromiumPath().empty()) GTEST_SKIP() << "chromium not installed (scripts/bootstrap.sh installs it)";
-  // Three methods × three sweeps: the S2 table that was 1430 px wide.
+  // Three methods × three sweeps: the S2 table that was 1430 px wide. The data set with linear
+  // models, so the report's σ_max plots show them too.
   const std::filesystem::path dir = *tmp / "compare";
-  const auto r = test::runCli("-q compare '" + data + "' --methods admdc,iorom,bmd --orders 2,6 --detail-order 6 "
+  const auto r = test::runCli("-q compare '" + linear + "' --methods admdc,iorom,bmd --orders 2,6 --detail-order 6 "
                               "--study S2,S4 -o '" + dir.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  // The model plots of `snaprom plot` for each method at the detail order.
+  for (const char* m : {"admdc", "iorom", "bmd"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / ("model_poles_" + std::string(m) + ".svg"))) << m;
+    const std::filesystem::path sig = dir / ("model_sigma_max_" + std::string(m) + ".svg");
+    ASSERT_TRUE(std::filesystem::exists(sig)) << m;
+    EXPECT_NE(test::readText(sig).find("V = 50 m/s data"), std::string::npos) << m;
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir / "model_hsv_bmd.svg"));
+  const std::string md = test::readText(dir / "report.md");
+  EXPECT_NE(md.find("eta1 in kg^0.5 m"), std::string::npos) << "time histories in physical units";
+  EXPECT_NE(md.find("V (m/s) along the run (right axis)"), std::string::npos);
   std::size_t svgs = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) svgs += e.path().extension() == ".svg";
   expectFitsThePage(dir / "report.html", *tmp / "browser2", svgs, "compare_report_render.png");
