@@ -14,13 +14,14 @@ packages=(cmake g++ make pkg-config ccache
           libeigen3-dev libspectra-dev libhdf5-dev hdf5-tools libceres-dev
           libgtest-dev libgmock-dev libbenchmark-dev libmatio-dev libcli11-dev nlohmann-json3-dev
           libopenblas-dev liblapacke-dev
-          python3-h5py python3-numpy python3-scipy python3-sklearn
-          chromium fonts-dejavu-core)
+          python3-h5py python3-numpy python3-scipy python3-sklearn)
 # Only the test suite needs these (scripts/test.sh sets SNAPROM_TEST_DEPS=1): the Python module's
 # build and tests, Octave for the MATLAB export, an SDP solver for LPV stability certificates,
-# clang's libFuzzer for the fuzz harnesses, libomp for clang's OpenMP, lld to link the instrumented build.
+# clang's libFuzzer for the fuzz harnesses, libomp for clang's OpenMP, lld to link the instrumented build,
+# headless Chromium (+ a font) for the report screenshot tests (they skip with a message without it).
 if [ "${SNAPROM_TEST_DEPS:-0}" = "1" ]; then
-  packages+=(python3-dev pybind11-dev python3-pybind11 python3-pytest python3-matplotlib
+  packages+=(chromium fonts-dejavu-core
+             python3-dev pybind11-dev python3-pybind11 python3-pytest python3-matplotlib
              octave octave-control coinor-csdp libdsdp-dev clang libfuzzer-14-dev libomp-dev lld)
 fi
 
@@ -81,9 +82,13 @@ set +e
 cmake --build "$build" -j "$jobs" "${target_args[@]}" 2>&1 | tee "$log" |
   awk -v what="$what" -v tty="$tty" '
     /^\[ *[0-9]+%\]/ {p = $0; sub(/\].*/, "", p); sub(/\[ */, "", p); p += 0
+      # Only steps that compile or link count ("Built target" lines of an up-to-date tree do not).
+      if ($0 !~ /Building|Linking/) next
+      work = 1
       if (tty) {printf "\rsnaprom: building %s: %d%%", what, p > "/dev/stderr"; fflush("/dev/stderr")}
       else if (p >= last + 10) {printf "snaprom: building %s: %d%%\n", what, p > "/dev/stderr"; last = p}}
-    END {if (tty) print "" > "/dev/stderr"}'
+    END {if (tty && work) print "" > "/dev/stderr"
+         if (!work) printf "snaprom: %s is up to date\n", what > "/dev/stderr"}'
 rc=${PIPESTATUS[0]}
 set -e
 if [ "$rc" -ne 0 ]; then
