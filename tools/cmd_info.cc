@@ -78,12 +78,15 @@ int describeModel(const std::string& file, const Context& ctx) {
     return a;
   };
   const ModelChannels& ch = s.channels;
-  j["inputs"] = channelList(std::max<Eigen::Index>(s.nu, static_cast<Eigen::Index>(ch.inputs.size())), ch.input_units, [&](std::size_t i) { return ch.input(i); });
-  j["outputs"] = channelList(std::max<Eigen::Index>(s.ny, static_cast<Eigen::Index>(ch.outputs.size())), ch.output_units, [&](std::size_t i) { return ch.output(i); });
+  j["inputs"] = channelList(std::max<Eigen::Index>(s.nu, static_cast<Eigen::Index>(ch.inputs.size())),
+                            ch.input_units, [&](std::size_t i) { return ch.input(i); });
+  j["outputs"] = channelList(std::max<Eigen::Index>(s.ny, static_cast<Eigen::Index>(ch.outputs.size())),
+                             ch.output_units, [&](std::size_t i) { return ch.output(i); });
   j["parameters"] = channelList(static_cast<Eigen::Index>(s.parameter_names.size()), ch.parameter_units,
                                 [&](std::size_t i) { return s.parameter_names[i]; });
   if (ch.output_range.size() > 0)
-    j["output_range"] = std::vector<double>(ch.output_range.data(), ch.output_range.data() + ch.output_range.size());
+    j["output_range"] =
+        std::vector<double>(ch.output_range.data(), ch.output_range.data() + ch.output_range.size());
   nlohmann::json pts = nlohmann::json::array();
   for (const auto& p : s.points) {
     nlohmann::json pj = {{"id", p.id},

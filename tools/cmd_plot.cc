@@ -42,14 +42,17 @@ Runner setup(CLI::App& sub, Context& ctx) {
   sub.add_option("-o,--output", a->output, "report folder (created with its parents)")->required();
   sub.add_option("--data", a->data,
                  "dataset whose exact linear models (plant export-linear) join the σ_max plot");
-  sub.add_option("--points", a->points, "grid points of the σ_max plot, e.g. P000,P007 (default: first, middle, last)");
-  sub.add_option("--frequencies", a->frequencies, "frequencies of the σ_max plot (log-spaced)")->check(kNonNegative);
+  sub.add_option("--points", a->points,
+                 "grid points of the σ_max plot, e.g. P000,P007 (default: first, middle, last)");
+  sub.add_option("--frequencies", a->frequencies, "frequencies of the σ_max plot (log-spaced)")
+      ->check(kNonNegative);
   sub.add_option("--fmin", a->fmin, "lowest frequency in Hz (0: 1e-3 of the highest)")->check(kNonNegative);
   return [a, &ctx]() {
     checkOutputFolder(a->output);
     report::checkFolderPath(a->output);
     if (fileFormat(a->model) != "snaprom-model")
-      throw InputError("'" + a->model + "' is not a snaprom model file (a data set? `snaprom info` describes it)");
+      throw InputError("'" + a->model +
+                       "' is not a snaprom model file (a data set? `snaprom info` describes it)");
     ModelPlotOptions o;
     o.points = splitList(a->points);
     o.frequencies = a->frequencies;
@@ -61,7 +64,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
       const DatasetReader reader(a->data);
       for (const auto& p : reader.info().points)
         if (p.has_model) refs.push_back({p.id, p.rho, reader.readModel(p)});
-      if (refs.empty()) ctx.warn("--data " + a->data + " holds no linear models (`snaprom plant export-linear` writes them)");
+      if (refs.empty())
+        ctx.warn("--data " + a->data + " holds no linear models (`snaprom plant export-linear` writes them)");
     }
     Warnings w;
     const report::Report rep =

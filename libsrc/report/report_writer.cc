@@ -203,7 +203,8 @@ void Report::write(const fs::path& dir) const {
         // Headers may break after a '/' (case names like sweeps/ramp_prbs have no spaces).
         for (const auto& h : t.header) {
           std::string e = htmlEscape(h);
-          for (std::size_t p = e.find('/'); p != std::string::npos; p = e.find('/', p + 6)) e.insert(p + 1, "<wbr>");
+          for (std::size_t p = e.find('/'); p != std::string::npos; p = e.find('/', p + 6))
+            e.insert(p + 1, "<wbr>");
           html << "<th>" << e << "</th>";
         }
         html << "</tr>\n";

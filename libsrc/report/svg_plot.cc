@@ -63,7 +63,8 @@ std::string sequentialColor(double t) {
   const int i = std::min(3, static_cast<int>(f));
   const double w = f - i;
   char b[8];
-  std::snprintf(b, sizeof b, "#%02x%02x%02x", static_cast<int>(std::lround(k[i][0] + w * (k[i + 1][0] - k[i][0]))),
+  std::snprintf(b, sizeof b, "#%02x%02x%02x",
+                static_cast<int>(std::lround(k[i][0] + w * (k[i + 1][0] - k[i][0]))),
                 static_cast<int>(std::lround(k[i][1] + w * (k[i + 1][1] - k[i][1]))),
                 static_cast<int>(std::lround(k[i][2] + w * (k[i + 1][2] - k[i][2]))));
   return b;
@@ -156,7 +157,8 @@ std::string linePlot(const std::vector<Series>& series, const PlotOptions& o) {
     }
   }
   if (right) {
-    if (!(r1 - r0 > 1e-12 * std::max(std::abs(r0), std::abs(r1)))) r1 = r0 + std::max(1.0, std::abs(r0) * 0.1);
+    if (!(r1 - r0 > 1e-12 * std::max(std::abs(r0), std::abs(r1))))
+      r1 = r0 + std::max(1.0, std::abs(r0) * 0.1);
     const double pad = 0.05 * (r1 - r0);
     r0 -= pad;
     r1 += pad;

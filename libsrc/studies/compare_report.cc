@@ -175,8 +175,8 @@ void historyFigures(report::Report& rep, const CompareResult& r, const std::vect
       o.width = 900;
       o.height = 320;
       rep.figure({slug(prefix + "_" + h.case_name + "_" + r.output_names[o_]),
-                  what + ": " + r.output_names[o_] + (unit.empty() ? "" : " in " + unit) + ", " + h.case_name +
-                      "; grey dashed: " + plabel + " along the run (right axis)",
+                  what + ": " + r.output_names[o_] + (unit.empty() ? "" : " in " + unit) + ", " +
+                      h.case_name + "; grey dashed: " + plabel + " along the run (right axis)",
                   linePlot(ss, o)});
     }
   }
@@ -362,14 +362,15 @@ report::Report comparisonReport(const CompareResult& r) {
         parameterLabel(r.model_plots.front().summary, r.model_plots.front().channels) +
         ", the stored Hankel singular values, and σ_max of the local models at the first, middle and last "
         "grid point" +
-        std::string(std::any_of(r.model_plots.begin(), r.model_plots.end(),
-                                [](const ModelPlotSet& m) {
-                                  for (const auto& x : m.sigma.reference_sigma)
-                                    if (x.size() > 0) return true;
-                                  return false;
-                                })
-                        ? " against the data set's exact linear models (dashed)."
-                        : " (the data set stores no linear models; `snaprom plant export-linear` adds them)."));
+        std::string(
+            std::any_of(r.model_plots.begin(), r.model_plots.end(),
+                        [](const ModelPlotSet& m) {
+                          for (const auto& x : m.sigma.reference_sigma)
+                            if (x.size() > 0) return true;
+                          return false;
+                        })
+                ? " against the data set's exact linear models (dashed)."
+                : " (the data set stores no linear models; `snaprom plant export-linear` adds them)."));
     for (const auto& mp : r.model_plots) {
       const std::string label = methodLabel(mp.method) + ": ";
       report::Figure f = poleMapFigure(mp.summary, mp.channels, slug("model_poles_" + mp.method), label);

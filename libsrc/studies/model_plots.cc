@@ -111,8 +111,9 @@ Figure poleMapFigure(const ModelSummary& s, const ModelChannels& channels, const
   o.width = 640;
   o.height = 520;
   return {name,
-          std::string(discrete ? "Eigenvalues of F at every grid point, with the unit circle (stability: inside). "
-                               : "Eigenvalues of F at every grid point (stability: left half-plane). ") +
+          std::string(discrete
+                          ? "Eigenvalues of F at every grid point, with the unit circle (stability: inside). "
+                          : "Eigenvalues of F at every grid point (stability: left half-plane). ") +
               colourNote(s, channels) + ".",
           report::linePlot(ss, o)};
 }
@@ -146,7 +147,9 @@ bool hsvFigure(const ModelSummary& s, const ModelChannels& channels, const std::
   o.log_y = true;
   o.width = 640;
   o.height = 400;
-  *out = {name, "Stored Hankel singular values per grid point, each divided by its largest; " + colourNote(s, channels) + ".",
+  *out = {name,
+          "Stored Hankel singular values per grid point, each divided by its largest; " +
+              colourNote(s, channels) + ".",
           report::linePlot(ss, o)};
   return true;
 }
@@ -227,9 +230,7 @@ SigmaMaxPlot sigmaMaxPlot(const ModelFileContent& content, const std::vector<Ref
     const Eigen::VectorXd& rho = s.points[j].rho;
     const ReferenceModel* ref = nullptr;
     for (const auto& rm : references)
-      if (rm.rho.size() == rho.size() &&
-          (rm.rho - rho).norm() <= 1e-9 * std::max(1.0, rho.norm()))
-        ref = &rm;
+      if (rm.rho.size() == rho.size() && (rm.rho - rho).norm() <= 1e-9 * std::max(1.0, rho.norm())) ref = &rm;
     Eigen::VectorXd rs;
     if (ref) {
       try {
@@ -238,13 +239,15 @@ SigmaMaxPlot sigmaMaxPlot(const ModelFileContent& content, const std::vector<Ref
         rs.resize(omega.size());
         for (Eigen::Index q = 0; q < omega.size(); ++q) rs(q) = fr.sigmaMax(omega(q));
       } catch (const InputError& e) {
-        r.warnings.push_back({"reference_not_evaluated", "point " + s.points[j].id +
-                                                             ": the data's linear model is not plotted: " + e.what()});
+        r.warnings.push_back(
+            {"reference_not_evaluated",
+             "point " + s.points[j].id + ": the data's linear model is not plotted: " + e.what()});
         rs.resize(0);
       }
     } else if (!references.empty()) {
-      r.warnings.push_back({"no_reference", "point " + s.points[j].id + " (" + label +
-                                                "): the data set has no linear model at these parameter values"});
+      r.warnings.push_back(
+          {"no_reference", "point " + s.points[j].id + " (" + label +
+                               "): the data set has no linear model at these parameter values"});
     }
     if (rs.size() > 0) {
       any_ref = true;
@@ -280,7 +283,8 @@ report::Report modelPlotReport(const std::string& file, const ModelFileContent& 
   options.validate();
   const ModelSummary s = summarizeModel(content);
   if (s.points.empty())
-    throw InputError("'" + file + "' holds no local state-space models (an aDMDc/DMDc bank): nothing to plot");
+    throw InputError("'" + file +
+                     "' holds no local state-space models (an aDMDc/DMDc bank): nothing to plot");
   report::Report rep("snaprom model plots — " + file);
   std::ostringstream os;
   os << "Method " << s.method << ", n_z = " << s.order << ", " << s.points.size() << " grid points of "
@@ -305,11 +309,12 @@ report::Report modelPlotReport(const std::string& file, const ModelFileContent& 
   report::Table t;
   t.name = "points";
   t.caption = "Grid points: stability of the local models";
-  t.header = {"point", parameterLabel(s, content.channels), s.dt > 0.0 ? "spectral radius" : "spectral abscissa",
-              "stable", "HSVs stored"};
+  t.header = {"point", parameterLabel(s, content.channels),
+              s.dt > 0.0 ? "spectral radius" : "spectral abscissa", "stable", "HSVs stored"};
   for (const auto& p : s.points)
-    t.rows.push_back({p.id, p.rho.size() ? report::formatNumber(p.rho(0), 5) : "", report::formatNumber(p.stability, 6),
-                      p.stable ? "yes" : "NO", std::to_string(p.hsv.size())});
+    t.rows.push_back({p.id, p.rho.size() ? report::formatNumber(p.rho(0), 5) : "",
+                      report::formatNumber(p.stability, 6), p.stable ? "yes" : "NO",
+                      std::to_string(p.hsv.size())});
   rep.table(t);
   rep.heading("Poles");
   rep.figure(poleMapFigure(s, content.channels, "poles"));

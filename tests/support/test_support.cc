@@ -197,9 +197,7 @@ PageLayout measurePage(const fs::path& html, const fs::path& workdir, int width,
   page.insert(at == std::string::npos ? page.size() : at, script);
   // Next to the original, so relative links still resolve.
   const fs::path copy = html.parent_path() / ("layout_check_" + html.filename().string());
-  {
-    std::ofstream(copy) << page;
-  }
+  { std::ofstream(copy) << page; }
   l.render = renderInBrowser(copy, workdir, width, height);
   fs::remove(copy);
   const std::string mark = "id=\"snaprom-layout\">layout ";

@@ -44,7 +44,8 @@ std::size_t lines(const std::string& s) {
 TEST(FirstRun, WrapperBootstrapsOnceThenStartsTheProgramDirectly) {
   test::TempDir tmp;
   const fs::path co = tmp / "checkout", work = tmp / "work";
-  for (const char* d : {"libsrc/core", "solvers", "tools", "cmake", "scripts"}) fs::create_directories(co / d);
+  for (const char* d : {"libsrc/core", "solvers", "tools", "cmake", "scripts"})
+    fs::create_directories(co / d);
   fs::create_directories(work);
   fs::copy_file(test::sourceDir() / "snaprom", co / "snaprom");
   std::ofstream(co / "CMakeLists.txt") << "project(fake)\n";

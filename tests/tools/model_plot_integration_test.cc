@@ -102,8 +102,8 @@ TEST_F(ModelPlotCli, PlotWritesThePoleMapHsvAndSigmaMaxAgainstTheData) {
 }
 
 // The page is 1100 px: nothing may stick out (no horizontal scrolling), every figure renders.
-void expectFitsThePage(const std::filesystem::path& html, const std::filesystem::path& work, std::size_t figures,
-                       const std::string& keep_as) {
+void expectFitsThePage(const std::filesystem::path& html, const std::filesystem::path& work,
+                       std::size_t figures, const std::string& keep_as) {
   std::filesystem::create_directories(work);
   const test::PageLayout l = test::measurePage(html, work, 1100, 3000);
   ASSERT_TRUE(l.render.available);
@@ -121,7 +121,8 @@ void expectFitsThePage(const std::filesystem::path& html, const std::filesystem:
 }
 
 TEST_F(ModelPlotCli, PlotReportRendersWithinThePage) {
-  if (test::chromiumPath().empty()) GTEST_SKIP() << "chromium not installed (scripts/bootstrap.sh installs it)";
+  if (test::chromiumPath().empty())
+    GTEST_SKIP() << "chromium not installed (scripts/bootstrap.sh installs it)";
   const std::filesystem::path dir = *tmp / "plots/render";
   const auto r = test::runCli("-q plot '" + model + "' --data '" + linear + "' -o '" + dir.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -129,12 +130,15 @@ TEST_F(ModelPlotCli, PlotReportRendersWithinThePage) {
 }
 
 TEST_F(ModelPlotCli, CompareReportRendersWithinThePage) {
-  if (test::chromiumPath().empty()) GTEST_SKIP() << "chromium not installed (scripts/bootstrap.sh installs it)";
+  if (test::chromiumPath().empty())
+    GTEST_SKIP() << "chromium not installed (scripts/bootstrap.sh installs it)";
   // Three methods × three sweeps: the S2 table that was 1430 px wide. The data set with linear
   // models, so the report's σ_max plots show them too.
   const std::filesystem::path dir = *tmp / "compare";
-  const auto r = test::runCli("-q compare '" + linear + "' --methods admdc,iorom,bmd --orders 2,6 --detail-order 6 "
-                              "--study S2,S4 -o '" + dir.string() + "'");
+  const auto r = test::runCli("-q compare '" + linear +
+                              "' --methods admdc,iorom,bmd --orders 2,6 --detail-order 6 "
+                              "--study S2,S4 -o '" +
+                              dir.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // The model plots of `snaprom plot` for each method at the detail order.
   for (const char* m : {"admdc", "iorom", "bmd"}) {
