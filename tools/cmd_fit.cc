@@ -14,22 +14,14 @@
 #include "core/memory_budget.h"
 #include "core/order_spec.h"
 #include "dmdc_cli_options.h"
-#include "gramian/dataset_gramians.h"
 #include "io/atomic_file.h"
-#include "io/dataset_file.h"
 #include "io/dataset_reader.h"
 #include "io/memory_usage.h"
-#include "io/snapshot_conventions.h"
 #include "lpv/lpv_diagnostics.h"
 #include "lpv/model_file.h"
-#include "model_bank.h"
 #include "model_channels.h"
-#include "rom/admdc.h"
-#include "rom/bmd.h"
-#include "rom/bmd_gramian_choice.h"
-#include "rom/iorom.h"
-#include "rom/lpv_stability.h"
-#include "rom/out_of_core.h"
+#include "rom/admdc_bank_file.h"
+#include "studies/fit_dataset.h"
 
 namespace snaprom::cli {
 namespace {
@@ -153,210 +145,69 @@ Runner setup(CLI::App& sub, Context& ctx) {
       throw OptionError("algebraic", "both", "give --algebraic or --no-algebraic");
     if (a->order > 0 && !a->orders.empty())
       throw OptionError("orders", a->orders, "give --order or --orders, not both");
-    const bool algebraic = a->algebraic || (!a->no_algebraic && a->method != "dmdc");
-    std::vector<int> orders;
-    if (!a->orders.empty()) orders = parseOrderSpec(a->orders);
-    if (orders.empty() && a->order == 0 && (a->method == "iorom" || a->method == "dmdc"))
-      throw OptionError("order", "0", "--order N (N >= 1) or --orders A:B is required for " + a->method);
-    if (orders.empty() && a->order == 0 && a->method == "bmd" && !(a->hsv_threshold > 0))
-      throw OptionError("order", "0", "bmd needs --order N, --orders A:B or --hsv-threshold F");
+    FitDatasetOptions fo;
+    fo.method = methodFromString(a->method);
+    fo.order = a->order;
+    if (!a->orders.empty()) fo.orders = parseOrderSpec(a->orders);
+    if (a->algebraic || a->no_algebraic) fo.algebraic = a->algebraic;
+    fo.bmd.hsv_weighting = a->hsv_weighting;
+    fo.bmd.hsv_threshold = a->hsv_threshold;
+    fo.dmdc.truncation_rule = dmdcTruncationFromString(a->truncation_rule);
+    fo.dmdc.truncation = a->truncation;
+    fo.dmdc.truncation_offset = a->truncation_offset;
+    fo.gramians.source = gramianSourceFromString(a->gramian);
+    if (fo.method == Method::bmd) {
+      const int rg = parseGramianOrder(a->gramian_order);
+      fo.gramians.identified.order = rg < 0 ? 40 : rg;
+      fo.choose_gramian_order = rg < 0;
+    }
+    fo.role = runRoleFromString(a->role);
+    fo.out_of_core = a->out_of_core;
+    fo.memory_limit = a->memory_limit.empty() ? 0 : parseByteSize(a->memory_limit, "memory-limit");
+    fo.streaming.chunk_columns = a->chunk_columns;
+    fo.streaming.svd_tolerance = a->svd_tolerance;
+    fo.streaming.svd_route = outOfCoreSvdRouteFromString(a->svd_route);
+    fo.interpolation = interpolationFromString(a->interpolation);
+    fo.out_of_grid = outOfGridFromString(a->out_of_grid);
+    fo.stability = fitStabilityFromString(a->stability);
+    fo.bank_basis = !a->no_basis;
+    fo.dataset_name = a->input;
+    fo.validate();
+    const std::vector<int>& orders = fo.orders;
     checkOutputPath(a->output, {a->input});
-    const RunRole role = runRoleFromString(a->role);
-
-    const std::size_t limit = a->memory_limit.empty() ? 0 : parseByteSize(a->memory_limit, "memory-limit");
     const DatasetReader reader(a->input);
     checkOrdersWithinStates(orders.empty() ? std::vector<int>{a->order} : orders, reader.info().nx, a->input,
                             orders.empty() ? "order" : "orders");
-    const SnapshotOptions so = snapshotOptionsFromAttributes(reader.info().attributes, nullptr);
-    const bool can_stream = a->method == "iorom" || a->method == "bmd";
-    bool stream = a->out_of_core;
-    if (limit > 0 && !stream) {
-      const std::size_t need = currentRssBytes() + inMemoryFitBytes(reader, role);
-      if (need > limit) {
-        if (!can_stream)
-          throw InputError("fit --method " + a->method + ": the in-memory fit needs ~" + formatBytes(need) +
-                           " > --memory-limit " + formatBytes(limit) +
-                           " and only iorom and bmd have an out-of-core path");
-        stream = true;
-        ctx.info("in-memory fit would need ~" + formatBytes(need) + " > " + formatBytes(limit) +
-                 ": fitting out of core");
-      }
-    }
-    if (stream && !can_stream)
-      throw OptionError("out-of-core", a->method, "only iorom and bmd have an out-of-core path");
-    if (stream && a->method == "bmd") {
-      if (orders.empty() && a->order == 0)
-        throw OptionError("order", "0", "the out-of-core bmd fit needs --order N or --orders A:B");
-    }
-    Dataset ds;
-    RomData data;
-    if (!stream) {
-      ctx.info("reading " + a->input);
-      ReadOptions ro;
-      ro.sweeps = false;
-      ro.models = a->method == "bmd";
-      ds = readDataset(a->input, ro);
-      data = RomData::fromDataset(ds, so, role);
-    }
-    const double dt = reader.info().dt;
-    OutOfCoreOptions ooc;
-    ooc.memory_limit = limit;
-    ooc.chunk_columns = a->chunk_columns;
-    ooc.snapshot = so;
-    ooc.role = role;
-    ooc.svd_tolerance = a->svd_tolerance;
-    ooc.svd_route = outOfCoreSvdRouteFromString(a->svd_route);
-    OutOfCoreReport ooc_report;
-    auto prog = ctx.progress();
-
-    nlohmann::json opts = {{"method", a->method},
-                           {"algebraic", algebraic},
-                           {"dataset", a->input},
-                           {"role", a->role},
-                           {"snapshot",
-                            {{"state_trim", toString(so.state_trim)},
-                             {"input_trim", toString(so.input_trim)},
-                             {"output_trim", toString(so.output_trim)},
-                             {"output_lag", so.output_lag},
-                             {"skip", so.skip}}}};
-    std::vector<std::pair<LpvModel, RomResult>> lpvFits;
-    std::vector<AdmdcFit> bankFits;
-    Warnings shared;
-    const std::vector<int> want = orders.empty() ? std::vector<int>{a->order} : orders;
-    reportProgress(prog, "fit " + a->method, 0, 1);
-    if (a->method == "iorom") {
-      IoromOptions o;
-      o.order = want.front();
-      o.algebraic = algebraic;
-      if (stream) {
-        RomSweep s = fitIoromOutOfCore(reader, o, want, ooc, &ooc_report);
-        shared = s.warnings;
-        for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
-      } else if (orders.empty()) {
-        RomFit f = fitIorom(data, o);
-        lpvFits.emplace_back(std::move(f.model), std::move(f.result));
-      } else {
-        RomSweep s = fitIoromSweep(data, o, orders);
-        shared = s.warnings;
-        for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
-      }
-    } else if (a->method == "bmd" && stream) {
-      DatasetGramianOptions go;
-      go.source = gramianSourceFromString(a->gramian);
-      const int rg = parseGramianOrder(a->gramian_order);
-      go.identified.order = rg < 0 ? 40 : rg;  // not chosen out of core (the choice refits in memory)
-      go.identified.nz_hint = *std::max_element(want.begin(), want.end());
-      opts["hsv_weighting"] = a->hsv_weighting;
-      if (rg < 0)
-        opts["gramian_order_choice"] = "out of core: r_g = 40 (not chosen from the data out of core)";
-      BmdOptions o;
-      o.order = want.front();
-      o.algebraic = algebraic;
-      o.hsv_weighting = a->hsv_weighting;
-      RomSweep s = fitBmdOutOfCore(reader, o, go, want, ooc, &ooc_report);
-      ctx.info("gramians: " + ooc_report.gramian_source + " (" + ooc_report.gramian_reason +
-               "; out of core)");
-      opts["gramian"] = ooc_report.gramian_source;
-      opts["gramian_reason"] = ooc_report.gramian_reason;
-      shared = s.warnings;
-      for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
-    } else if (a->method == "bmd") {
-      DatasetGramianOptions go;
-      go.source = gramianSourceFromString(a->gramian);
-      go.identified.nz_hint = *std::max_element(want.begin(), want.end());
-      const int rg = parseGramianOrder(a->gramian_order);
-      go.identified.order = rg < 0 ? 40 : rg;
-      const GramianChoice src = gramianSourceForDataset(ds, go);
-      if (rg < 0 &&
-          (src.used == GramianSource::identified || src.used == GramianSource::impulse_identified)) {
-        if (want.front() == 0) {
-          opts["gramian_order_choice"] = "r_g = 40: not chosen with --order 0 (HSV threshold)";
-        } else {
-          std::vector<Eigen::MatrixXd> lc;
-          if (src.used == GramianSource::impulse_identified)
-            lc = impulseFactorsForDataset(ds, data.points, go);
-          BmdOptions ob;
-          ob.algebraic = algebraic;
-          ob.hsv_weighting = a->hsv_weighting;
-          reportProgress(prog, "choosing the Gramian order", 0, 1);
-          const GramianOrderChoice c =
-              chooseIdentifiedGramianOrder(data, want, ob, go.identified, {}, lc.empty() ? nullptr : &lc);
-          go.identified.order = c.order;
-          for (const auto& w : c.warnings) ctx.warn(w.message);
-          ctx.info(c.summary());
-          opts["gramian_order_choice"] = c.summary();
-        }
-      }
-      if (src.used == GramianSource::identified || src.used == GramianSource::impulse_identified)
-        opts["gramian_order"] = go.identified.order;
-      const DatasetGramians g = gramiansForDataset(ds, data.points, go);
-      ctx.info("gramians: " + std::string(toString(g.used)) + " (" + g.reason + ")");
-      for (const auto& w : g.warnings) ctx.warn(w.message);
-      opts["gramian"] = toString(g.used);
-      opts["gramian_reason"] = g.reason;
-      opts["hsv_weighting"] = a->hsv_weighting;
-      BmdOptions o;
-      o.order = want.front();
-      o.algebraic = algebraic;
-      o.hsv_weighting = a->hsv_weighting;
-      o.hsv_threshold = a->hsv_threshold;
-      if (orders.empty()) {
-        RomFit f = fitBmd(data, g.points, o);
-        lpvFits.emplace_back(std::move(f.model), std::move(f.result));
-      } else {
-        RomSweep s = fitBmdSweep(data, g.points, o, orders);
-        shared = s.warnings;
-        for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
-      }
-    } else {
-      DmdcOptions o;
-      o.order = want.front();
-      o.algebraic = algebraic;
-      o.truncation_rule = dmdcTruncationFromString(a->truncation_rule);
-      o.truncation = a->truncation;
-      o.truncation_offset = a->truncation_offset;
-      if (orders.empty()) {
-        bankFits.push_back(fitAdmdc(data, o));
-      } else {
-        AdmdcSweep s = fitAdmdcSweep(data, o, orders);
-        shared = s.warnings;
-        for (auto& f : s.fits) bankFits.push_back(std::move(f));
-      }
-    }
-    reportProgress(prog, "fit " + a->method, 1, 1);
-    for (const auto& w : shared) ctx.warn(w.message);
+    if (fo.memory_limit == 0 && !fo.out_of_core) ctx.info("reading " + a->input);
+    FitDatasetResult fit = fitDataset(a->input, fo, ctx.progress());
+    for (const auto& n : fit.notes) ctx.info(n);
+    for (const auto& w : fit.warnings) ctx.warn(w.message);
+    const bool stream = fit.out_of_core;
+    const std::size_t limit = fo.memory_limit;
+    const nlohmann::json& opts = fit.options;
+    OutOfCoreReport& ooc_report = fit.streaming;
 
     const int width = orders.empty() ? 0 : static_cast<int>(std::to_string(orders.back()).size());
     const std::string created = std::string("snaprom ") + SNAPROM_VERSION + " fit";
-    const ModelChannels channels = modelChannels(reader, role);
+    const ModelChannels channels = modelChannels(reader, fo.role);
     std::vector<Row> rows;
     ModelWriteOptions wo;
     wo.write_basis = !a->no_basis;
     wo.inputs = {a->input};
-    auto finish = [&](LpvModel& m, const RomResult& r, ModelFileContent* bank) {
+    OutputTransaction sweep;  // the model files appear together or not at all
+    for (auto& f : fit.models) {
+      const LpvModel& m = f.content.lpv;
+      const RomResult& r = f.result;
+      const bool bank = !f.content.bank.empty() || isBankMethod(m.method);
       Row row;
       row.nz = r.order;
       row.file = orders.empty() ? a->output : orderPath(a->output, r.order, width);
-      if (m.dt == 0.0) m.dt = dt;
-      m.interpolation = interpolationFromString(a->interpolation);
-      m.out_of_grid = outOfGridFromString(a->out_of_grid);
-      nlohmann::json oj = opts;
-      oj["order"] = r.order;
-      m.options_json = oj.dump();
-      annotatePointDiagnostics(m, r);
       for (double v : r.regression_residual)
         row.residual = (std::isnan(v) || v > row.residual) ? v : row.residual;  // a NaN stays visible
-      Warnings stab;
-      if (!bank && a->stability != "off") {
-        LpvStabilityOptions stab_opts;
-        stab_opts.enforce = a->stability == "enforce" && !stream;  // out of core: the runs are not in memory
-        const LpvStabilityReport sr =
-            stab_opts.enforce ? enforceLpvStability(m, data, stab_opts) : checkLpvStability(m, stab_opts);
-        stab = sr.warnings;
-        row.sweep_radius = sr.max_sweep_radius;
-        row.corrected = static_cast<int>(sr.corrected_points.size());
-        for (std::size_t j = 0; j < m.points.size(); ++j)
-          m.points[j].diagnostics["spectral_radius"] = lpvSpectralRadius(m.points[j].F);
+      const Warnings stab = f.stability ? f.stability->warnings : Warnings{};
+      if (f.stability) {
+        row.sweep_radius = f.stability->max_sweep_radius;
+        row.corrected = static_cast<int>(f.stability->corrected_points.size());
       }
       if (!bank && !m.points.empty()) {
         for (const auto& p : m.points) {
@@ -372,30 +223,14 @@ Runner setup(CLI::App& sub, Context& ctx) {
       }
       row.warnings = r.warnings.size() + stab.size();
       for (const auto& w : stab) ctx.warn("n_z = " + std::to_string(r.order) + ": " + w.message);
-      if (!bank) {
-        const LpvDiagnostics d = diagnose(m);
-        row.jump = d.max_relative_jump;
-        ModelFileContent c;
-        c.lpv = m;
-        c.channels = channels;
-        c.created_by = created;
-        writeModelFile(c, row.file, wo);
-      } else {
-        bank->lpv = m;
-        bank->channels = channels;
-        bank->created_by = created;
-        writeModelFile(*bank, row.file, wo);
-      }
+      if (!bank) row.jump = diagnose(m).max_relative_jump;
+      f.content.channels = channels;
+      f.content.created_by = created;
+      writeModelFile(f.content, row.file, wo);
       for (const auto& w : r.warnings)
         if (w.code != "not_lpv" || rows.empty())
           ctx.warn("n_z = " + std::to_string(r.order) + ": " + w.message);
       rows.push_back(row);
-    };
-    OutputTransaction sweep;  // the model files appear together or not at all
-    for (auto& [m, r] : lpvFits) finish(m, r, nullptr);
-    for (auto& f : bankFits) {
-      ModelFileContent c = bankContent(f, !a->no_basis);
-      finish(f.model, f.result, &c);
     }
     sweep.commit();
 
@@ -441,7 +276,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
         mem["passes"] = ooc_report.passes;
         mem["baseline_rss_bytes"] = ooc_report.baseline_bytes;
       }
-      printJson({{"method", a->method}, {"algebraic", algebraic}, {"models", j}, {"memory", mem}});
+      printJson({{"method", a->method}, {"algebraic", opts["algebraic"]}, {"models", j}, {"memory", mem}});
     } else {
       std::printf("%-5s %-14s %-14s %-9s %-12s %-12s %-9s %-8s %s\n", "n_z", "residual(max)", "spec.radius",
                   "unstable", "sweep.radius", "jump(max)", "corrected", "warnings", "file");

@@ -1,27 +1,22 @@
 // snaprom.Model, snaprom.fit, snaprom.load_model: the regressors of `snaprom fit` (rom/*.h) with the
 // same options and defaults, the model files of lpv/model_file.h, simulation by seed 003 eq. (20)
 // (lpv/lpv_simulator.h) or as an aDMDc/DMDc bank (rom/admdc.h, never interpolated), and the standard
-// state-space form of lpv/standard_form.h. Mirrors tools/cmd_fit.cc and tools/cmd_simulate.cc so that
-// Python and the CLI give the same models and predictions.
+// state-space form of lpv/standard_form.h. Fits through studies/fit_dataset.h, as `snaprom fit` does,
+// and simulates as tools/cmd_simulate.cc does, so that Python and the CLI give the same models and predictions.
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "core/order_spec.h"
 #include "convert.h"
-#include "gramian/dataset_gramians.h"
 #include "io/dataset_file.h"
-#include "io/dataset_reader.h"
 #include "io/memory_usage.h"
-#include "io/snapshot_conventions.h"
 #include "lpv/lpv_diagnostics.h"
 #include "lpv/lpv_simulator.h"
 #include "lpv/standard_form.h"
 #include "module_types.h"
 #include "rom/admdc.h"
 #include "rom/admdc_bank_file.h"
-#include "rom/bmd.h"
-#include "rom/iorom.h"
-#include "rom/out_of_core.h"
+#include "studies/fit_dataset.h"
 
 namespace snaprom::python {
 
@@ -70,194 +65,47 @@ py::list fitModels(const DatasetArg& data_arg, const FitArgs& a, const ProgressB
   if (std::find_if(std::begin(methods), std::end(methods), [&](const char* s) { return a.method == s; }) ==
       std::end(methods))
     throw OptionError("method", a.method, "expected dmdc, admdc, iorom or bmd");
-  const bool algebraic = a.algebraic.is_none() ? a.method != "dmdc" : a.algebraic.cast<bool>();
-  std::vector<int> orders;
-  if (!a.orders.is_none()) orders = ordersFrom(a.orders);
-  *sweep_out = !orders.empty();
-  if (a.order < 0) throw OptionError("order", std::to_string(a.order), "must be >= 0");
-  if (orders.empty() && a.order == 0 && (a.method == "iorom" || a.method == "dmdc"))
-    throw OptionError("order", "0", "order=N (N >= 1) or orders=[...] is required for " + a.method);
-  if (orders.empty() && a.order == 0 && a.method == "bmd" && !(a.hsv_threshold > 0))
-    throw OptionError("order", "0", "bmd needs order=N, orders=[...] or hsv_threshold=F");
-  const RunRole role = runRoleFromString(a.role);
-  const Interpolation interpolation = interpolationFromString(a.interpolation);
-  const OutOfGrid out_of_grid = outOfGridFromString(a.out_of_grid);
-  std::size_t limit = 0;
+  FitDatasetOptions fo;
+  fo.method = methodFromString(a.method);
+  fo.order = a.order;
+  if (!a.orders.is_none()) fo.orders = ordersFrom(a.orders);
+  if (!a.algebraic.is_none()) fo.algebraic = a.algebraic.cast<bool>();
+  fo.bmd.hsv_weighting = a.hsv_weighting;
+  fo.bmd.hsv_threshold = a.hsv_threshold;
+  fo.bmd.regression_rtol = a.regression_rtol;
+  fo.bmd.test_space_rcond = a.test_space_rcond;
+  fo.iorom.basis = ioromBasisFromString(a.basis);
+  fo.iorom.regression_rtol = a.regression_rtol;
+  fo.dmdc.truncation_rule = dmdcTruncationFromString(a.truncation_rule);
+  fo.dmdc.truncation = a.truncation;
+  fo.dmdc.truncation_offset = a.truncation_offset;
+  fo.dmdc.gd_beta = a.gd_beta;
+  fo.dmdc.regression_rtol = a.regression_rtol;
+  fo.gramians.source = gramianSourceFromString(a.gramian);
+  fo.gramians.identified.order = a.gramian_order;
+  fo.role = runRoleFromString(a.role);
+  fo.interpolation = interpolationFromString(a.interpolation);
+  fo.out_of_grid = outOfGridFromString(a.out_of_grid);
+  fo.out_of_core = a.out_of_core;
   if (!a.memory_limit.is_none())
-    limit = py::isinstance<py::str>(a.memory_limit) ? parseByteSize(a.memory_limit.cast<std::string>())
-                                                    : a.memory_limit.cast<std::size_t>();
-  const bool can_stream = a.method == "iorom" || a.method == "bmd";
-  if ((a.out_of_core || limit > 0) && data_arg.path.empty())
-    throw OptionError("out_of_core", a.out_of_core ? "True" : "memory_limit",
-                      "streaming fits read the dataset file: pass its path instead of a Dataset");
-  if (a.out_of_core && !can_stream)
-    throw OptionError("out-of-core", a.method, "only iorom and bmd have an out-of-core path");
-  const std::vector<int> want = orders.empty() ? std::vector<int>{a.order} : orders;
+    fo.memory_limit = py::isinstance<py::str>(a.memory_limit) ? parseByteSize(a.memory_limit.cast<std::string>())
+                                                              : a.memory_limit.cast<std::size_t>();
+  fo.streaming.chunk_columns = a.chunk_columns;
+  fo.dataset_name = data_arg.name();
+  fo.validate();
+  *sweep_out = !fo.orders.empty();
   const Progress prog = bridge.progress();
-
-  std::vector<std::pair<LpvModel, RomResult>> lpvFits;
-  std::vector<AdmdcFit> bankFits;
-  Warnings shared;
-  nlohmann::json opts;
-  double dt = 0.0;
+  FitDatasetResult fit;
   {
     const ComputeScope compute;
-    std::unique_ptr<DatasetReader> reader;
-    bool stream = a.out_of_core;
-    if (!data_arg.path.empty() && (stream || limit > 0)) {
-      reader = std::make_unique<DatasetReader>(data_arg.path);
-      if (limit > 0 && !stream) {
-        const std::size_t need = currentRssBytes() + inMemoryFitBytes(*reader, role);
-        if (need > limit) {
-          if (!can_stream)
-            throw InputError("fit method=" + a.method + ": the in-memory fit needs ~" + formatBytes(need) +
-                             " > memory_limit " + formatBytes(limit) +
-                             " and only iorom and bmd have an out-of-core path");
-          stream = true;
-        }
-      }
-    }
-    if (stream && a.method == "bmd") {
-      if (a.gramian != "automatic" && a.gramian != "identified")
-        throw OptionError("gramian", a.gramian,
-                          "the out-of-core bmd fit uses identified-model Gramians (automatic or identified)");
-      if (orders.empty() && a.order == 0)
-        throw OptionError("order", "0", "the out-of-core bmd fit needs order=N or orders=[...]");
-    }
-    std::shared_ptr<const Dataset> ds = data_arg.dataset;
-    if (!stream && !ds) {
-      ReadOptions ro;
-      ro.sweeps = false;
-      ro.models = a.method == "bmd";
-      ds = std::make_shared<Dataset>(readDataset(data_arg.path, ro));
-    }
-    const SnapshotOptions so = stream ? snapshotOptionsFromAttributes(reader->info().attributes, nullptr)
-                                      : snapshotOptionsFromAttributes(ds->attributes, nullptr);
-    dt = stream ? reader->info().dt : ds->dt;
-    RomData data;
-    if (!stream) data = RomData::fromDataset(*ds, so, role);
-    OutOfCoreOptions ooc;
-    ooc.memory_limit = limit;
-    ooc.chunk_columns = a.chunk_columns;
-    ooc.snapshot = so;
-    ooc.role = role;
-    opts = {{"method", a.method},
-            {"algebraic", algebraic},
-            {"dataset", data_arg.name()},
-            {"role", a.role},
-            {"snapshot",
-             {{"state_trim", toString(so.state_trim)},
-              {"input_trim", toString(so.input_trim)},
-              {"output_trim", toString(so.output_trim)},
-              {"output_lag", so.output_lag},
-              {"skip", so.skip}}}};
-    const std::string stage = "fit " + a.method;
-    reportProgress(prog, stage, 0, 2);
-    if (a.method == "iorom") {
-      IoromOptions o;
-      o.order = want.front();
-      o.algebraic = algebraic;
-      o.basis = ioromBasisFromString(a.basis);
-      o.regression_rtol = a.regression_rtol;
-      reportProgress(prog, stage, 1, 2);
-      if (stream) {
-        RomSweep s = fitIoromOutOfCore(*reader, o, want, ooc);
-        shared = s.warnings;
-        for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
-      } else if (orders.empty()) {
-        RomFit f = fitIorom(data, o);
-        lpvFits.emplace_back(std::move(f.model), std::move(f.result));
-      } else {
-        RomSweep s = fitIoromSweep(data, o, orders);
-        shared = s.warnings;
-        for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
-      }
-    } else if (a.method == "bmd") {
-      BmdOptions o;
-      o.order = want.front();
-      o.algebraic = algebraic;
-      o.hsv_weighting = a.hsv_weighting;
-      o.hsv_threshold = a.hsv_threshold;
-      o.regression_rtol = a.regression_rtol;
-      o.test_space_rcond = a.test_space_rcond;
-      opts["hsv_weighting"] = a.hsv_weighting;
-      if (stream) {
-        DatasetGramianOptions go;  // the same source rule as in memory (chooseGramianSource)
-        go.source = gramianSourceFromString(a.gramian);
-        go.identified.order = a.gramian_order;
-        go.identified.nz_hint = *std::max_element(want.begin(), want.end());
-        reportProgress(prog, stage, 1, 2);
-        OutOfCoreReport rep;
-        RomSweep s = fitBmdOutOfCore(*reader, o, go, want, ooc, &rep);
-        opts["gramian"] = rep.gramian_source;
-        opts["gramian_reason"] = rep.gramian_reason;
-        shared = s.warnings;
-        for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
-      } else {
-        DatasetGramianOptions go;
-        go.source = gramianSourceFromString(a.gramian);
-        go.identified.nz_hint = *std::max_element(want.begin(), want.end());
-        go.identified.order = a.gramian_order;
-        const DatasetGramians g = gramiansForDataset(*ds, data.points, go);
-        shared = g.warnings;
-        opts["gramian"] = toString(g.used);
-        opts["gramian_reason"] = g.reason;
-        reportProgress(prog, stage, 1, 2);
-        if (orders.empty()) {
-          RomFit f = fitBmd(data, g.points, o);
-          lpvFits.emplace_back(std::move(f.model), std::move(f.result));
-        } else {
-          RomSweep s = fitBmdSweep(data, g.points, o, orders);
-          shared.insert(shared.end(), s.warnings.begin(), s.warnings.end());
-          for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
-        }
-      }
-    } else {
-      DmdcOptions o;
-      o.order = want.front();
-      o.algebraic = algebraic;
-      o.truncation_rule = dmdcTruncationFromString(a.truncation_rule);
-      o.truncation = a.truncation;
-      o.truncation_offset = a.truncation_offset;
-      o.gd_beta = a.gd_beta;
-      o.regression_rtol = a.regression_rtol;
-      reportProgress(prog, stage, 1, 2);
-      if (orders.empty()) {
-        bankFits.push_back(fitAdmdc(data, o));
-      } else {
-        AdmdcSweep s = fitAdmdcSweep(data, o, orders);
-        shared = s.warnings;
-        for (auto& f : s.fits) bankFits.push_back(std::move(f));
-      }
-    }
-    reportProgress(prog, stage, 2, 2);
+    fit = data_arg.dataset ? fitDataset(*data_arg.dataset, fo, prog) : fitDataset(data_arg.path, fo, prog);
   }
-  *shared_out = shared;
-  auto finish = [&](LpvModel& m, const RomResult& r) {
-    if (m.dt == 0.0) m.dt = dt;
-    m.interpolation = interpolation;
-    m.out_of_grid = out_of_grid;
-    nlohmann::json oj = opts;
-    oj["order"] = r.order;
-    m.options_json = oj.dump();
-    annotatePointDiagnostics(m, r);
-  };
+  *shared_out = fit.warnings;
   py::list out;
-  for (auto& [m, r] : lpvFits) {
-    finish(m, r);
+  for (auto& f : fit.models) {
     auto pm = std::make_shared<Model>();
-    pm->content.lpv = std::move(m);
+    pm->content = std::move(f.content);
     pm->content.created_by = kCreatedBy;
-    pm->result = std::move(r);
-    out.append(pm);
-  }
-  for (auto& f : bankFits) {
-    ModelFileContent c = bankContent(f, /*with_basis=*/true);
-    finish(f.model, f.result);
-    c.lpv = f.model;
-    c.created_by = kCreatedBy;
-    auto pm = std::make_shared<Model>();
-    pm->content = std::move(c);
     pm->result = std::move(f.result);
     out.append(pm);
   }
