@@ -22,7 +22,7 @@
 #include "io/dataset_file.h"
 #include "io/h5.h"
 #include "lpv/model_file.h"
-#include "model_bank.h"
+#include "rom/admdc_bank_file.h"
 #include "report/report_writer.h"
 #include "report/svg_plot.h"
 #include "solvers/dataset_generator.h"

@@ -23,7 +23,7 @@
 #include "lpv/interpolation.h"
 #include "lpv/lpv_simulator.h"
 #include "lpv/model_file.h"
-#include "model_bank.h"
+#include "rom/admdc_bank_file.h"
 #include "model_channels.h"
 #include "studies/error_metrics.h"
 
