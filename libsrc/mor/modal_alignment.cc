@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/parallel_for.h"
 #include "mor/hungarian.h"
 #include "mor/norms.h"
 
@@ -100,13 +101,13 @@ ModalAlignmentResult alignModes(const std::vector<StateSpace>& points0, const Gr
         b[j] = modeTf(i + 1, static_cast<Eigen::Index>(j));
       }
       Eigen::MatrixXd cost(m, m);
-#pragma omp parallel for collapse(2) schedule(static)
-      for (std::ptrdiff_t j = 0; j < static_cast<std::ptrdiff_t>(m); ++j)
-        for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(m); ++k) {
-          // A real mode never matches a complex pair (the mode kinds are preserved along the grid).
-          const bool sameKind = md[i].modes[res.order[i][j]].isPair() == md[i + 1].modes[k].isPair();
-          cost(j, k) = sameKind ? modalDistance(a[j], b[k], opt.distance, res.sigma) : INFINITY;
-        }
+      parallelFor(m * m, [&](std::size_t q) {  // modalDistance throws: carried out of the region
+        const std::size_t j = q / m, k = q % m;
+        // A real mode never matches a complex pair (the mode kinds are preserved along the grid).
+        const bool sameKind = md[i].modes[res.order[i][j]].isPair() == md[i + 1].modes[k].isPair();
+        cost(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(k)) =
+            sameKind ? modalDistance(a[j], b[k], opt.distance, res.sigma) : INFINITY;
+      });
       // Infinite costs (kind mismatch) get a finite big-M so the assignment stays well defined.
       double big = 0;
       for (Eigen::Index q = 0; q < cost.size(); ++q)
