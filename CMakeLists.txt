@@ -47,13 +47,14 @@ snaprom_area(io      DIR libsrc/io      DEPS snaprom_core snaprom_linalg nlohman
 snaprom_area(signals DIR libsrc/signals DEPS snaprom_core)
 snaprom_area(report  DIR libsrc/report  DEPS snaprom_core)
 snaprom_area(gramian DIR libsrc/gramian DEPS snaprom_linalg)
-snaprom_area(lpv     DIR libsrc/lpv     DEPS snaprom_linalg snaprom_io)
+snaprom_area(lpv     DIR libsrc/lpv     DEPS snaprom_linalg snaprom_io nlohmann_json::nlohmann_json)
 snaprom_area(rom     DIR libsrc/rom     DEPS snaprom_gramian snaprom_lpv)
 snaprom_area(mor     DIR libsrc/mor     DEPS snaprom_lpv snaprom_linalg)
 snaprom_area(mpc     DIR libsrc/mpc     DEPS snaprom_lpv Ceres::ceres)
-snaprom_area(solvers DIR solvers        DEPS snaprom_core snaprom_signals snaprom_io)
+snaprom_area(solvers DIR solvers        DEPS snaprom_core snaprom_signals snaprom_io Spectra::Spectra
+                                             nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 snaprom_area(studies DIR libsrc/studies DEPS snaprom_rom snaprom_lpv snaprom_io snaprom_report snaprom_mpc
-                                             snaprom_solvers snaprom_signals)
+                                             snaprom_solvers snaprom_signals nlohmann_json::nlohmann_json)
 
 add_library(snaprom INTERFACE)
 target_link_libraries(snaprom INTERFACE ${SNAPROM_AREAS})

@@ -87,3 +87,13 @@ foreach(_dir ${_area_dirs})
         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   endforeach()
 endforeach()
+
+# The include graph against the layering of the areas' DEPS (scripts/check_include_graph.py):
+# no include from a lower area to a higher one, no cycles, third-party headers only where the
+# area's own DEPS name the package.
+find_program(SNAPROM_PYTHON3 NAMES python3)
+if(SNAPROM_PYTHON3 AND "unit" IN_LIST SNAPROM_TEST_LABELS)
+  add_test(NAME core.IncludeGraph.LayersAndNoCycles
+           COMMAND ${SNAPROM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_include_graph.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(core.IncludeGraph.LayersAndNoCycles PROPERTIES LABELS "unit;core" TIMEOUT 60)
+endif()
