@@ -26,7 +26,7 @@
 #include "gramian/dataset_gramians.h"
 #include "io/dataset_file.h"
 #include "io/dataset_reader.h"
-#include "io/h5.h"
+#include "io/detail/h5.h"
 #include "io/memory_usage.h"
 #include "linalg/gaussian_sketch.h"
 #include "lpv/lpv_simulator.h"

@@ -46,7 +46,6 @@ function(snaprom_area name)
   target_include_directories(${_target} ${_scope}
       $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/libsrc>
       $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
-      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/snaprom>
       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   if(SNAPROM_USE_BLAS)
     target_compile_definitions(${_target} ${_scope} EIGEN_USE_BLAS EIGEN_USE_LAPACKE)

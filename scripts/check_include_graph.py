@@ -10,6 +10,7 @@ Each area (libsrc/<area>, solvers/) is a static library whose DEPS in the top-le
   * an include names a header that does not exist;
   * an area includes a third-party header (Spectra, nlohmann-json, HDF5, matio, Ceres, OpenMP)
     without naming its CMake target in its own DEPS (getting it only through another area).
+  * a public header (installed) includes a header of a detail/ folder (not installed).
 DEPS on areas that no file of the area includes are listed as notes (not failures).
 tools/ and python/ sit above every area and are only checked for missing headers and cycles.
 Usage: check_include_graph.py [SOURCE_DIR] [--print] (--print lists the area graph).
@@ -103,6 +104,10 @@ def main():
                 errors.append(f"{os.path.relpath(f, root)}: #include \"{inc}\" names no file")
                 continue
             graph[f].append(target)
+            if (f.endswith(".h") and a in areas and os.sep + "detail" + os.sep in target
+                    and os.sep + "detail" + os.sep not in f):
+                errors.append(f"{os.path.relpath(f, root)}: #include \"{inc}\": a public (installed) header "
+                              "includes a detail/ header, which is not installed")
             b = area_of(target)
             if b is None or a is None or a == b:
                 continue

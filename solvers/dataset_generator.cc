@@ -21,7 +21,7 @@
 #include "signals/chirp.h"
 #include "signals/impulse_sequence.h"
 #include "signals/prbs.h"
-#include "signals/random.h"
+#include "signals/detail/random.h"
 #include "signals/random_hold.h"
 #include "signals/sine.h"
 #include "solvers/frozen_plant.h"

@@ -20,7 +20,7 @@
 #include "core/order_spec.h"
 #include "io/atomic_file.h"
 #include "io/dataset_file.h"
-#include "io/h5.h"
+#include "io/detail/h5.h"
 #include "lpv/model_file.h"
 #include "rom/admdc_bank_file.h"
 #include "report/report_writer.h"

@@ -1,4 +1,4 @@
-#include "gramian/dense_numerics.h"
+#include "gramian/detail/dense_numerics.h"
 
 #include <algorithm>
 #include <cmath>

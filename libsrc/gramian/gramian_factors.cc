@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "gramian/dense_numerics.h"
+#include "gramian/detail/dense_numerics.h"
 
 namespace snaprom {
 

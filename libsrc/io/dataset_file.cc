@@ -7,7 +7,7 @@
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/dataset_reader.h"
-#include "io/h5.h"
+#include "io/detail/h5.h"
 
 namespace snaprom {
 

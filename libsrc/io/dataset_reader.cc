@@ -6,7 +6,7 @@
 
 #include "core/error.h"
 #include "core/memory_budget.h"
-#include "io/h5.h"
+#include "io/detail/h5.h"
 
 namespace snaprom {
 

@@ -1,4 +1,4 @@
-#include "io/h5.h"
+#include "io/detail/h5.h"
 
 #include <cmath>
 #include <cstring>

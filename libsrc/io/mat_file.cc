@@ -11,7 +11,7 @@
 
 #include "core/error.h"
 #include "core/file_checks.h"
-#include "io/h5.h"
+#include "io/detail/h5.h"
 
 namespace snaprom {
 

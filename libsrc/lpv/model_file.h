@@ -22,7 +22,7 @@
 // grid) or "bank" (DMDc/aDMDc: every member has its own basis Û_j, so interpolating their matrices
 // is meaningless). Files written before the attribute are classified by /bank and the method.
 //
-// Matrices are stored in their natural [rows, cols] shape as h5py shows them (the io/h5.h layer
+// Matrices are stored in their natural [rows, cols] shape as h5py shows them (the io/detail/h5.h layer
 // transposes between row-major HDF5 and column-major Eigen). Writes are atomic (temporary file +
 // rename); reads validate format, version, shapes and finiteness with FileErrors naming the file,
 // the dataset path, the dimension and the value.

@@ -14,7 +14,7 @@
 
 #include "core/error.h"
 #include "core/threading.h"
-#include "gramian/dense_numerics.h"
+#include "gramian/detail/dense_numerics.h"
 #include "io/memory_usage.h"
 #include "io/streamed_operator.h"
 #include "rom/out_of_core.h"

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "gramian/dense_numerics.h"
+#include "gramian/detail/dense_numerics.h"
 #include "linalg/rank_selection.h"
 
 namespace snaprom {

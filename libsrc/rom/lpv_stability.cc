@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "gramian/dense_numerics.h"
+#include "gramian/detail/dense_numerics.h"
 #include "linalg/regression.h"
 
 namespace snaprom {

@@ -5,7 +5,7 @@
 
 #include "core/error.h"
 #include "core/parallel_for.h"
-#include "gramian/dense_numerics.h"
+#include "gramian/detail/dense_numerics.h"
 
 namespace snaprom {
 

@@ -4,7 +4,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "core/error.h"
-#include "signals/random.h"
+#include "signals/detail/random.h"
 
 namespace snaprom::signals {
 

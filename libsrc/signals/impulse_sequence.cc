@@ -4,7 +4,7 @@
 #include <string>
 
 #include "core/error.h"
-#include "signals/random.h"
+#include "signals/detail/random.h"
 
 namespace snaprom::signals {
 

@@ -3,7 +3,7 @@
 #include <string>
 
 #include "core/error.h"
-#include "signals/random.h"
+#include "signals/detail/random.h"
 
 namespace snaprom::signals {
 

@@ -9,7 +9,7 @@
 
 #include "core/error.h"
 #include "gramian/dataset_gramians.h"
-#include "gramian/dense_numerics.h"
+#include "gramian/detail/dense_numerics.h"
 #include "gramian/model_gramian.h"
 #include "linalg/gaussian_sketch.h"
 #include "support/test_support.h"

@@ -7,7 +7,7 @@
 
 #include "core/error.h"
 #include "gramian/dataset_gramians.h"
-#include "gramian/dense_numerics.h"
+#include "gramian/detail/dense_numerics.h"
 #include "gramian/impulse_gramian.h"
 #include "gramian/initial_state_gramian.h"
 #include "gramian/model_gramian.h"

@@ -1,5 +1,5 @@
 // Model files (SPEC §2.3): round trip of every field, h5py-independent structure checks through the
-// io/h5.h layer, validation errors that name file / object / dimension / value, atomic writes.
+// io/detail/h5.h layer, validation errors that name file / object / dimension / value, atomic writes.
 #include "lpv/model_file.h"
 
 #include <gtest/gtest.h>
@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "core/error.h"
-#include "io/h5.h"
+#include "io/detail/h5.h"
 #include "lpv/model_export.h"
 #include "lpv_test_models.h"
 #include "support/test_support.h"
@@ -179,7 +179,7 @@ TEST(ModelFile, KindAttributeAndFilesWithoutIt) {
     ASSERT_GE(f, 0);
     hid_t r = H5Gopen2(f, "/", H5P_DEFAULT);
     H5Adelete(r, "kind");
-    if (kind) {  // a variable-length UTF-8 string, as h5py and io/h5.h write them
+    if (kind) {  // a variable-length UTF-8 string, as h5py and io/detail/h5.h write them
       hid_t t = H5Tcopy(H5T_C_S1);
       H5Tset_size(t, H5T_VARIABLE);
       H5Tset_cset(t, H5T_CSET_UTF8);

@@ -6,7 +6,7 @@
 
 #include <cstdint>
 
-#include "gramian/dense_numerics.h"
+#include "gramian/detail/dense_numerics.h"
 #include "gramian/model_gramian.h"
 #include "linalg/gaussian_sketch.h"
 #include "rom/bmd.h"

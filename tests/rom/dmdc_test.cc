@@ -14,7 +14,7 @@
 #include <random>
 
 #include "core/error.h"
-#include "gramian/dense_numerics.h"
+#include "gramian/detail/dense_numerics.h"
 #include "rom/admdc.h"
 #include "rom/dmdc.h"
 #include "support/test_support.h"

@@ -14,7 +14,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "gramian/dense_numerics.h"
+#include "gramian/detail/dense_numerics.h"
 #include "gramian/model_gramian.h"
 #include "io/importer.h"
 #include "io/snapshot_conventions.h"

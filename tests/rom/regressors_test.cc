@@ -9,7 +9,7 @@
 #include <random>
 
 #include "core/error.h"
-#include "gramian/dense_numerics.h"
+#include "gramian/detail/dense_numerics.h"
 #include "gramian/model_gramian.h"
 #include "rom/admdc.h"
 #include "rom/bmd.h"

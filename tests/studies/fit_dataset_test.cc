@@ -11,7 +11,7 @@
 #include <random>
 
 #include "core/error.h"
-#include "gramian/dense_numerics.h"
+#include "gramian/detail/dense_numerics.h"
 #include "io/dataset_file.h"
 #include "io/snapshot_conventions.h"
 #include "linalg/gaussian_sketch.h"

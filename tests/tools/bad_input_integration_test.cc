@@ -11,7 +11,7 @@
 
 #include "core/error.h"
 #include "io/dataset_file.h"
-#include "io/h5.h"
+#include "io/detail/h5.h"
 #include "io/mat_file.h"
 #include "linalg/gaussian_sketch.h"
 #include "support/test_support.h"

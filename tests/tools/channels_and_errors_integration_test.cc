@@ -9,7 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "io/h5.h"
+#include "io/detail/h5.h"
 #include "support/test_support.h"
 
 namespace snaprom {

@@ -20,7 +20,7 @@
 #include <random>
 
 #include "io/dataset_file.h"
-#include "io/h5.h"
+#include "io/detail/h5.h"
 #include "io/mat_file.h"
 #include "io/text_arrays.h"
 #include "linalg/gaussian_sketch.h"

@@ -13,7 +13,7 @@
 #include <sstream>
 
 #include "io/dataset_reader.h"
-#include "io/h5.h"
+#include "io/detail/h5.h"
 #include "io/mat_file.h"
 #include "lpv/lpv_simulator.h"
 #include "lpv/model_file.h"

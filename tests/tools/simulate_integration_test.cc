@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/h5.h"
+#include "io/detail/h5.h"
 #include "lpv_cli_fixture.h"
 #include "support/test_support.h"
 
