@@ -19,9 +19,8 @@
 #include "io/memory_usage.h"
 #include "lpv/lpv_diagnostics.h"
 #include "lpv/model_file.h"
-#include "model_channels.h"
-#include "rom/admdc_bank_file.h"
 #include "studies/fit_dataset.h"
+#include "rom/admdc_bank_file.h"
 
 namespace snaprom::cli {
 namespace {

@@ -10,7 +10,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -20,14 +19,13 @@
 #include "core/order_spec.h"
 #include "io/atomic_file.h"
 #include "io/dataset_file.h"
-#include "io/detail/h5.h"
 #include "lpv/model_file.h"
 #include "rom/admdc_bank_file.h"
 #include "report/report_writer.h"
-#include "report/svg_plot.h"
 #include "solvers/dataset_generator.h"
 #include "stage_progress.h"
 #include "studies/compare.h"
+#include "studies/mpc_run_files.h"
 #include "studies/mpc_scenario.h"
 #include "studies/mpc_study.h"
 
@@ -60,24 +58,6 @@ nlohmann::json readJsonFile(const std::string& path) {
     throw FileError(path, "", std::string("not valid JSON: ") + e.what());
   }
   return j;
-}
-
-void writeSvgFile(const std::string& path, const std::string& svg) {
-  report::writeFileAtomic(path, svg);
-}
-
-report::Series series(const std::string& label, const Eigen::RowVectorXd& t, const Eigen::RowVectorXd& v,
-                      const std::string& color, bool dashed = false) {
-  report::Series s;
-  s.label = label;
-  s.color = color;
-  s.dashed = dashed;
-  const Eigen::Index stride = std::max<Eigen::Index>(1, t.size() / 1500);
-  for (Eigen::Index k = 0; k < t.size(); k += stride) {
-    s.x.push_back(t(k));
-    s.y.push_back(v(k));
-  }
-  return s;
 }
 
 // One model in the closed loop (the original `snaprom mpc`).
@@ -119,96 +99,17 @@ int runSingle(const Args& a, Context& ctx) {
     ctx.info("closed loop with the exact operators (n_z = " + std::to_string(plant.nx()) + ")");
     ref = runExactLoop(plant, plant.exactModel(), c);
   }
-  const std::string& cn = a.scenario.case_name;
-  const int fs = c.fs, tracked = c.tracked;
-  const double s_F = c.s_F;
-  const ClosedLoopScenario& sc = c.scenario;
-  const Eigen::Index T = sc.rho.size() - 1;
   std::filesystem::create_directories(a.output);
-  const std::string base = (std::filesystem::path(a.output) / cn).string();
-  const Eigen::RowVectorXd& t = c.t;
-  {
-    std::ostringstream csv;
-    csv << "t,V,alpha_disturbance,Fs_norm,y,reference,y_predicted,step_ms";
-    if (!a.no_exact) csv << ",Fs_norm_exact,y_exact,step_ms_exact";
-    csv << "\n" << std::setprecision(10);
-    for (Eigen::Index k = 0; k <= T; ++k) {
-      csv << t(k) << "," << sc.rho(k) << "," << sc.inputs(0, k) << "," << res.u(fs, k) / s_F << ","
-          << res.y(tracked, k) << "," << sc.reference(0, k) << "," << res.predicted(0, k) << ","
-          << res.step_ms(k);
-      if (!a.no_exact) csv << "," << ref.u(fs, k) / s_F << "," << ref.y(tracked, k) << "," << ref.step_ms(k);
-      csv << "\n";
-    }
-    report::writeFileAtomic(base + ".csv", csv.str());
-  }
-  {
-    AtomicFile out(base + ".h5", {a.model});
-    h5::File f = h5::File::create(out.tempPath());
-    auto root = f.root();
-    root.setAttribute("format", "snaprom-mpc");
-    root.setAttribute("case", cn);
-    root.setAttribute("model", a.model);
-    auto write = [&](const std::string& g, const ClosedLoopResult& r) {
-      auto grp = root.createGroup(g);
-      grp.writeMatrix("y", r.y, h5::Layout::time_major);
-      grp.writeMatrix("u", r.u, h5::Layout::time_major);
-      grp.writeMatrix("reference", r.reference, h5::Layout::time_major);
-      grp.writeMatrix("step_ms", r.step_ms, h5::Layout::time_major);
-      grp.setAttribute("J_CL", r.J_CL);
-    };
-    root.writeMatrix("t", t, h5::Layout::time_major);
-    root.writeMatrix("rho", sc.rho, h5::Layout::time_major);
-    write("model", res);
-    if (!a.no_exact) write("exact", ref);
-    f.close();
-    out.commit();
-  }
-  {
-    const double ys = c.amp;
-    std::vector<report::Series> yp = {series("reference", t, sc.reference.row(0) / ys, "#000000"),
-                                      series(method, t, res.y.row(tracked) / ys, report::paletteColor(0))};
-    std::vector<report::Series> up = {series(method, t, res.u.row(fs) / s_F, report::paletteColor(0))};
-    if (!a.no_exact) {
-      yp.push_back(series("exact", t, ref.y.row(tracked) / ys, report::paletteColor(1), true));
-      up.push_back(series("exact", t, ref.u.row(fs) / s_F, report::paletteColor(1), true));
-    }
-    report::PlotOptions po;
-    po.width = 900;
-    po.height = 320;
-    po.xlabel = "t (s)";
-    po.title = cn + " tracking, " + method + " n_z = " + std::to_string(nz);
-    po.ylabel = std::string(c.lift ? "delta C_L" : "eta_1") + " / y_s";
-    writeSvgFile(base + ".svg", report::linePlot(yp, po));
-    po.title = "F_s (normalised, |F_s| <= 3)";
-    po.ylabel = "F_s / s_F";
-    writeSvgFile(base + "_input.svg", report::linePlot(up, po));
-  }
-  nlohmann::json j = loopJson(res);
-  j.update(
-      {{"case", cn},
-       {"model", a.model},
-       {"method", method},
-       {"order", nz},
-       {"bank_members", bank ? static_cast<int>(b.members.size()) : 0},
-       {"median_estimator_ms", extras.estimate_ms},
-       {"input_scale_rad_per_unit", s_F},
-       {"output_scale", c.amp},
-       {"J_CL_note", "normalised output (÷ output_scale) and input (÷ input_scale) units"},
-       {"backend", a.scenario.backend},
-       {"preset", a.scenario.preset},
-       {"horizon", c.tuning.horizon},
-       {"known_schedule", c.tuning.known_schedule},
-       {"disturbance", toString(c.tuning.disturbance)},
-       {"applied_residual", c.tuning.applied_residual},
-       {"disturbance_gain", c.tuning.disturbance_gain},
-       {"weights", {{"N", c.N_weight}, {"M", c.tuning.input_weight}, {"M_delta", c.tuning.rate_weight}}}});
-  if (!a.no_exact) {
-    j["J_CL_exact"] = ref.J_CL;
-    j["factor_vs_exact"] = res.J_CL / ref.J_CL;
-    j["median_step_ms_exact"] = ref.median_step_ms;
-    j["tracking_rms_exact"] = ref.tracking_rms(0);
-  }
-  report::writeFileAtomic(base + "_summary.json", j.dump(2) + "\n");
+  const std::string base = (std::filesystem::path(a.output) / a.scenario.case_name).string();
+  MpcRunRecord record;
+  record.model_file = a.model;
+  record.method = method;
+  record.order = nz;
+  record.bank_members = bank ? static_cast<int>(b.members.size()) : 0;
+  record.estimate_ms = extras.estimate_ms;
+  const ClosedLoopResult* exact = a.no_exact ? nullptr : &ref;
+  writeMpcRunFiles(base, c, res, exact, record);
+  const nlohmann::json j = mpcRunSummary(c, res, exact, record);
   if (ctx.json) {
     printJson(j);
   } else {

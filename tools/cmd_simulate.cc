@@ -24,7 +24,7 @@
 #include "lpv/lpv_simulator.h"
 #include "lpv/model_file.h"
 #include "rom/admdc_bank_file.h"
-#include "model_channels.h"
+#include "studies/fit_dataset.h"
 #include "studies/error_metrics.h"
 
 namespace snaprom::cli {

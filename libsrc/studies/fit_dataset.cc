@@ -10,6 +10,7 @@
 #include "io/snapshot_conventions.h"
 #include "rom/admdc_bank_file.h"
 #include "rom/bmd_gramian_choice.h"
+#include "studies/error_metrics.h"
 
 namespace snaprom {
 
@@ -247,6 +248,23 @@ FitDatasetResult fitImpl(const std::string& path, const Dataset* loaded, const F
 }
 
 }  // namespace
+
+ModelChannels modelChannels(const DatasetReader& r, RunRole role) {
+  ModelChannels c;
+  const Channels& ch = r.info().channels;
+  c.inputs = ch.inputs;
+  c.outputs = ch.outputs;
+  c.input_units = ch.input_units;
+  c.output_units = ch.output_units;
+  c.parameter_units = ch.parameter_units;
+  for (const auto& p : r.info().points) {
+    std::vector<Eigen::MatrixXd> ys;
+    for (const auto& run : p.runs)
+      if (run.role == role && run.has_y) ys.push_back(r.readSamples(run, 'y', 0, run.samples));
+    raiseToPeakToPeak(c.output_range, ys);
+  }
+  return c;
+}
 
 FitDatasetResult fitDataset(const std::string& path, const FitDatasetOptions& options, const Progress& progress) {
   return fitImpl(path, nullptr, options, progress);

@@ -14,6 +14,7 @@
 #include "core/diagnostics.h"
 #include "core/progress.h"
 #include "gramian/dataset_gramians.h"
+#include "io/dataset_reader.h"
 #include "lpv/model_file.h"
 #include "rom/admdc.h"
 #include "rom/bmd.h"
@@ -89,6 +90,11 @@ struct FitDatasetResult {
 // Fits from the dataset file `path` (read into memory or streamed).
 FitDatasetResult fitDataset(const std::string& path, const FitDatasetOptions& options,
                             const Progress& progress = {});
+// Channel names, units and the outputs' range of a dataset file's runs with `role`, as stored in the
+// model files `snaprom fit` writes and used as the error scale by `simulate`
+// (studies/error_metrics.h). Reads only the outputs y of those runs.
+ModelChannels modelChannels(const DatasetReader& reader, RunRole role = RunRole::training);
+
 // Fits in memory from a loaded dataset (out_of_core and memory_limit need the file: OptionError).
 FitDatasetResult fitDataset(const Dataset& dataset, const FitDatasetOptions& options,
                             const Progress& progress = {});

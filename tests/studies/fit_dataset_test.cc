@@ -188,5 +188,23 @@ TEST(FitDataset, RefusesWhatItCannotDo) {
   EXPECT_THROW(fitDataset(f.path, o), InputError);
 }
 
+// The channels record of the model files: the largest per-point peak-to-peak of the training outputs,
+// computed here from the runs in memory.
+TEST(FitDataset, ModelChannelsHoldTheTrainingOutputRange) {
+  const Fixture f;
+  Eigen::VectorXd expected = Eigen::VectorXd::Zero(kNy);
+  for (const auto& p : f.dataset.points) {
+    Eigen::VectorXd lo = Eigen::VectorXd::Constant(kNy, INFINITY), hi = -lo;
+    for (const auto& r : p.runs) {
+      lo = lo.cwiseMin(r.y.rowwise().minCoeff());
+      hi = hi.cwiseMax(r.y.rowwise().maxCoeff());
+    }
+    expected = expected.cwiseMax(hi - lo);
+  }
+  const ModelChannels c = modelChannels(DatasetReader(f.path));
+  ASSERT_EQ(c.output_range.size(), kNy);
+  EXPECT_LT((c.output_range - expected).norm(), 1e-12 * expected.norm());
+}
+
 }  // namespace
 }  // namespace snaprom
