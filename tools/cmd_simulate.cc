@@ -18,14 +18,14 @@
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/dataset_reader.h"
-#include "io/detail/h5.h"
 #include "io/snapshot_conventions.h"
 #include "lpv/interpolation.h"
 #include "lpv/lpv_simulator.h"
 #include "lpv/model_file.h"
+#include "lpv/prediction_file.h"
 #include "rom/admdc_bank_file.h"
-#include "studies/fit_dataset.h"
 #include "studies/error_metrics.h"
+#include "studies/fit_dataset.h"
 
 namespace snaprom::cli {
 namespace {
@@ -175,33 +175,25 @@ Runner setup(CLI::App& sub, Context& ctx) {
       }
     }
     if (!a->output.empty()) {
-      AtomicFile out(a->output, {a->model, a->input});
-      {
-        h5::File f = h5::File::create(out.tempPath());
-        const h5::Group root = f.root();
-        root.setAttribute("format", "snaprom-prediction");
-        root.setAttribute("version", 1);
-        root.setAttribute("model", a->model);
-        root.setAttribute("input", a->input);
-        root.setAttribute("run", run.path);
-        root.setAttribute("method", m.method);
-        root.setAttribute("dt", m.dt);
-        root.setAttribute("created_by", std::string("snaprom ") + SNAPROM_VERSION + " simulate");
-        root.writeMatrix("y", y, h5::Layout::time_major);
-        root.writeMatrix("u", u, h5::Layout::time_major);
-        root.writeMatrix("rho", rho, h5::Layout::time_major);
-        if (z.size() > 0) root.writeMatrix("z", z, h5::Layout::time_major);
-        if (x.size() > 0) root.writeMatrix("x", x, h5::Layout::time_major);
-        if (err.is_array()) {
-          std::vector<double> e, ea;
-          for (const auto& v : err) e.push_back(v.get<double>());
-          for (const auto& v : err_abs) ea.push_back(v.get<double>());
-          root.setAttribute("error_percent", e);
-          root.setAttribute("error_percent_absolute", ea);
-        }
-        f.close();
+      PredictionFileContent pf;
+      pf.model = a->model;
+      pf.input = a->input;
+      pf.run = run.path;
+      pf.method = m.method;
+      pf.dt = m.dt;
+      pf.created_by = std::string("snaprom ") + SNAPROM_VERSION + " simulate";
+      pf.y = y;
+      pf.u = u;
+      pf.rho = rho;
+      pf.z = z;
+      pf.x = x;
+      if (err.is_array()) {
+        pf.error_percent.emplace();
+        pf.error_percent_absolute.emplace();
+        for (const auto& v : err) pf.error_percent->push_back(v.get<double>());
+        for (const auto& v : err_abs) pf.error_percent_absolute->push_back(v.get<double>());
       }
-      out.commit();
+      writePredictionFile(pf, a->output, {a->model, a->input});
     }
     nlohmann::json j = {{"model", a->model},
                         {"method", m.method},
