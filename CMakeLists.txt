@@ -41,6 +41,11 @@ include(SnapromTargets)
 # ----------------------------------------------------------------------------- library areas
 # snaprom_area(<name> DIR <dir> DEPS <areas/targets...>) globs <dir>/*.cc.
 snaprom_area(core    DIR libsrc/core    DEPS Eigen3::Eigen OpenMP::OpenMP_CXX ${SNAPROM_BLAS_LIBS})
+if(SNAPROM_WITH_MPI)
+  # Only core/communicator.cc sees MPI (PRIVATE: no MPI flags on the other areas' objects).
+  target_link_libraries(snaprom_core PRIVATE ${SNAPROM_MPI_TARGET})
+  set_source_files_properties(libsrc/core/communicator.cc PROPERTIES COMPILE_DEFINITIONS SNAPROM_WITH_MPI)
+endif()
 snaprom_area(linalg  DIR libsrc/linalg  DEPS snaprom_core Spectra::Spectra ${SNAPROM_BLAS_LIBS})
 snaprom_area(io      DIR libsrc/io      DEPS snaprom_core snaprom_linalg nlohmann_json::nlohmann_json
                                              ${SNAPROM_HDF5_TARGET} ${SNAPROM_MATIO_TARGET})

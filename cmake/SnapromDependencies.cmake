@@ -15,6 +15,25 @@ endif()
 find_package(HDF5 REQUIRED COMPONENTS C)  # CMake >= 3.19 provides hdf5::hdf5
 set(SNAPROM_HDF5_TARGET hdf5::hdf5)
 
+# Distributed fits (issue 15): MPI's C interface (OpenMPI from openmpi-bin + libopenmpi-dev). The
+# option defaults to ON when MPI is found; the serial HDF5 library stays in use (each rank reads its
+# own hyperslab of every run, io/dataset_reader.h readStateRows).
+find_package(MPI QUIET COMPONENTS C)
+if(NOT DEFINED SNAPROM_WITH_MPI)
+  set(_snaprom_mpi_default ${MPI_C_FOUND})
+else()
+  set(_snaprom_mpi_default ${SNAPROM_WITH_MPI})
+endif()
+option(SNAPROM_WITH_MPI "Distributed fits over MPI (ON when MPI is found)" ${_snaprom_mpi_default})
+set(SNAPROM_MPI_TARGET "")
+if(SNAPROM_WITH_MPI)
+  if(NOT MPI_C_FOUND)
+    message(FATAL_ERROR "SNAPROM_WITH_MPI=ON but MPI was not found (apt-get install openmpi-bin libopenmpi-dev)")
+  endif()
+  set(SNAPROM_MPI_TARGET MPI::MPI_C)
+  message(STATUS "snaprom: distributed fits over MPI (${MPI_C_LIBRARIES})")
+endif()
+
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 set(SNAPROM_MATIO_TARGET PkgConfig::MATIO)

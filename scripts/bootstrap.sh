@@ -13,7 +13,7 @@ say() { printf 'snaprom: %s\n' "$*" >&2; }
 packages=(cmake g++ make pkg-config ccache
           libeigen3-dev libspectra-dev libhdf5-dev hdf5-tools libceres-dev
           libgtest-dev libgmock-dev libbenchmark-dev libmatio-dev libcli11-dev nlohmann-json3-dev
-          libopenblas-dev liblapacke-dev
+          libopenblas-dev liblapacke-dev openmpi-bin libopenmpi-dev
           python3-h5py python3-numpy python3-scipy python3-sklearn
           chromium fonts-dejavu-core)
 # Only the test suite needs these (scripts/test.sh sets SNAPROM_TEST_DEPS=1): the Python module's

@@ -3,6 +3,7 @@
 #   tests/<area>/<name>_integration_test.cc -> label "integration"
 #   tests/<area>/<name>_realdata_test.cc    -> label "realdata" (skip when ../shared/data is absent)
 #   tests/<area>/<name>_slow_test.cc        -> label "slow"
+#   tests/<area>/<name>_mpi_test.cc         -> label "mpi" (runs mpirun; built when SNAPROM_WITH_MPI)
 # Each file becomes one executable linked to snaprom_<area> (area = folder name; "tools" and
 # "install" link the whole library) plus tests/support. The data folder is passed as
 # SNAPROM_DATA_DIR (environment overrides), the snaprom CLI path as SNAPROM_CLI.
@@ -12,7 +13,11 @@ include(GoogleTest)
 set(SNAPROM_DEFAULT_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Third-party reference data")
 # Which labels get their test executables built; the sanitizer build (scripts/asan-configure.sh) sets
 # "unit;integration" so that it compiles only what it runs.
-set(SNAPROM_TEST_LABELS "unit;integration;realdata;slow" CACHE STRING "Labels whose tests are built")
+set(SNAPROM_TEST_LABELS "unit;integration;realdata;slow;mpi" CACHE STRING "Labels whose tests are built")
+if(SNAPROM_TEST_LABELS STREQUAL "unit;integration;realdata;slow")
+  # A cache written before the mpi label existed holds the old default: the label joins it.
+  set(SNAPROM_TEST_LABELS "unit;integration;realdata;slow;mpi" CACHE STRING "Labels whose tests are built" FORCE)
+endif()
 
 # $<TARGET_FILE:...> is evaluated even in an untaken $<IF:...> branch, so pick the path here:
 # with SNAPROM_BUILD_TOOLS=OFF there is no snaprom_cli target and the CLI tests (tests/tools) are skipped.
@@ -64,6 +69,11 @@ foreach(_dir ${_area_dirs})
       set(_label realdata)
     elseif(_name MATCHES "_slow_test$")
       set(_label slow)
+    elseif(_name MATCHES "_mpi_test$")
+      set(_label mpi)
+      if(NOT SNAPROM_WITH_MPI)
+        continue()
+      endif()
     endif()
     if(NOT _label IN_LIST SNAPROM_TEST_LABELS)
       continue()
@@ -72,6 +82,9 @@ foreach(_dir ${_area_dirs})
     add_executable(${_exe} ${_src})
     target_link_libraries(${_exe} PRIVATE ${_lib} snaprom_test_support GTest::gtest_main GTest::gmock)
     snaprom_warnings(${_exe})
+    if(_label STREQUAL "mpi")
+      target_compile_definitions(${_exe} PRIVATE SNAPROM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+    endif()
     if(TARGET snaprom_cli AND _lib STREQUAL "snaprom")
       add_dependencies(${_exe} snaprom_cli)  # CLI tests run the program
     endif()

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "command.h"
+#include "core/communicator.h"
 #include "core/error.h"
 #include "core/memory_budget.h"
 #include "core/order_spec.h"
@@ -27,6 +28,7 @@
 #include "rom/admdc.h"
 #include "rom/bmd.h"
 #include "rom/bmd_gramian_choice.h"
+#include "rom/distributed_fit.h"
 #include "rom/iorom.h"
 #include "rom/lpv_stability.h"
 #include "rom/out_of_core.h"
@@ -182,6 +184,14 @@ Runner setup(CLI::App& sub, Context& ctx) {
                  ": fitting out of core");
       }
     }
+    // Under mpirun (core/communicator.h) iorom and bmd are fitted distributed by state rows
+    // (rom/distributed_fit.h); rank 0 writes the files and prints.
+    const Communicator& comm = worldCommunicator();
+    const bool distributed = comm.distributed() && can_stream;
+    if (distributed && a->out_of_core)
+      throw CollectiveError("fit --out-of-core: under mpirun the fit is distributed by state rows (each rank "
+                            "holds its rows in memory); leave out --out-of-core");
+    if (distributed) stream = false;
     if (stream && !can_stream)
       throw OptionError("out-of-core", a->method, "only iorom and bmd have an out-of-core path");
     if (stream && a->method == "bmd") {
@@ -190,7 +200,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
     }
     Dataset ds;
     RomData data;
-    if (!stream) {
+    if (!stream && !distributed) {
       ctx.info("reading " + a->input);
       ReadOptions ro;
       ro.sweeps = false;
@@ -224,7 +234,33 @@ Runner setup(CLI::App& sub, Context& ctx) {
     Warnings shared;
     const std::vector<int> want = orders.empty() ? std::vector<int>{a->order} : orders;
     reportProgress(prog, "fit " + a->method, 0, 1);
-    if (a->method == "iorom") {
+    DistributedReport dist_report;
+    if (distributed) {
+      DistributedFitOptions dopt;
+      dopt.snapshot = so;
+      dopt.role = role;
+      RomSweep s;
+      if (a->method == "iorom") {
+        IoromOptions o;
+        o.order = want.front();
+        o.algebraic = algebraic;
+        s = fitIoromDistributed(comm, a->input, o, want, dopt, &dist_report);
+      } else {
+        DatasetGramianOptions go;
+        go.source = gramianSourceFromString(a->gramian);
+        BmdOptions o;
+        o.order = want.front();
+        o.algebraic = algebraic;
+        o.hsv_weighting = a->hsv_weighting;
+        s = fitBmdDistributed(comm, a->input, o, go, want, dopt, &dist_report);
+        opts["gramian"] = dist_report.gramian_source;
+        opts["gramian_reason"] = dist_report.gramian_reason;
+        opts["hsv_weighting"] = a->hsv_weighting;
+      }
+      shared = s.warnings;
+      for (auto& f : s.fits) lpvFits.emplace_back(std::move(f.model), std::move(f.result));
+      if (comm.rank() != 0) return 0;
+    } else if (a->method == "iorom") {
       IoromOptions o;
       o.order = want.front();
       o.algebraic = algebraic;
@@ -349,7 +385,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       Warnings stab;
       if (!bank && a->stability != "off") {
         LpvStabilityOptions stab_opts;
-        stab_opts.enforce = a->stability == "enforce" && !stream;  // out of core: the runs are not in memory
+        stab_opts.enforce = a->stability == "enforce" && !stream && !distributed;  // out of core: the runs are not in memory
         const LpvStabilityReport sr =
             stab_opts.enforce ? enforceLpvStability(m, data, stab_opts) : checkLpvStability(m, stab_opts);
         stab = sr.warnings;
@@ -412,7 +448,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
                      {"max_sweep_spectral_radius", r.sweep_radius},
                      {"stability_corrected_points", r.corrected},
                      {"warnings", r.warnings}});
-      nlohmann::json mem = {{"path", stream ? "out_of_core" : "in_memory"},
+      nlohmann::json mem = {{"path", distributed ? "distributed" : stream ? "out_of_core" : "in_memory"},
                             {"memory_limit_bytes", limit},
                             {"peak_rss_bytes", ooc_report.peak_rss_bytes}};
       if (opts.contains("gramian")) {
@@ -420,6 +456,12 @@ Runner setup(CLI::App& sub, Context& ctx) {
         mem["gramian_reason"] = opts["gramian_reason"];
         if (opts.contains("gramian_order")) mem["gramian_order"] = opts["gramian_order"];
         if (opts.contains("gramian_order_choice")) mem["gramian_order_choice"] = opts["gramian_order_choice"];
+      }
+      if (distributed) {
+        mem["ranks"] = dist_report.ranks;
+        mem["rank0_rows"] = dist_report.row_count;
+        mem["rank0_collectives"] = dist_report.reductions;
+        mem["rank0_reduced_doubles"] = dist_report.reduced_doubles;
       }
       if (stream) {
         mem["pod_route"] = ooc_report.svd_route;
@@ -453,7 +495,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
                     opts["gramian_reason"].get<std::string>().c_str());
       if (opts.contains("gramian_order_choice"))
         std::printf("Gramian order: %s\n", opts["gramian_order_choice"].get<std::string>().c_str());
-      if (stream)
+      if (distributed)
+        std::printf("route: distributed; %s\n", dist_report.summary().c_str());
+      else if (stream)
         std::printf("route: out of core; %s\n", ooc_report.summary().c_str());
       else
         std::printf("route: in memory; peak RSS %s%s\n", formatBytes(ooc_report.peak_rss_bytes).c_str(),

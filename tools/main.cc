@@ -12,6 +12,7 @@
 #include <new>
 
 #include "command.h"
+#include "core/communicator.h"
 #include "core/error.h"
 #include "core/temp_files.h"
 #include "core/threading.h"
@@ -262,6 +263,10 @@ nlohmann::json effectiveConfig(const CLI::App& sub, const nlohmann::json& config
 
 int main(int argc, char** argv) {
   using namespace snaprom::cli;
+  // Under mpirun: MPI_Init / MPI_Finalize (core/communicator.h); rank 0 alone prints and writes.
+  const snaprom::ParallelSession mpi(&argc, &argv);
+  const bool root = snaprom::worldCommunicator().rank() == 0;
+  const bool many = snaprom::worldCommunicator().size() > 1;
   CLI::App app{"snaprom: state-consistent LPV reduced-order models from simulator output"};
   app.set_version_flag("--version", std::string("snaprom ") + SNAPROM_VERSION);
   app.require_subcommand(1);
@@ -297,6 +302,7 @@ int main(int argc, char** argv) {
         }
   try {
     app.parse(argc, argv);
+    if (!root) ctx.quiet = true;
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     std::cerr << "snaprom: error: " << cliReason(e) << " (see --help)\n";
@@ -358,7 +364,11 @@ int main(int argc, char** argv) {
     }
   } catch (const snaprom::InputError& e) {
     ctx.flushWarnings();
-    std::cerr << "snaprom: error: " << withInputFile(e.what(), input_file) << "\n";
+    // A CollectiveError was raised on every rank alike: rank 0 reports it and all end normally;
+    // any other error under mpirun happened on this rank only and ends every rank (MPI_Abort).
+    const bool everywhere = dynamic_cast<const snaprom::CollectiveError*>(&e) != nullptr;
+    if (root || !everywhere) std::cerr << "snaprom: error: " << withInputFile(e.what(), input_file) << "\n";
+    if (many && !everywhere) mpi.abortAll(2);
     return 2;
   } catch (const nlohmann::json::exception& e) {
     ctx.flushWarnings();
@@ -377,6 +387,7 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     ctx.flushWarnings();
     std::cerr << "snaprom: internal error: " << e.what() << "\n";
+    if (many) mpi.abortAll(1);
     return 1;
   }
   return 0;

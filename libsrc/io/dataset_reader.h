@@ -82,6 +82,11 @@ class DatasetReader {
                    Eigen::Ref<Eigen::MatrixXd> out) const;
   Eigen::MatrixXd readSamples(const RunInfo& run, char signal, Eigen::Index first, Eigen::Index count) const;
 
+  // State rows [first, first + count) of every sample of a run (count × T+1): the row block one
+  // rank of a distributed fit holds (issue 15), one hyperslab of the [T+1, n_x] array. FileError on
+  // NaN / Inf naming the sample and the global state index.
+  Eigen::MatrixXd readStateRows(const RunInfo& run, Eigen::Index first, Eigen::Index count) const;
+
   // Whole run (x skipped when states = false).
   Trajectory readRun(const RunInfo& run, bool states = true) const;
   LinearModel readModel(const PointInfo& point) const;  // throws if the point has none

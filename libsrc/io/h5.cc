@@ -349,6 +349,31 @@ void DataSet::readRows(hsize_t first, hsize_t count, Eigen::Ref<Eigen::MatrixXd>
   }
 }
 
+void DataSet::readColumns(hsize_t first, hsize_t count, Eigen::Ref<Eigen::MatrixXd> out) const {
+  const auto d = shape();
+  if (d.size() != 2) fail(file_, path_, "rank " + std::to_string(d.size()) + ", expected 2", false);
+  if (first + count > d[1])
+    fail(file_, path_,
+         "columns [" + std::to_string(first) + ", " + std::to_string(first + count) + ") outside [0, " +
+             std::to_string(d[1]) + ")",
+         false);
+  if (out.rows() != static_cast<Eigen::Index>(count) || out.cols() != static_cast<Eigen::Index>(d[0]))
+    fail(file_, path_,
+         "output block is " + std::to_string(out.rows()) + "x" + std::to_string(out.cols()) + ", expected " +
+             std::to_string(count) + "x" + std::to_string(d[0]),
+         false);
+  if (count == 0 || d[0] == 0) return;
+  Handle fs(H5Dget_space(id()), H5Sclose);
+  const hsize_t start[2] = {0, first}, cnt[2] = {d[0], count};
+  H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, start, nullptr, cnt, nullptr);
+  Handle ms(H5Screate_simple(2, cnt, nullptr), H5Sclose);
+  // The row-major [T, count] buffer is the column-major count × T matrix.
+  Eigen::MatrixXd tmp(out.rows(), out.cols());
+  if (H5Dread(id(), H5T_NATIVE_DOUBLE, ms.id(), fs.id(), H5P_DEFAULT, tmp.data()) < 0)
+    fail(file_, path_, "cannot read columns");
+  out = tmp;
+}
+
 // ------------------------------------------------------------------------------------------ Group
 
 bool Group::exists(const std::string& rel) const {

@@ -115,6 +115,9 @@ class DataSet : public Object {
   // Time-major rank-2 dataset [T, n]: rows [first, first + count) into out (n × count), a hyperslab
   // read that touches only the chunks holding those samples.
   void readRows(hsize_t first, hsize_t count, Eigen::Ref<Eigen::MatrixXd> out) const;
+  // Time-major rank-2 dataset [T, n]: every row, columns [first, first + count) into out
+  // (count × T), one hyperslab (a distributed fit's row block of the states, issue 15).
+  void readColumns(hsize_t first, hsize_t count, Eigen::Ref<Eigen::MatrixXd> out) const;
 
  private:
   friend class Group;
