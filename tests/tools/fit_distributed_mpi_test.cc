@@ -34,6 +34,14 @@ test::CliResult runMpi(int ranks, const std::string& args, const std::filesystem
   return r;
 }
 
+// Lines "snaprom: error: …" (rank 0 alone reports an agreed error; mpirun adds its own notice).
+int errorLines(const std::string& err) {
+  int n = 0;
+  for (std::size_t p = err.find("snaprom: error:"); p != std::string::npos; p = err.find("snaprom: error:", p + 1))
+    ++n;
+  return n;
+}
+
 // Order-8 LTI system x_{k+1} = A x_k + B u_k + R u_{k+1}, y = C x + D u_k + P u_{k+1} lifted by an
 // orthonormal T (n_x × 8) at 3 speeds, with training runs, impulse and adjoint runs and a ramp sweep.
 std::string liftedDataset(const std::filesystem::path& path, Eigen::Index nx, bool nan_in_last_row) {
@@ -115,7 +123,7 @@ std::string liftedDataset(const std::filesystem::path& path, Eigen::Index nx, bo
   sweep.y = Eigen::MatrixXd::Zero(kNy, ns);
   d.sweeps.push_back(std::move(sweep));
   WriteOptions wo;
-  wo.validate = !nan_in_last_row;
+  wo.check_data = !nan_in_last_row;
   writeDataset(d, path.string(), wo);
   return path.string();
 }
@@ -131,7 +139,7 @@ class FitDistributed : public ::testing::Test {
     j["adjoint_runs"] = true;
     j["s1_speeds"] = nlohmann::json::array();
     j["sweep_signals"] = {"sine"};
-    j["initial_state_directions"] = 0;
+    j["initial_state_directions"] = 32;
     const auto cfg = *tmp / "ts.json";
     std::ofstream(cfg) << j.dump();
     section = (*tmp / "ts.h5").string();
@@ -165,8 +173,14 @@ class FitDistributed : public ::testing::Test {
       EXPECT_EQ(js["memory"]["path"], "distributed");
       EXPECT_EQ(js["memory"]["ranks"], n);
       for (int nz : orders) {
-        const double d = test::predictionDifference(data, "ramp_sine", test::orderFile(out, nz),
-                                                    test::orderFile(ref, nz));
+        // M.h5 → M_nzNN.h5 with as many digits as the largest order (tools/cmd_fit.cc).
+        const int width = static_cast<int>(std::to_string(orders.back()).size());
+        auto file = [&](const std::string& stem) {
+          char buf[16];
+          std::snprintf(buf, sizeof buf, "_nz%0*d.h5", width, nz);
+          return stem + buf;
+        };
+        const double d = test::predictionDifference(data, "ramp_sine", file(out), file(ref));
         std::printf("%-24s -np %d  n_z = %2d  relative prediction difference %.3e\n", label.c_str(), n, nz, d);
         EXPECT_LE(d, kTol) << label << " -np " << n << " n_z = " << nz;
       }
@@ -188,8 +202,7 @@ TEST_F(FitDistributed, MoreRanksThanStatesFailsOnEveryRank) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("4 ranks for n_x = 3 states"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("MPI_ABORT"), std::string::npos) << r.err;  // agreed, not aborted
-  // One line from rank 0, not one per rank.
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(errorLines(r.err), 1) << r.err;
 }
 
 TEST_F(FitDistributed, OneRanksReadFailureEndsEveryRank) {
@@ -204,7 +217,7 @@ TEST_F(FitDistributed, OneRanksReadFailureEndsEveryRank) {
     EXPECT_NE(r.err.find("rank 2 of 3"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("NaN at sample 7, column 30"), std::string::npos) << r.err;
     EXPECT_EQ(r.err.find("MPI_ABORT"), std::string::npos) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(errorLines(r.err), 1) << r.err;
   }
 }
 
