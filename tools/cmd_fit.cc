@@ -192,6 +192,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
       throw CollectiveError("fit --out-of-core: under mpirun the fit is distributed by state rows (each rank "
                             "holds its rows in memory); leave out --out-of-core");
     if (distributed) stream = false;
+    if (comm.distributed() && !can_stream && comm.rank() != 0) return 0;  // rank 0 fits dmdc/admdc alone
     if (stream && !can_stream)
       throw OptionError("out-of-core", a->method, "only iorom and bmd have an out-of-core path");
     if (stream && a->method == "bmd") {
