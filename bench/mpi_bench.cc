@@ -4,7 +4,9 @@
 // (flops, bytes read, doubles exchanged, collectives) next to the measured figures.
 //   build/bench/bench_mpi [--nx 10000] [--points 4] [--samples 400] [--order 10]
 // The data: an order-24 stable LTI system per point lifted into n_x states by a random Gaussian map,
-// (A = 0.85 I + a small perturbation), plus 1e-6 noise so that X0 has full numerical rank; 2 impulse and 2 adjoint runs of 120 samples.
+// (A = 0.85 I + a small perturbation), plus 1e-6 noise so that X0 has full numerical rank; 2 impulse and 2
+// adjoint runs of 120 samples.
+#include <unistd.h>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,7 +15,6 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <unistd.h>
 
 #include "core/dataset.h"
 #include "io/dataset_file.h"
@@ -128,8 +129,8 @@ Cost ioromCost(double nx, double N, double ng, double P, double k, double ns) {
   Cost c;
   // Local Householder QR (2nN² − 2N³/3 when n ≥ N), Q_loc applied to the N × k block (4nNk),
   // projections Uᵀ[X0 X1 x̄] (2kn(2N + n_g)), reshaping copies not counted.
-  c.local_flops = (n >= N ? 2 * n * N * N - 2 * N * N * N / 3 : 2 * N * n * n - 2 * n * n * n / 3) + 4 * n * m * k +
-                  2 * k * n * (2 * N + ng);
+  c.local_flops = (n >= N ? 2 * n * N * N - 2 * N * N * N / 3 : 2 * N * n * n - 2 * n * n * n / 3) +
+                  4 * n * m * k + 2 * k * n * (2 * N + ng);
   // Rank 0: QR of the stacked R factors (M × N), SVD of the N × N factor (≈ 8N³/3 bidiagonalization and
   // σ's + leading vectors), Q2 Ũ (2MNk).
   const double m2 = std::min(M, N);
@@ -183,32 +184,35 @@ int main(int argc, char** argv) {
   const std::string data = (dir / "data.h5").string();
   double t0 = now();
   writeData(data, nx, points, samples);
-  std::printf("data: n_x = %ld, n_g = %d, n_s = %ld training samples, 2 impulse + 2 adjoint runs of 120 per point "
-              "(written in %.1f s)\n",
-              static_cast<long>(nx), points, static_cast<long>(samples), now() - t0);
+  std::printf(
+      "data: n_x = %ld, n_g = %d, n_s = %ld training samples, 2 impulse + 2 adjoint runs of 120 per point "
+      "(written in %.1f s)\n",
+      static_cast<long>(nx), points, static_cast<long>(samples), now() - t0);
   const long cores = sysconf(_SC_NPROCESSORS_ONLN);
-  std::printf("cores online: %ld (ranks beyond that are oversubscribed); best of %d runs each\n", cores, repeat);
+  std::printf("cores online: %ld (ranks beyond that are oversubscribed); best of %d runs each\n", cores,
+              repeat);
   const std::string run_as = geteuid() == 0 ? " --allow-run-as-root" : "";
   const double N = static_cast<double>(points) * static_cast<double>(samples - 1);
   for (const char* method : {"iorom", "bmd"}) {
-    const std::string args = std::string(" --json -q fit --method ") + method + (std::string(method) == "bmd" ? " --gramian runs" : "") +
-                             " --order " + std::to_string(order) + " '" + data + "' -o '" + (dir / "m.h5").string() + "'";
+    const std::string args = std::string(" --json -q fit --method ") + method +
+                             (std::string(method) == "bmd" ? " --gramian runs" : "") + " --order " +
+                             std::to_string(order) + " '" + data + "' -o '" + (dir / "m.h5").string() + "'";
     std::string out;
     const double base = timed("'" + cli + "'" + args, repeat, &out);
     std::printf("\n%s: in-memory fit (baseline) %.2f s wall\n", method, base);
-    std::printf("  %-6s %-9s %-10s %-14s %-14s %-12s %-16s %-16s\n", "ranks", "wall [s]", "/baseline", "rank-0 coll.",
-                "rank-0 doubles", "model dbl.", "model flops/rank", "model flops r0");
+    std::printf("  %-6s %-9s %-10s %-14s %-14s %-12s %-16s %-16s\n", "ranks", "wall [s]", "/baseline",
+                "rank-0 coll.", "rank-0 doubles", "model dbl.", "model flops/rank", "model flops r0");
     for (int P : {1, 2, 4}) {
-      const double t = timed("'" + mpi + "' --oversubscribe" + run_as + " -np " + std::to_string(P) + " '" + cli +
-                                 "'" + args,
-                             repeat, &out);
+      const double t = timed(
+          "'" + mpi + "' --oversubscribe" + run_as + " -np " + std::to_string(P) + " '" + cli + "'" + args,
+          repeat, &out);
       const auto j = nlohmann::json::parse(out);
       const bool io = std::string(method) == "iorom";
       const Cost c = io ? ioromCost(static_cast<double>(nx), N, points, P, order, samples)
                         : bmdCost(static_cast<double>(nx), points, P, order, samples, 240, 240);
       std::printf("  %-6d %-9.2f %-10.3f %-14ld %-14.0f %-12.0f %-16.3g %-16.3g\n", P, t, t / base,
-                  j["memory"]["rank0_collectives"].get<long>(), j["memory"]["rank0_reduced_doubles"].get<double>(),
-                  c.doubles, c.local_flops, c.root_flops);
+                  j["memory"]["rank0_collectives"].get<long>(),
+                  j["memory"]["rank0_reduced_doubles"].get<double>(), c.doubles, c.local_flops, c.root_flops);
     }
   }
   std::filesystem::remove_all(dir);

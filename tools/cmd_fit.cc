@@ -189,8 +189,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
     const Communicator& comm = worldCommunicator();
     const bool distributed = comm.distributed() && can_stream;
     if (distributed && a->out_of_core)
-      throw CollectiveError("fit --out-of-core: under mpirun the fit is distributed by state rows (each rank "
-                            "holds its rows in memory); leave out --out-of-core");
+      throw CollectiveError(
+          "fit --out-of-core: under mpirun the fit is distributed by state rows (each rank "
+          "holds its rows in memory); leave out --out-of-core");
     if (distributed) stream = false;
     if (comm.distributed() && !can_stream && comm.rank() != 0) return 0;  // rank 0 fits dmdc/admdc alone
     if (stream && !can_stream)
@@ -386,7 +387,8 @@ Runner setup(CLI::App& sub, Context& ctx) {
       Warnings stab;
       if (!bank && a->stability != "off") {
         LpvStabilityOptions stab_opts;
-        stab_opts.enforce = a->stability == "enforce" && !stream && !distributed;  // out of core: the runs are not in memory
+        stab_opts.enforce =
+            a->stability == "enforce" && !stream && !distributed;  // out of core: the runs are not in memory
         const LpvStabilityReport sr =
             stab_opts.enforce ? enforceLpvStability(m, data, stab_opts) : checkLpvStability(m, stab_opts);
         stab = sr.warnings;
@@ -449,7 +451,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
                      {"max_sweep_spectral_radius", r.sweep_radius},
                      {"stability_corrected_points", r.corrected},
                      {"warnings", r.warnings}});
-      nlohmann::json mem = {{"path", distributed ? "distributed" : stream ? "out_of_core" : "in_memory"},
+      nlohmann::json mem = {{"path", distributed ? "distributed"
+                                     : stream    ? "out_of_core"
+                                                 : "in_memory"},
                             {"memory_limit_bytes", limit},
                             {"peak_rss_bytes", ooc_report.peak_rss_bytes}};
       if (opts.contains("gramian")) {

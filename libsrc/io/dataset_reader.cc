@@ -334,7 +334,8 @@ Eigen::MatrixXd DatasetReader::readSamples(const RunInfo& run, char signal, Eige
   return out;
 }
 
-Eigen::MatrixXd DatasetReader::readStateRows(const RunInfo& run, Eigen::Index first, Eigen::Index count) const {
+Eigen::MatrixXd DatasetReader::readStateRows(const RunInfo& run, Eigen::Index first,
+                                             Eigen::Index count) const {
   if (!run.has_x) throw FileError(path_, run.path + "/x", "missing (the run has no states)");
   const h5::DataSet d = h5_->root().dataset(run.path + "/x");
   Eigen::MatrixXd out(count, run.samples);
@@ -344,9 +345,9 @@ Eigen::MatrixXd DatasetReader::readStateRows(const RunInfo& run, Eigen::Index fi
       for (Eigen::Index i = 0; i < out.rows(); ++i)
         if (!std::isfinite(out(i, k)))
           throw FileError(path_, run.path + "/x",
-                          std::string(std::isnan(out(i, k)) ? "NaN" : "Inf") + " at sample " + std::to_string(k) +
-                              ", column " + std::to_string(first + i) + " (row " + std::to_string(k) +
-                              " of the [T+1, n] array)");
+                          std::string(std::isnan(out(i, k)) ? "NaN" : "Inf") + " at sample " +
+                              std::to_string(k) + ", column " + std::to_string(first + i) + " (row " +
+                              std::to_string(k) + " of the [T+1, n] array)");
   return out;
 }
 

@@ -26,8 +26,8 @@ RomFit ioromFromProjections(const Grid& grid, const std::vector<SnapshotSet>& se
 
 std::string DistributedReport::summary() const {
   std::ostringstream os;
-  os << ranks << " rank" << (ranks == 1 ? "" : "s") << ", rows [" << row_first << ", " << row_first + row_count
-     << ") of n_x = " << nx << " on this rank, " << reductions << " collectives, "
+  os << ranks << " rank" << (ranks == 1 ? "" : "s") << ", rows [" << row_first << ", "
+     << row_first + row_count << ") of n_x = " << nx << " on this rank, " << reductions << " collectives, "
      << static_cast<long>(reduced_doubles) << " doubles reduced";
   return os.str();
 }
@@ -97,11 +97,12 @@ LocalRows readLocalRows(const Communicator& comm, const std::string& file, const
     const DatasetReader reader(file);
     L.nx = reader.info().nx;
     if (L.nx == 0)
-      throw InputError(file + ": the runs have no states (n_x = 0); a distributed fit splits the states over "
-                              "the ranks");
+      throw InputError(file +
+                       ": the runs have no states (n_x = 0); a distributed fit splits the states over "
+                       "the ranks");
     if (comm.size() > L.nx)
-      throw InputError("distributed fit: " + std::to_string(comm.size()) + " ranks for n_x = " +
-                       std::to_string(L.nx) + " states in " + file +
+      throw InputError("distributed fit: " + std::to_string(comm.size()) +
+                       " ranks for n_x = " + std::to_string(L.nx) + " states in " + file +
                        ": every rank needs at least one state row (mpirun -np N with N <= n_x)");
     L.rows = evenRowBlock(L.nx, comm.rank(), comm.size());
     ReadOptions ro;
@@ -116,7 +117,8 @@ LocalRows readLocalRows(const Communicator& comm, const std::string& file, const
                             (gramian_runs && (t.role == RunRole::impulse || t.role == RunRole::adjoint));
         if (info.has_x && wanted) t.x = reader.readStateRows(info, L.rows.first, L.rows.count);
       }
-      if (p.trim && p.trim->x.size() == L.nx) p.trim->x = p.trim->x.segment(L.rows.first, L.rows.count).eval();
+      if (p.trim && p.trim->x.size() == L.nx)
+        p.trim->x = p.trim->x.segment(L.rows.first, L.rows.count).eval();
     }
     L.data = RomData::fromDataset(L.dataset, dist.snapshot, dist.role);
     L.data.validate();
@@ -205,7 +207,8 @@ RomSweep fitIoromDistributed(const Communicator& comm, const std::string& datase
     options.validate();
     internal::checkOrders(orders);
     if (options.basis != IoromBasis::stacked)
-      throw OptionError("basis", toString(options.basis), "the distributed IOROM supports the stacked basis only");
+      throw OptionError("basis", toString(options.basis),
+                        "the distributed IOROM supports the stacked basis only");
   });
   const LocalRows L = readLocalRows(comm, dataset_file, dist, false);
   DistributedReport rep = startReport(comm, L);
@@ -221,14 +224,14 @@ RomSweep fitIoromDistributed(const Communicator& comm, const std::string& datase
     pod = internal::tallSvd(comm, st.X0, std::min<Eigen::Index>(rmax, std::min(L.nx, N)), &rep);
   }
   const Eigen::VectorXd& s = pod.S;
-  const double tol =
-      static_cast<double>(std::max(N, L.nx)) * std::numeric_limits<double>::epsilon() * (s.size() ? s(0) : 0.0);
+  const double tol = static_cast<double>(std::max(N, L.nx)) * std::numeric_limits<double>::epsilon() *
+                     (s.size() ? s(0) : 0.0);
   int numerical_rank = 0;
   while (numerical_rank < s.size() && s(numerical_rank) > tol) ++numerical_rank;
   if (rmax > numerical_rank)
     throw CollectiveError("iorom: order n_z = " + std::to_string(rmax) + " exceeds the numerical rank " +
-                          std::to_string(numerical_rank) + " of the stacked snapshot matrix X0 (n_x = " +
-                          std::to_string(L.nx) + ")");
+                          std::to_string(numerical_rank) +
+                          " of the stacked snapshot matrix X0 (n_x = " + std::to_string(L.nx) + ")");
   Eigen::MatrixXd Z0, Z1, zbar;
   {
     ScopedTimer t(sweep.timings, "projection");
@@ -240,7 +243,7 @@ RomSweep fitIoromDistributed(const Communicator& comm, const std::string& datase
     Z1 = std::move(parts[1]);
     zbar = std::move(parts[2]);
   }
-  const Eigen::MatrixXd V = ex.gather(pod.U);  // rank 0: n_x × k
+  const Eigen::MatrixXd V = ex.gather(pod.U);       // rank 0: n_x × k
   const Eigen::MatrixXd xbar = ex.gather(st.xbar);  // rank 0: the full-order trims, n_x × n_g
   collective(comm, [&] {
     for (int nz : orders) {
@@ -258,9 +261,10 @@ RomSweep fitIoromDistributed(const Communicator& comm, const std::string& datase
   return sweep;
 }
 
-RomSweep fitBmdDistributed(const Communicator& comm, const std::string& dataset_file, const BmdOptions& options,
-                           const DatasetGramianOptions& gramian, const std::vector<int>& orders,
-                           const DistributedFitOptions& dist, DistributedReport* report) {
+RomSweep fitBmdDistributed(const Communicator& comm, const std::string& dataset_file,
+                           const BmdOptions& options, const DatasetGramianOptions& gramian,
+                           const std::vector<int>& orders, const DistributedFitOptions& dist,
+                           DistributedReport* report) {
   const SerialBlas serial_blas;
   collective(comm, [&] {
     options.validate();
@@ -281,10 +285,11 @@ RomSweep fitBmdDistributed(const Communicator& comm, const std::string& dataset_
     for (const auto& r : p.runs) roles.emplace_back(r.role, r.hasStates());
     const bool runs = pointHasGramianRuns(roles);
     if (!runs || observabilityRunsOf(roles) != ObservabilityRuns::adjoint)
-      throw CollectiveError("bmd: the distributed fit needs impulse and adjoint runs with states at every point "
-                            "(Gramian source runs; points/" +
-                            p.id + " has " + (runs ? "initial-state" : "no such") +
-                            " runs); identified, model and initial-state Gramians are not distributed yet");
+      throw CollectiveError(
+          "bmd: the distributed fit needs impulse and adjoint runs with states at every point "
+          "(Gramian source runs; points/" +
+          p.id + " has " + (runs ? "initial-state" : "no such") +
+          " runs); identified, model and initial-state Gramians are not distributed yet");
   }
   rep.gramian_source = "runs";
   rep.gramian_reason = "impulse and adjoint runs at every point (distributed fit)";
@@ -300,7 +305,9 @@ RomSweep fitBmdDistributed(const Communicator& comm, const std::string& dataset_
       const SnapshotSet& s = data.points[j];
       const std::string what = "points/" + p.id;
       const Eigen::VectorXd xbar = (p.trim && p.trim->x.size() == s.nx()) ? p.trim->x : s.trim.x;
-      Lc[j] = factorFromImpulseRuns(p.runsWithRole(RunRole::impulse), xbar, gramian.impulse, what + " impulse runs").L;
+      Lc[j] = factorFromImpulseRuns(p.runsWithRole(RunRole::impulse), xbar, gramian.impulse,
+                                    what + " impulse runs")
+                  .L;
       Lo[j] = factorFromImpulseRuns(p.runsWithRole(RunRole::adjoint), Eigen::VectorXd::Zero(xbar.size()),
                                     gramian.impulse, what + " adjoint runs")
                   .L;
@@ -316,7 +323,8 @@ RomSweep fitBmdDistributed(const Communicator& comm, const std::string& dataset_
   std::vector<int> hrank(ng);
   collective(comm, [&] {
     for (std::size_t j = 0; j < ng; ++j) {
-      auto svd = exactSvd(H[j], internal::leadingSvdOptions(std::min<Eigen::Index>(nzmax, std::min(H[j].rows(), H[j].cols()))));
+      auto svd = exactSvd(H[j], internal::leadingSvdOptions(
+                                    std::min<Eigen::Index>(nzmax, std::min(H[j].rows(), H[j].cols()))));
       Uh[j] = std::move(svd.U);
       hsv[j] = std::move(svd.S);
       // The in-memory rank rule on the compressed factors (at most n_x columns each).
@@ -340,8 +348,8 @@ RomSweep fitBmdDistributed(const Communicator& comm, const std::string& dataset_
     for (std::size_t j = 0; j < ng; ++j)
       if (nz > hrank[j])
         throw CollectiveError("bmd: order n_z = " + std::to_string(nz) + " exceeds the rank " +
-                              std::to_string(hrank[j]) + " of H = L_cᵀL_o at point " + std::to_string(j) + " (" +
-                              std::to_string(hsv[j].size()) + " Hankel singular values)");
+                              std::to_string(hrank[j]) + " of H = L_cᵀL_o at point " + std::to_string(j) +
+                              " (" + std::to_string(hsv[j].size()) + " Hankel singular values)");
     Eigen::MatrixXd Vloc, Vfull;
     std::vector<Eigen::MatrixXd> Wloc(ng), proj;
     {
@@ -391,8 +399,9 @@ RomSweep fitBmdDistributed(const Communicator& comm, const std::string& dataset_
             const SnapshotSet& s = data.points[j];
             const Eigen::Index n0 = s.X0.cols(), n1 = s.X1.cols();
             const Eigen::MatrixXd& P = proj[j];
-            LocalModel lm = internal::regressLocalModel(P.leftCols(n0), P.middleCols(n0, n1), s, options.algebraic,
-                                                        options.regression_rtol, internal::pointName(data, j), part);
+            LocalModel lm =
+                internal::regressLocalModel(P.leftCols(n0), P.middleCols(n0, n1), s, options.algebraic,
+                                            options.regression_rtol, internal::pointName(data, j), part);
             lm.zbar = P.col(n0 + n1);  // z̄_j = W_jᵀ x̄_j (seed 003 eq. (19))
             lm.W = comm.rank() == 0 ? Wfull[j] : Wloc[j];
             if (comm.rank() == 0) lm.xbar = xbar.col(static_cast<Eigen::Index>(j));

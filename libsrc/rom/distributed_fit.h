@@ -34,7 +34,7 @@ struct DistributedFitOptions {
 struct DistributedReport {
   int ranks = 1;
   Eigen::Index nx = 0, row_first = 0, row_count = 0;  // this rank's rows
-  long reductions = 0;        // collective calls (reductions, gathers, broadcasts) on this rank
+  long reductions = 0;         // collective calls (reductions, gathers, broadcasts) on this rank
   double reduced_doubles = 0;  // doubles this rank contributed to them
   std::string gramian_source, gramian_reason;  // BMD
   std::string summary() const;
@@ -48,9 +48,10 @@ RomSweep fitIoromDistributed(const Communicator& comm, const std::string& datase
 
 // BMD at every order with the Gramian source `runs` (impulse + adjoint runs at every point; what
 // `automatic` resolves to on such files). Other sources: CollectiveError naming the source.
-RomSweep fitBmdDistributed(const Communicator& comm, const std::string& dataset_file, const BmdOptions& options,
-                           const DatasetGramianOptions& gramian, const std::vector<int>& orders,
-                           const DistributedFitOptions& dist, DistributedReport* report = nullptr);
+RomSweep fitBmdDistributed(const Communicator& comm, const std::string& dataset_file,
+                           const BmdOptions& options, const DatasetGramianOptions& gramian,
+                           const std::vector<int>& orders, const DistributedFitOptions& dist,
+                           DistributedReport* report = nullptr);
 
 namespace internal {
 // Leading k left singular vectors (this rank's rows), all min(M, N) singular values of the row-

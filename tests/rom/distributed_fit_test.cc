@@ -26,7 +26,8 @@ TEST(TallSvd, DesignedSpectraOnOneProcess) {
   for (const Case c : {Case{300, 40, 40}, Case{300, 40, 12}, Case{30, 80, 30}}) {
     Eigen::VectorXd s(c.r);
     for (Eigen::Index i = 0; i < c.r; ++i) s(i) = std::pow(10.0, -6.0 * static_cast<double>(i) / c.r);
-    const Eigen::MatrixXd A = orthonormal(c.m, c.r, seed) * s.asDiagonal() * orthonormal(c.n, c.r, seed + 1).transpose();
+    const Eigen::MatrixXd A =
+        orthonormal(c.m, c.r, seed) * s.asDiagonal() * orthonormal(c.n, c.r, seed + 1).transpose();
     const Eigen::Index k = std::min<Eigen::Index>(8, c.r);
     const internal::TallSvd t = internal::tallSvd(comm, A, k);
     ASSERT_EQ(t.U.rows(), c.m);
@@ -35,7 +36,8 @@ TEST(TallSvd, DesignedSpectraOnOneProcess) {
     for (Eigen::Index i = 0; i < c.r; ++i) EXPECT_NEAR(t.S(i), s(i), 1e-13) << "m = " << c.m << " i = " << i;
     EXPECT_TRUE(test::matricesNearAbs(t.U.transpose() * t.U, Eigen::MatrixXd::Identity(k, k), 1e-13, "UᵀU"));
     const Eigen::MatrixXd AAU = A * (A.transpose() * t.U);
-    EXPECT_TRUE(test::matricesNearAbs(AAU, t.U * t.S.head(k).cwiseAbs2().asDiagonal(), 1e-13, "A Aᵀ U = U Σ²"));
+    EXPECT_TRUE(
+        test::matricesNearAbs(AAU, t.U * t.S.head(k).cwiseAbs2().asDiagonal(), 1e-13, "A Aᵀ U = U Σ²"));
   }
 }
 

@@ -8,8 +8,8 @@
 // serial fit; the tolerance is the (both fits are backward stable: TSQR vs one QR).
 #include <gtest/gtest.h>
 
-#include <fstream>
 #include <sys/wait.h>
+#include <fstream>
 
 #include "io/dataset_file.h"
 #include "linalg/gaussian_sketch.h"
@@ -26,7 +26,8 @@ test::CliResult runMpi(int ranks, const std::string& args, const std::filesystem
   const auto out = dir / "mpi_out", err = dir / "mpi_err";
   std::string cmd = "timeout 120 '" + std::string(SNAPROM_MPIEXEC) + "' --oversubscribe" +
                     (geteuid() == 0 ? " --allow-run-as-root" : "") + " -np " + std::to_string(ranks) + " '" +
-                    test::cliPath() + "' " + args + " </dev/null >'" + out.string() + "' 2>'" + err.string() + "'";
+                    test::cliPath() + "' " + args + " </dev/null >'" + out.string() + "' 2>'" + err.string() +
+                    "'";
   const int status = std::system(cmd.c_str());
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = test::readText(out);
@@ -37,7 +38,8 @@ test::CliResult runMpi(int ranks, const std::string& args, const std::filesystem
 // Lines "snaprom: error: …" (rank 0 alone reports an agreed error; mpirun adds its own notice).
 int errorLines(const std::string& err) {
   int n = 0;
-  for (std::size_t p = err.find("snaprom: error:"); p != std::string::npos; p = err.find("snaprom: error:", p + 1))
+  for (std::size_t p = err.find("snaprom: error:"); p != std::string::npos;
+       p = err.find("snaprom: error:", p + 1))
     ++n;
   return n;
 }
@@ -159,14 +161,14 @@ class FitDistributed : public ::testing::Test {
     for (int nz : orders) list += (list.empty() ? "" : ",") + std::to_string(nz);
     const std::string g = method == "bmd" ? " --gramian runs" : "";
     const std::string ref = (*tmp / (label + "_ref")).string();
-    auto r = test::runCli("-q fit --method " + method + g + " --orders " + list + " '" + data + "' -o '" + ref +
-                          ".h5'");
+    auto r = test::runCli("-q fit --method " + method + g + " --orders " + list + " '" + data + "' -o '" +
+                          ref + ".h5'");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     for (int n : ranks) {
       const std::string out = (*tmp / (label + "_np" + std::to_string(n))).string();
       const auto m = runMpi(n,
-                            "--json -q fit --method " + method + g + " --orders " + list + " '" + data + "' -o '" +
-                                out + ".h5'",
+                            "--json -q fit --method " + method + g + " --orders " + list + " '" + data +
+                                "' -o '" + out + ".h5'",
                             tmp->path());
       ASSERT_EQ(m.exit_code, 0) << label << " -np " << n << "\n" << m.err;
       const auto js = nlohmann::json::parse(m.out);  // rank 0 alone prints
@@ -181,7 +183,8 @@ class FitDistributed : public ::testing::Test {
           return stem + buf;
         };
         const double d = test::predictionDifference(data, "ramp_sine", file(out), file(ref));
-        std::printf("%-24s -np %d  n_z = %2d  relative prediction difference %.3e\n", label.c_str(), n, nz, d);
+        std::printf("%-24s -np %d  n_z = %2d  relative prediction difference %.3e\n", label.c_str(), n, nz,
+                    d);
         EXPECT_LE(d, kTol) << label << " -np " << n << " n_z = " << nz;
       }
     }
@@ -190,15 +193,23 @@ class FitDistributed : public ::testing::Test {
   static inline std::string section, lifted;
 };
 
-TEST_F(FitDistributed, IoromTypicalSection) { compare(section, "iorom", {10, 20}, {1, 2, 3, 4}, "iorom_ts"); }
-TEST_F(FitDistributed, BmdTypicalSection) { compare(section, "bmd", {6, 14}, {1, 2, 3, 4}, "bmd_ts"); }
-TEST_F(FitDistributed, IoromLifted) { compare(lifted, "iorom", {5, 8}, {2, 3}, "iorom_lifted"); }
-TEST_F(FitDistributed, BmdLifted) { compare(lifted, "bmd", {4, 8}, {2, 3}, "bmd_lifted"); }
+TEST_F(FitDistributed, IoromTypicalSection) {
+  compare(section, "iorom", {10, 20}, {1, 2, 3, 4}, "iorom_ts");
+}
+TEST_F(FitDistributed, BmdTypicalSection) {
+  compare(section, "bmd", {6, 14}, {1, 2, 3, 4}, "bmd_ts");
+}
+TEST_F(FitDistributed, IoromLifted) {
+  compare(lifted, "iorom", {5, 8}, {2, 3}, "iorom_lifted");
+}
+TEST_F(FitDistributed, BmdLifted) {
+  compare(lifted, "bmd", {4, 8}, {2, 3}, "bmd_lifted");
+}
 
 TEST_F(FitDistributed, MoreRanksThanStatesFailsOnEveryRank) {
   const std::string tiny = liftedDataset(*tmp / "tiny.h5", 3, false);
-  const auto r = runMpi(4, "fit --method iorom --order 2 '" + tiny + "' -o '" + (*tmp / "t.h5").string() + "'",
-                        tmp->path());
+  const auto r = runMpi(
+      4, "fit --method iorom --order 2 '" + tiny + "' -o '" + (*tmp / "t.h5").string() + "'", tmp->path());
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("4 ranks for n_x = 3 states"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("MPI_ABORT"), std::string::npos) << r.err;  // agreed, not aborted
