@@ -206,6 +206,28 @@ TEST_F(FitDistributed, BmdLifted) {
   compare(lifted, "bmd", {4, 8}, {2, 3}, "bmd_lifted");
 }
 
+// Not distributed: aDMDc under mpirun is fitted by rank 0 alone (one writer, one report) and equals
+// the serial fit; --out-of-core is refused on every rank alike.
+TEST_F(FitDistributed, AdmdcRunsOnRankZeroAndOutOfCoreIsRefused) {
+  const std::string ref = (*tmp / "admdc_ref.h5").string(), out = (*tmp / "admdc_np2.h5").string();
+  auto r = test::runCli("--json -q fit --method admdc --order 6 '" + lifted + "' -o '" + ref + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto m =
+      runMpi(2, "--json -q fit --method admdc --order 6 '" + lifted + "' -o '" + out + "'", tmp->path());
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  // One JSON document (rank 0's) with the serial fit's figures: the same arithmetic on one process.
+  const auto js = nlohmann::json::parse(m.out), jr = nlohmann::json::parse(r.out);
+  EXPECT_EQ(js["memory"]["path"], "in_memory");
+  EXPECT_EQ(js["models"][0]["max_regression_residual"], jr["models"][0]["max_regression_residual"]);
+  EXPECT_EQ(js["models"][0]["max_spectral_radius"], jr["models"][0]["max_spectral_radius"]);
+  EXPECT_TRUE(std::filesystem::exists(out));
+  const auto o =
+      runMpi(2, "fit --method iorom --order 4 --out-of-core '" + lifted + "' -o '" + out + "'", tmp->path());
+  EXPECT_EQ(o.exit_code, 2) << o.err;
+  EXPECT_NE(o.err.find("under mpirun the fit is distributed"), std::string::npos) << o.err;
+  EXPECT_EQ(errorLines(o.err), 1) << o.err;
+}
+
 TEST_F(FitDistributed, MoreRanksThanStatesFailsOnEveryRank) {
   const std::string tiny = liftedDataset(*tmp / "tiny.h5", 3, false);
   const auto r = runMpi(
