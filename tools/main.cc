@@ -267,6 +267,12 @@ int main(int argc, char** argv) {
   const snaprom::ParallelSession mpi(&argc, &argv);
   const bool root = snaprom::worldCommunicator().rank() == 0;
   const bool many = snaprom::worldCommunicator().size() > 1;
+  if (mpi.launchedWithoutMpi()) {
+    std::cerr
+        << "snaprom: error: started by mpirun with several processes, but this snaprom was built without "
+           "MPI (SNAPROM_WITH_MPI=OFF): run it without mpirun, or rebuild with OpenMPI installed\n";
+    return 2;
+  }
   CLI::App app{"snaprom: state-consistent LPV reduced-order models from simulator output"};
   app.set_version_flag("--version", std::string("snaprom ") + SNAPROM_VERSION);
   app.require_subcommand(1);

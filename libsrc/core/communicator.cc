@@ -146,6 +146,8 @@ ParallelSession::ParallelSession(int* argc, char*** argv) {
 #else
   (void)argc;
   (void)argv;
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
+    if (const char* n = std::getenv(v); n && std::atoi(n) > 1) launched_without_mpi_ = true;
 #endif
 }
 

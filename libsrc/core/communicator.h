@@ -68,12 +68,16 @@ class ParallelSession {
   ParallelSession(const ParallelSession&) = delete;
   ParallelSession& operator=(const ParallelSession&) = delete;
   bool active() const { return active_; }
+  // Started by an MPI launcher with more than one process but built without SNAPROM_WITH_MPI: every
+  // process would run the whole serial program (a program should refuse to).
+  bool launchedWithoutMpi() const { return launched_without_mpi_; }
   // MPI_Abort of every rank with `code` (a program's way out when an error happened on this rank
   // only and the others may wait in a collective); returns when no session is active.
   void abortAll(int code) const;
 
  private:
   bool active_ = false;
+  bool launched_without_mpi_ = false;
 };
 
 // The world communicator: MPI_COMM_WORLD while a ParallelSession is active, else a serial one.
