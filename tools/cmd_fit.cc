@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "command.h"
+#include "core/communicator.h"
 #include "core/error.h"
 #include "core/memory_budget.h"
 #include "core/order_spec.h"
@@ -171,6 +172,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
     fo.stability = fitStabilityFromString(a->stability);
     fo.bank_basis = !a->no_basis;
     fo.dataset_name = a->input;
+    fo.communicator = &worldCommunicator();  // under mpirun: distributed by state rows
     fo.validate();
     const std::vector<int>& orders = fo.orders;
     checkOutputPath(a->output, {a->input});
@@ -179,6 +181,7 @@ Runner setup(CLI::App& sub, Context& ctx) {
                             orders.empty() ? "order" : "orders");
     if (fo.memory_limit == 0 && !fo.out_of_core) ctx.info("reading " + a->input);
     FitDatasetResult fit = fitDataset(a->input, fo, ctx.progress());
+    if (fit.idle_rank) return 0;  // mpirun: rank 0 writes the files and prints
     for (const auto& n : fit.notes) ctx.info(n);
     for (const auto& w : fit.warnings) ctx.warn(w.message);
     const bool stream = fit.out_of_core;
@@ -246,7 +249,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
                      {"max_sweep_spectral_radius", r.sweep_radius},
                      {"stability_corrected_points", r.corrected},
                      {"warnings", r.warnings}});
-      nlohmann::json mem = {{"path", stream ? "out_of_core" : "in_memory"},
+      nlohmann::json mem = {{"path", fit.distributed ? "distributed"
+                                     : stream        ? "out_of_core"
+                                                     : "in_memory"},
                             {"memory_limit_bytes", limit},
                             {"peak_rss_bytes", ooc_report.peak_rss_bytes}};
       if (opts.contains("gramian")) {
@@ -254,6 +259,12 @@ Runner setup(CLI::App& sub, Context& ctx) {
         mem["gramian_reason"] = opts["gramian_reason"];
         if (opts.contains("gramian_order")) mem["gramian_order"] = opts["gramian_order"];
         if (opts.contains("gramian_order_choice")) mem["gramian_order_choice"] = opts["gramian_order_choice"];
+      }
+      if (fit.distributed) {
+        mem["ranks"] = fit.distribution.ranks;
+        mem["rank0_rows"] = fit.distribution.row_count;
+        mem["rank0_collectives"] = fit.distribution.reductions;
+        mem["rank0_reduced_doubles"] = fit.distribution.reduced_doubles;
       }
       if (stream) {
         mem["pod_route"] = ooc_report.svd_route;
@@ -287,7 +298,9 @@ Runner setup(CLI::App& sub, Context& ctx) {
                     opts["gramian_reason"].get<std::string>().c_str());
       if (opts.contains("gramian_order_choice"))
         std::printf("Gramian order: %s\n", opts["gramian_order_choice"].get<std::string>().c_str());
-      if (stream)
+      if (fit.distributed)
+        std::printf("route: distributed; %s\n", fit.distribution.summary().c_str());
+      else if (stream)
         std::printf("route: out of core; %s\n", ooc_report.summary().c_str());
       else
         std::printf("route: in memory; peak RSS %s%s\n", formatBytes(ooc_report.peak_rss_bytes).c_str(),

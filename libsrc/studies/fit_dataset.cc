@@ -76,14 +76,26 @@ FitDatasetResult fitImpl(const std::string& path, const Dataset* loaded, const F
     want = {a.order};
   }
 
+  // Under mpirun: iorom and bmd by state rows on every rank; the other methods on rank 0 alone.
+  const Communicator* comm = a.communicator;
+  const bool distributed = comm && comm->distributed() && can_stream;
+  if (distributed && a.out_of_core)
+    throw CollectiveError("fit --out-of-core: under mpirun the fit is distributed by state rows (each rank "
+                          "holds its rows in memory); leave out --out-of-core");
+  if (comm && comm->distributed() && !can_stream && comm->rank() != 0) {
+    out.idle_rank = true;
+    return out;
+  }
+  out.distributed = distributed;
+
   std::unique_ptr<DatasetReader> reader;
   bool stream = a.out_of_core;
   if ((stream || a.memory_limit > 0) && path.empty())
     throw OptionError("out_of_core", stream ? "true" : "memory_limit",
                       "streaming fits read the dataset file: pass its path instead of a dataset");
-  if (stream || a.memory_limit > 0) {
+  if (stream || a.memory_limit > 0 || distributed) {
     reader = std::make_unique<DatasetReader>(path);
-    if (a.memory_limit > 0 && !stream) {
+    if (a.memory_limit > 0 && !stream && !distributed) {
       const std::size_t need = currentRssBytes() + inMemoryFitBytes(*reader, a.role);
       if (need > a.memory_limit) {
         if (!can_stream)
@@ -102,18 +114,22 @@ FitDatasetResult fitImpl(const std::string& path, const Dataset* loaded, const F
 
   Dataset read;
   const Dataset* ds = loaded;
-  if (!stream && !ds) {
+  if (!stream && !distributed && !ds) {
     ReadOptions ro;
     ro.sweeps = false;
     ro.models = a.method == Method::bmd;
     read = readDataset(path, ro);
     ds = &read;
   }
-  const SnapshotOptions so = stream ? snapshotOptionsFromAttributes(reader->info().attributes, nullptr)
-                                    : snapshotOptionsFromAttributes(ds->attributes, nullptr);
-  out.dt = stream ? reader->info().dt : ds->dt;
+  const bool from_reader = stream || distributed;
+  const SnapshotOptions so = from_reader ? snapshotOptionsFromAttributes(reader->info().attributes, nullptr)
+                                         : snapshotOptionsFromAttributes(ds->attributes, nullptr);
+  out.dt = from_reader ? reader->info().dt : ds->dt;
   RomData data;
-  if (!stream) data = RomData::fromDataset(*ds, so, a.role);
+  if (!from_reader) data = RomData::fromDataset(*ds, so, a.role);
+  DistributedFitOptions dopt;
+  dopt.snapshot = so;
+  dopt.role = a.role;
   OutOfCoreOptions ooc = a.streaming;
   ooc.memory_limit = a.memory_limit;
   ooc.snapshot = so;
@@ -139,7 +155,10 @@ FitDatasetResult fitImpl(const std::string& path, const Dataset* loaded, const F
     o.order = want.front();
     o.algebraic = algebraic;
     reportProgress(progress, stage, 1, 2);
-    if (stream) {
+    if (distributed) {
+      RomSweep s = fitIoromDistributed(*comm, path, o, want, dopt, &out.distribution);
+      take(s, fits, shared);
+    } else if (stream) {
       RomSweep s = fitIoromOutOfCore(*reader, o, want, ooc, &out.streaming);
       take(s, fits, shared);
     } else if (!out.sweep) {
@@ -156,7 +175,15 @@ FitDatasetResult fitImpl(const std::string& path, const Dataset* loaded, const F
     opts["hsv_weighting"] = o.hsv_weighting;
     DatasetGramianOptions go = a.gramians;
     go.identified.nz_hint = *std::max_element(want.begin(), want.end());
-    if (stream) {
+    if (distributed) {
+      reportProgress(progress, stage, 1, 2);
+      RomSweep s = fitBmdDistributed(*comm, path, o, go, want, dopt, &out.distribution);
+      out.notes.push_back("gramians: " + out.distribution.gramian_source + " (" +
+                          out.distribution.gramian_reason + "; distributed)");
+      opts["gramian"] = out.distribution.gramian_source;
+      opts["gramian_reason"] = out.distribution.gramian_reason;
+      take(s, fits, shared);
+    } else if (stream) {
       if (a.choose_gramian_order)
         opts["gramian_order_choice"] = "out of core: r_g = " + std::to_string(go.identified.order) +
                                        " (not chosen from the data out of core)";
@@ -218,6 +245,11 @@ FitDatasetResult fitImpl(const std::string& path, const Dataset* loaded, const F
     }
   }
   reportProgress(progress, stage, 2, 2);
+  if (distributed && comm->rank() != 0) {  // rank 0 holds the gathered models
+    out.idle_rank = true;
+    out.models.clear();
+    return out;
+  }
 
   auto finish = [&](LpvModel& m, RomResult& r, ModelFileContent content, bool bank) {
     if (m.dt == 0.0) m.dt = out.dt;
@@ -230,7 +262,8 @@ FitDatasetResult fitImpl(const std::string& path, const Dataset* loaded, const F
     FittedModel fm;
     if (!bank && a.stability != FitStability::off) {
       LpvStabilityOptions so_stab;
-      so_stab.enforce = a.stability == FitStability::enforce && !stream;  // out of core: runs not in memory
+      so_stab.enforce =  // out of core and distributed: the runs are not in memory
+          a.stability == FitStability::enforce && !stream && !distributed;
       fm.stability = so_stab.enforce ? enforceLpvStability(m, data, so_stab) : checkLpvStability(m, so_stab);
       for (auto& p : m.points) p.diagnostics["spectral_radius"] = lpvSpectralRadius(p.F);
     }

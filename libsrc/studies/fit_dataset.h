@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/dataset.h"
+#include "core/communicator.h"
 #include "core/diagnostics.h"
 #include "core/progress.h"
 #include "gramian/dataset_gramians.h"
@@ -18,6 +19,7 @@
 #include "lpv/model_file.h"
 #include "rom/admdc.h"
 #include "rom/bmd.h"
+#include "rom/distributed_fit.h"
 #include "rom/dmdc.h"
 #include "rom/iorom.h"
 #include "rom/lpv_stability.h"
@@ -64,6 +66,10 @@ struct FitDatasetOptions {
   FitStability stability = FitStability::off;
   bool bank_basis = true;    // banks: keep the members' bases Uhat (lifted states)
   std::string dataset_name;  // recorded in each model's options record
+  // Under mpirun (core/communicator.h; null or a serial communicator: one process): IOROM and BMD
+  // are fitted distributed by state rows (rom/distributed_fit.h), every rank reading its own rows;
+  // the models are returned on rank 0 only. DMDc/aDMDc run on rank 0 alone. Not with out_of_core.
+  const Communicator* communicator = nullptr;
   void validate() const;
 };
 
@@ -83,6 +89,9 @@ struct FitDatasetResult {
   // gramian_order_choice when they apply.
   nlohmann::json options;
   OutOfCoreReport streaming;       // filled on the out-of-core route
+  bool distributed = false;        // the distributed route (FitDatasetOptions::communicator)
+  DistributedReport distribution;  // filled on the distributed route
+  bool idle_rank = false;          // a rank other than 0 of a distributed run: no models here
   Warnings warnings;               // of the Gramians, the r_g choice and the sweep (not per model)
   std::vector<std::string> notes;  // route and Gramian decisions, for the caller to show
 };
