@@ -62,7 +62,9 @@ for h in ${SNAPROM_FUZZ_HARNESSES:-mat csv npy dataset model}; do
         -dict="$here/fuzz/$h.dict" "$work/$h" "$work/seeds/$h") >"$log" 2>&1
     rc=$?
     set -e
-    n=$(grep -Eo 'stat::number_of_executed_units: *[0-9]+' "$log" | grep -Eo '[0-9]+$' || echo 0)
+    # The last stats line (a leak report prints the final stats twice).
+    n=$(grep -Eo 'stat::number_of_executed_units: *[0-9]+' "$log" | grep -Eo '[0-9]+$' | tail -1 || true)
+    n=${n:-0}
     runs=$(( runs + n ))
     [ $rc -eq 0 ] && break
     moved=0
