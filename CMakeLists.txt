@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.19)
 project(snaprom VERSION 0.1.0 LANGUAGES C CXX)
 
-# snaprom: data-driven and model-based LPV reduced-order models (see README.md, ../shared/SPEC.md).
+# snaprom: data-driven and model-based LPV reduced-order models (see README.md, docs/design.md).
 # Layout: one static library per area (libsrc/<area>, solvers/), combined into the exported
 # interface target snaprom::snaprom. Tests live in tests/<area>/ and link only their area.
 

@@ -1,4 +1,4 @@
-// Fit times at the seed's size (issue 8, SPEC §12: "a full BMD fit in milliseconds"): the plant's
+// Fit times at the seed's size (issue 8, docs/design.md §12: "a full BMD fit in milliseconds"): the plant's
 // standard training set (solvers/dataset_generator.h, wing REF, 16 speeds 20…50 m/s, n_s = 500
 // steps per point, impulse / adjoint / initial-state runs for the Gramians) generated in-process,
 // then IOROM, BMD (Gramian factors from the dataset's runs, then the projection and regressions)

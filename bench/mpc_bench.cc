@@ -1,4 +1,4 @@
-// Time per MPC step (SPEC §12, issue 6): n_z = 14, N_c = 10, one controlled input (F_s of the six
+// Time per MPC step (docs/design.md §12, issue 6): n_z = 14, N_c = 10, one controlled input (F_s of the six
 // plant inputs), lift output tracked, ρ moving every step (re-interpolation + new Θ + QP), bounds
 // active part of the time. Own active-set QP (the default) vs the Ceres backend, and the aDMDc bank
 // (16 members of n_z = 14 advanced every step, two of them predicted) for comparison. The sample time

@@ -1,8 +1,8 @@
-// The full out-of-core pipeline (issues 8 and 13, SPEC §12) on the A3D wing plant's n_x ≈ 1e5 stress
-// configuration (PLANT.md §6: 32 × 4 bound panels, M_w = 1560 wake rows, 6 modes): generate a
+// The full out-of-core pipeline (issues 8 and 13, docs/design.md §12) on the A3D wing plant's n_x ≈ 1e5
+// stress configuration (docs/plant.md §6: 32 × 4 bound panels, M_w = 1560 wake rows, 6 modes): generate a
 // 16-speed set point by point into an HDF5 dataset — a training run, impulse runs on the first
-// `channels` inputs (x_0 = R u_0, SPEC §4.1) and adjoint runs for the first `channels` outputs
-// (p_{k+1} = Aᵀp_k by the wing's structured adjoint step, SPEC §4.2) — then fit IOROM and BMD with
+// `channels` inputs (x_0 = R u_0, docs/design.md §4.1) and adjoint runs for the first `channels` outputs
+// (p_{k+1} = Aᵀp_k by the wing's structured adjoint step, docs/design.md §4.2) — then fit IOROM and BMD with
 // the run Gramians (the in-memory default) out of core under a memory limit, and BMD with
 // identified-model Gramians (r_g = 40). Each phase runs in its own child process, so the peak RSS
 // printed (wait4 ru_maxrss) is that phase's alone. --compare-wake-rows W: the same pipeline on a
@@ -89,7 +89,7 @@ void writeRun(const h5::Group& runs, const std::string& name, const std::string&
   r.writeMatrix("y", tr.y, h5::Layout::time_major);
 }
 
-// Training inputs: Gaussian at the amplitudes of PLANT.md §2.6 (α 1°, rates 0.2, morphing 2°).
+// Training inputs: Gaussian at the amplitudes of docs/plant.md §2.6 (α 1°, rates 0.2, morphing 2°).
 Eigen::MatrixXd inputs(Eigen::Index n, std::uint64_t seed) {
   const Eigen::VectorXd amp = (Eigen::VectorXd(6) << 0.0175, 0.2, 0.2, 0.2, 0.035, 0.035).finished();
   return amp.asDiagonal() * gaussianMatrix(6, n, seed);

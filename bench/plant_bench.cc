@@ -1,4 +1,4 @@
-// Timing of the A3D wing plant (PLANT.md §6): assembly, 500 structured steps, and for REF the dense
+// Timing of the A3D wing plant (docs/plant.md §6): assembly, 500 structured steps, and for REF the dense
 // explicit loop as the in-process baseline; then the n_x ≈ 1e4 and ≈ 1e5 stress cases with peak
 // memory. Usage: bench_plant [--skip-large]
 #include <chrono>
@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "--skip-large") == 0) large = false;
 
-  // REF: the 16-point grid with one 500-step run each (PLANT.md §6 target < 1 s).
+  // REF: the 16-point grid with one 500-step run each (docs/plant.md §6 target < 1 s).
   {
     const double t0 = now();
     const Eigen::MatrixXd U = inputs(501);

@@ -60,7 +60,7 @@ std::unique_ptr<FrozenPlant> makePlant(const DatasetGeneratorOptions& o, double 
   return o.plant == "wing" ? makeWingPlant(plantConfig(o), V) : makeTypicalSectionPlant(plantConfig(o), V);
 }
 
-// PLANT.md §2.6 training amplitudes by input name (α 1°, rates 0.2 rad/s, morphing / flap 2°).
+// docs/plant.md §2.6 training amplitudes by input name (α 1°, rates 0.2 rad/s, morphing / flap 2°).
 double defaultAmplitude(const std::string& name) {
   if (name == "alpha") return M_PI / 180.0;
   if (name == "p" || name == "q" || name == "r") return 0.2;
@@ -506,11 +506,11 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
         U.push_back(signals::randomHold(ro));
       }
       X0.push_back(x0);
-      // Impulse responses (SPEC §4.1): impulse of amplitude a_c at k = 0 from trim.
+      // Impulse responses (docs/design.md §4.1): impulse of amplitude a_c at k = 0 from trim.
       for (int c : imp) {
         // The state consistent with u_0 when the plant sat at trim before (u_{-1} = 0):
         // x_0 = x̄ + R u_0 — otherwise channels that act only through R (α, p, q_r, r: B = 0 there,
-        // PLANT.md V9) would give an identically zero response.
+        // docs/plant.md V9) would give an identically zero response.
         U.push_back(signals::singleImpulse(static_cast<int>(nu), ngram, c, amp(c), 0));
         Eigen::VectorXd xi(nx);
         p.step(x0, Eigen::VectorXd::Zero(nu), U.back().col(0), xi);
@@ -546,7 +546,7 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
         diag.impulse_decay = std::max(diag.impulse_decay, decayRatio(t));
         g.runs.push_back(std::move(t));
       }
-      // Initial-state perturbations along POD directions of the training states (SPEC §4.3).
+      // Initial-state perturbations along POD directions of the training states (docs/design.md §4.3).
       if (opt.initial_state_directions > 0) {
         const Eigen::MatrixXd& X = g.runs.front().x;
         const Eigen::MatrixXd Dir =
@@ -568,7 +568,7 @@ DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& opt, const
           g.runs.push_back(std::move(t));
         }
       }
-      // Adjoint runs (SPEC §4.2): p_0 = Cᵀ e_j, p_{k+1} = Aᵀ p_k by the plant's adjoint step (the
+      // Adjoint runs (docs/design.md §4.2): p_0 = Cᵀ e_j, p_{k+1} = Aᵀ p_k by the plant's adjoint step (the
       // wing: structured step transposed, no dense operator), all outputs side by side — the
       // observability factor of every output at full rank (initial-state runs give rank ≤ p).
       if (opt.adjoint_runs) {

@@ -1,9 +1,9 @@
 #pragma once
-// The standard data sets of the built-in plants (SPEC §7–8, seed 003 Sec. 4, PLANT.md §2.6):
+// The standard data sets of the built-in plants (docs/design.md §7–8, seed 003 Sec. 4, docs/plant.md §2.6):
 // per flight speed one training run (random-order impulse sequence, the seed authors' protocol),
 // one impulse-response run per input channel and initial-state perturbation runs along POD
-// directions of the training states (empirical Gramians, SPEC §4.1/§4.3), fixed-speed validation runs
-// (sine at the S1 speeds, PRBS-9 for S3) and speed-ramp sweeps with sine, chirp and PRBS-9 inputs.
+// directions of the training states (empirical Gramians, docs/design.md §4.1/§4.3), fixed-speed validation
+// runs (sine at the S1 speeds, PRBS-9 for S3) and speed-ramp sweeps with sine, chirp and PRBS-9 inputs.
 //
 // Sweeps: the plant at V(t) is the linear interpolation in V of the two bracketing frozen plants,
 //   x_{k+1} = Σ_j w_j(V_k) [A_j x_k + B_j u_k + R_j u_{k+1}],  y_k = Σ_j w_j(V_k) [C_j x_k + D_j u_k],
@@ -31,7 +31,7 @@ struct DatasetGeneratorOptions {
   int samples = 500;                        // training steps n_s (runs hold n_s + 1 samples)
   std::string training_signal = "impulse";  // "impulse" (authors' protocol) or "random_hold"
   int impulse_spacing = 30;                 // samples between training impulses
-  // Per-input amplitudes by name (PLANT.md §2.6: α 1°, rates 0.2 rad/s, morphing 2°); missing names
+  // Per-input amplitudes by name (docs/plant.md §2.6: α 1°, rates 0.2 rad/s, morphing 2°); missing names
   // keep the default, unknown names are an error.
   nlohmann::json amplitudes = nlohmann::json::object();
   std::vector<std::string> impulse_inputs;  // channels with an impulse-response run; empty = all
@@ -78,7 +78,7 @@ struct DatasetGeneratorResult {
 
 DatasetGeneratorResult generateDataset(const DatasetGeneratorOptions& options, const Progress& progress = {});
 
-// Exact linear operators per grid point (PLANT.md §2.5) of the plant that generated `dataset`
+// Exact linear operators per grid point (docs/plant.md §2.5) of the plant that generated `dataset`
 // (from its "generator_options" attribute), written into each point's model. Throws InputError
 // when the attribute is absent or the dataset's grid does not match.
 void addLinearModels(Dataset& dataset, const Progress& progress = {});

@@ -1,7 +1,7 @@
 #pragma once
 // Plant-neutral view of a full-order solver frozen at one flight speed, used by the dataset
 // generator: the step x_{k+1}(x_k, u_k, u_{k+1}), the output y_k(x_k, u_k, u_{k+1}) and, on request,
-// the exact explicit operators (PLANT.md §2.5). Both are linear, so a combination Σ w_j step_j is the
+// the exact explicit operators (docs/plant.md §2.5). Both are linear, so a combination Σ w_j step_j is the
 // plant with linearly interpolated matrices (used for the speed-ramp sweeps).
 // Implementations: the 3-D wing A3D (frozen_plant_wing.cc) and the typical section A2D.
 #include <Eigen/Dense>
@@ -38,7 +38,7 @@ class FrozenPlant {
                                  const Eigen::Ref<const Eigen::VectorXd>& uk,
                                  const Eigen::Ref<const Eigen::VectorXd>& uk1) const = 0;
   virtual PlantMatrices explicitOperators() const = 0;
-  // Adjoint step out = Aᵀ p (SPEC §4.2 adjoint runs); `out` may alias `p`. The wing applies the
+  // Adjoint step out = Aᵀ p (docs/design.md §4.2 adjoint runs); `out` may alias `p`. The wing applies the
   // structured step transposed (no n_x × n_x matrix).
   virtual void adjointStep(const Eigen::Ref<const Eigen::VectorXd>& p,
                            Eigen::Ref<Eigen::VectorXd> out) const = 0;
@@ -58,7 +58,7 @@ class FrozenPlant {
 struct PlantFamily {
   std::string name;  // "wing" or "typical_section"
   std::vector<std::string> inputs, outputs, states;
-  std::vector<std::string> input_units, output_units;  // SI (PLANT.md), "1" for coefficients
+  std::vector<std::string> input_units, output_units;  // SI (docs/plant.md), "1" for coefficients
   double mean_chord = 0.0;                             // c̄ for the reduced frequency f_r = V / c̄
   double dt = 0.0;                                     // sample time (0 when it depends on V, e.g. CFL = 1)
   Eigen::Index nx = 0;

@@ -58,7 +58,7 @@ PlantFamily typicalSectionFamily(const nlohmann::json& j) {
   f.name = "typical_section";
   f.inputs = TypicalSection::inputNames();
   f.outputs = TypicalSection::outputNames();
-  f.input_units = {"rad", "rad"};           // PLANT.md §3: α and the flap angle β
+  f.input_units = {"rad", "rad"};           // docs/plant.md §3: α and the flap angle β
   f.output_units = {"m", "rad", "1", "1"};  // h, θ, C_L, C_m
   f.mean_chord = c.chord();
   f.dt = c.cfl_one ? 0.0 : c.dt;

@@ -76,7 +76,7 @@ PlantFamily wingFamily(const nlohmann::json& j) {
   f.name = "wing";
   f.inputs = WingPlant::inputNames();
   f.outputs = WingPlant::outputNames();
-  // PLANT.md §2.3, §2.6: α and the morphing amplitudes in rad, body rates in rad/s; η₁ is a modal
+  // docs/plant.md §2.3, §2.6: α and the morphing amplitudes in rad, body rates in rad/s; η₁ is a modal
   // amplitude of mass-normalised modes (kg^0.5 m), the tip deflection in m, coefficients are 1.
   f.input_units = {"rad", "rad/s", "rad/s", "rad/s", "rad", "rad"};
   f.output_units = {"kg^0.5 m", "1", "1", "1", "1", "m"};

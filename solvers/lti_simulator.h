@@ -1,8 +1,8 @@
 #pragma once
-// Generic discrete-time LTI simulator for user-supplied matrices (SPEC §1 solvers/), in either form
+// Generic discrete-time LTI simulator for user-supplied matrices (docs/design.md §1 solvers/), in either form
 //   descriptor:  E x_{k+1} = F x_k + G u_k + H u_{k+1},  y_k = C x_k + D u_k + P u_{k+1}
 //   explicit:    x_{k+1} = A x_k + B u_k + R u_{k+1},    y_k = C x_k + D u_k + P u_{k+1}
-// (PLANT.md §2.5). E is LU-factorised once; the explicit form of a descriptor system is
+// (docs/plant.md §2.5). E is LU-factorised once; the explicit form of a descriptor system is
 // A = E⁻¹F, B = E⁻¹G, R = E⁻¹H. Empty E means I; empty H, D, P mean 0. The output at the last
 // sample needs u_{T+1}, which is not given: it is taken as u_T (hold, default) or 0.
 #include <Eigen/Dense>

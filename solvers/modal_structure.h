@@ -1,6 +1,6 @@
 #pragma once
 // Ritz model of a uniform cantilever half wing, bending h(η) and torsion θ(η) about the elastic axis
-// (PLANT.md §2.2): cantilever bending eigenfunctions φ_n and torsion sines ψ_n, consistent mass with
+// (docs/plant.md §2.2): cantilever bending eigenfunctions φ_n and torsion sines ψ_n, consistent mass with
 // the CG-offset coupling −m d ∫φψᵀ, diagonal stiffness, solved Kx = ω²Mx and mass-normalised.
 #include <Eigen/Dense>
 
@@ -22,7 +22,7 @@ struct ModalStructure {
   double twist(int m, double eta) const;
 };
 
-// A uniform cantilever on [0, s] in the Ritz basis of PLANT.md §2.2 — bending φ_n (cantilever
+// A uniform cantilever on [0, s] in the Ritz basis of docs/plant.md §2.2 — bending φ_n (cantilever
 // eigenfunctions, n < N_b) and torsion ψ_n = sin((2n+1)πη/(2s)) (n < N_t) — tabulated at n_p
 // Gauss–Legendre points, with the consistent mass and the diagonal stiffness
 //   M = [[m∫φφᵀ, −m d∫φψᵀ], [·ᵀ, I_ea∫ψψᵀ]],  K = diag(EI β_n⁴∫φ_n², GJ ((2n+1)π/(2s))²∫ψ_n²),

@@ -211,13 +211,13 @@ void CantileverRitzBeam::validate() const {
   if (ritz_torsion < 1) throw OptionError("ritz_torsion", std::to_string(ritz_torsion), "must be >= 1");
   if (quadrature_points < 200)
     throw OptionError("quadrature_points", std::to_string(quadrature_points),
-                      "must be >= 200 (PLANT.md §2.2)");
+                      "must be >= 200 (docs/plant.md §2.2)");
 }
 
 StripTheoryModel cantileverRitzModel(const CantileverRitzBeam& bm) {
   bm.validate();
   const int Nb = bm.ritz_bending, Nt = bm.ritz_torsion, np = bm.quadrature_points;
-  RitzBeamSpec spec;  // PLANT.md §2.2 basis and M, K (z_cg = h − dθ), shared with the wing's modes
+  RitzBeamSpec spec;  // docs/plant.md §2.2 basis and M, K (z_cg = h − dθ), shared with the wing's modes
   spec.semi_span = bm.semi_span;
   spec.EI = bm.EI;
   spec.GJ = bm.GJ;

@@ -1,7 +1,7 @@
 #pragma once
 // Theodorsen's unsteady thin-airfoil theory (NACA Report 496, 1935) and the k-method (V-g) flutter
-// solution, for the typical section (PLANT.md §5 V3) and for strip theory on given beam modes
-// (V5: Goland wing on the Ritz 6+6 modes of PLANT.md §2.2).
+// solution, for the typical section (docs/plant.md §5 V3) and for strip theory on given beam modes
+// (V5: Goland wing on the Ritz 6+6 modes of docs/plant.md §2.2).
 //
 // Harmonic motion e^{iωt}, reduced frequency k = ωb/V, Theodorsen C(k) = H₁⁽²⁾/(H₁⁽²⁾ + i H₀⁽²⁾).
 // Section forces per unit span on q_s = [h (down), θ (nose-up)], a = EA in semichords aft of mid-chord:
@@ -74,9 +74,9 @@ struct StripTheoryModel {
 KMethodResult stripTheoryFlutter(const StripTheoryModel& model, double density,
                                  const KMethodOptions& options = {});
 
-// Uniform cantilever with the Ritz basis of PLANT.md §2.2 (cantilever bending eigenfunctions φ_n,
+// Uniform cantilever with the Ritz basis of docs/plant.md §2.2 (cantilever bending eigenfunctions φ_n,
 // torsion ψ_n = sin((2n−1)πη/(2s)), n = 1..N), Gauss–Legendre quadrature on [0, s]; q are the Ritz
-// coefficients [bending; torsion]. Defaults: the Goland wing (PLANT.md V4/V5, SHARPy template).
+// coefficients [bending; torsion]. Defaults: the Goland wing (docs/plant.md V4/V5, SHARPy template).
 struct CantileverRitzBeam {
   double semi_span = 6.096, chord = 1.8288;
   double EI = 9.77e6, GJ = 0.987e6, mass = 35.71, pitch_inertia = 8.64;

@@ -10,7 +10,7 @@
 namespace snaprom {
 namespace {
 
-// Upwash at x of a unit point vortex at x0 (PLANT.md §3).
+// Upwash at x of a unit point vortex at x0 (docs/plant.md §3).
 double unitUpwash(double x, double x0) {
   return -1.0 / (2.0 * M_PI * (x - x0));
 }
@@ -159,7 +159,7 @@ TypicalSection::TypicalSection(const TypicalSectionConfig& cfg, double speed) : 
   const double b = cfg_.semi_chord, c = 2.0 * b, rho = cfg_.density, dx = c / M;
   const double x_ea = b * (1.0 + cfg_.a), x_h = cfg_.hinge * c, x_ref = cfg_.x_ref * c;
 
-  // Structure (PLANT.md §3): m ḧ − S_θ θ̈ + k_h h = L, −S_θ ḧ + I_ea θ̈ + k_θ θ = M_ea.
+  // Structure (docs/plant.md §3): m ḧ − S_θ θ̈ + k_h h = L, −S_θ ḧ + I_ea θ̈ + k_θ θ = M_ea.
   const double m = cfg_.mu * M_PI * rho * b * b, Iea = m * cfg_.r2 * b * b, Sth = m * cfg_.x_theta * b;
   const double kh = m * std::pow(cfg_.sigma * cfg_.omega_theta, 2), kth = Iea * std::pow(cfg_.omega_theta, 2);
   Ms_ << m, -Sth, -Sth, Iea;
@@ -189,7 +189,7 @@ TypicalSection::TypicalSection(const TypicalSectionConfig& cfg, double speed) : 
       Aw(j, l) = unitUpwash(xc(j), front) - (semi_infinite ? 0.0 : unitUpwash(xc(j), front + V_ * dt_));
     }
   }
-  // γ = Dch Γ_b (PLANT.md §2.4 γ_i = Γ_i − Γ_{i−1}).
+  // γ = Dch Γ_b (docs/plant.md §2.4 γ_i = Γ_i − Γ_{i−1}).
   Eigen::MatrixXd Dch = Eigen::MatrixXd::Identity(M, M);
   for (int i = 1; i < M; ++i) Dch(i, i - 1) = -1.0;
   // Modal displacement of q = [h, θ]: z = h − (x − x_ea)θ.
@@ -201,7 +201,7 @@ TypicalSection::TypicalSection(const TypicalSectionConfig& cfg, double speed) : 
   };
   const Eigen::MatrixXd QG = rho * V_ * Phi(xv) * Dch;                 // quasi-steady generalised force
   const Eigen::MatrixXd Qd = (rho / dt_) * Phi(xu) * Au.asDiagonal();  // unsteady, × (Γ_k+1 − Γ_k)
-  // Upwash operators (PLANT.md §3): V(α+θ) − ḣ + (x − x_ea)θ̇ + 1(x>x_h)[Vβ + (x − x_h)β̇] (plain flap),
+  // Upwash operators (docs/plant.md §3): V(α+θ) − ḣ + (x − x_ea)θ̇ + 1(x>x_h)[Vβ + (x − x_h)β̇] (plain flap),
   // V g'β + c g β̇ (morph).
   Eigen::MatrixXd Wq = Eigen::MatrixXd::Zero(M, 2), Wv(M, 2), Wu = Eigen::MatrixXd::Zero(M, 2),
                   Wud = Eigen::MatrixXd::Zero(M, 2);
@@ -226,7 +226,7 @@ TypicalSection::TypicalSection(const TypicalSectionConfig& cfg, double speed) : 
   S.row(0) = rho * Au.transpose();
   S.row(1) = -(rho * Au.array() * (xu.array() - x_ref)).matrix().transpose();
 
-  // Descriptor (PLANT.md §2.5).
+  // Descriptor (docs/plant.md §2.5).
   const Eigen::Index nx = cfg_.stateSize(), iq = 0, iv = 2, ia = 4, iw = 6, ib = 6 + Mw, is = 6 + Mw + M;
   auto& E = desc_.E;
   auto& F = desc_.F;

@@ -1,16 +1,16 @@
 #pragma once
-// A2D of PLANT.md §3: pitch–plunge typical section (optionally with a flap / morphing input) coupled
-// to a 2-D lumped-vortex UVLM with a frozen planar wake, in the descriptor form of PLANT.md §2.5
+// A2D of docs/plant.md §3: pitch–plunge typical section (optionally with a flap / morphing input) coupled
+// to a 2-D lumped-vortex UVLM with a frozen planar wake, in the descriptor form of docs/plant.md §2.5
 //   E x_{k+1} = F x_k + G u_k + H u_{k+1},   y_k = C x_k + D u_k   (P = 0),
 // Newmark average acceleration with the acceleration in the state.
 //
 // State x = [h, θ, ḣ, θ̇, ḧ, θ̈, Γ_w (M_w), Γ_b (M), σ (2)], n_x = M + M_w + 8 (h up, θ nose-up about
 // the elastic axis; Γ_b are ring strengths, the lumped vortex of panel i is γ_i = Γ_i − Γ_{i−1}).
 // Inputs u = [α, β] (rad): α the incidence perturbation, β a plain flap (hinge x_h) or the parabolic
-// morphing camber of PLANT.md §2.3 (TE displacement of a plain flap of angle β).
+// morphing camber of docs/plant.md §2.3 (TE displacement of a plain flap of angle β).
 // Outputs y = [h (m), θ (rad), C_L, C_m about x_ref (nose-up positive)] per unit span, q∞ c (c²).
-// Unit-vortex upwash w = −1/(2π(x − x0)) (PLANT.md §3); loads f^qs = ρVγ_i at the vortex,
-// f^u = ρ A^u_i (Γ_i,k+1 − Γ_i,k)/dt at the centroid of the ring clipped to the chord (PLANT.md §2.4);
+// Unit-vortex upwash w = −1/(2π(x − x0)) (docs/plant.md §3); loads f^qs = ρVγ_i at the vortex,
+// f^u = ρ A^u_i (Γ_i,k+1 − Γ_i,k)/dt at the centroid of the ring clipped to the chord (docs/plant.md §2.4);
 // σ_k = S Γ_b,k−1 keeps the unsteady load memory of the outputs (rows: lift, moment about x_ref).
 #include <Eigen/Dense>
 #include <nlohmann/json_fwd.hpp>
@@ -25,7 +25,7 @@ namespace snaprom {
 enum class FlapShape { plain, morph };
 
 struct TypicalSectionConfig {
-  // --- aerodynamics (PLANT.md §3)
+  // --- aerodynamics (docs/plant.md §3)
   double semi_chord = 1.0;  // b (m); c = 2b
   int panels = 16;          // M bound panels (uniform)
   int wake_panels = 160;    // M_w wake rings of length V·dt (fixed over V: n_x is the same at every V)
@@ -37,7 +37,7 @@ struct TypicalSectionConfig {
   double density = 1.0;  // ρ (kg/m³)
   double dt = 0.006;     // s, ignored when cfl_one
   bool cfl_one = true;   // dt = Δx/V (wake ring = bound panel length)
-  // --- structure: Hodges & Pierce non-dimensional set (PLANT.md §5 V3)
+  // --- structure: Hodges & Pierce non-dimensional set (docs/plant.md §5 V3)
   double a = -0.2;             // elastic axis, semichords aft of mid-chord: x_ea = b(1 + a)
   double x_theta = 0.1;        // CG offset aft of the EA (semichords)
   double mu = 20.0;            // m / (π ρ b²)

@@ -10,7 +10,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 Eigen::Vector3d segmentVelocity(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                 const Eigen::Vector3d& b) {
-  // PLANT.md §2.1: v = (r1×r2)/(4π|r1×r2|²) · r0·(r1/|r1| − r2/|r2|)
+  // docs/plant.md §2.1: v = (r1×r2)/(4π|r1×r2|²) · r0·(r1/|r1| − r2/|r2|)
   const Eigen::Vector3d r1 = p - a, r2 = p - b, r0 = b - a;
   const Eigen::Vector3d c = r1.cross(r2);
   const double c2 = c.squaredNorm();

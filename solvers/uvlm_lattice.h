@@ -1,5 +1,5 @@
 #pragma once
-// Planar ring-vortex lattice with a frozen planar wake (PLANT.md §2.1): panel geometry, the
+// Planar ring-vortex lattice with a frozen planar wake (docs/plant.md §2.1): panel geometry, the
 // Biot–Savart segment kernel and the influence matrices A_b (K × K) and A_w (K × K_w).
 #include <Eigen/Dense>
 
@@ -7,7 +7,7 @@
 
 namespace snaprom {
 
-// Velocity induced at p by a unit-strength straight segment a→b (PLANT.md §2.1, Katz & Plotkin
+// Velocity induced at p by a unit-strength straight segment a→b (docs/plant.md §2.1, Katz & Plotkin
 // eq. 10.115); zero when |r1×r2|² < 1e-10 |r0|⁴ (point on the segment line).
 Eigen::Vector3d segmentVelocity(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
@@ -34,7 +34,7 @@ struct UvlmLattice {
 // arithmetic for any thread count, so the matrices are bit-identical across thread counts.
 UvlmLattice buildLattice(const WingConfig& cfg, double speed, double dt);
 
-// A_w^fold: A_b with Σ_l A_w[:, (l,j)] added to TE column (M−1, j) — the steady wake (PLANT.md §2.6).
+// A_w^fold: A_b with Σ_l A_w[:, (l,j)] added to TE column (M−1, j) — the steady wake (docs/plant.md §2.6).
 Eigen::MatrixXd foldedAic(const UvlmLattice& lat);
 
 }  // namespace snaprom

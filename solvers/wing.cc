@@ -129,7 +129,7 @@ double sgn(double y) {
 }
 
 // D_chᵀ applied to a panel-weight column block: (D_chᵀ Y)(i,j) = Y(i,j) − Y(i+1,j), with
-// γ = D_ch Γ, γ_{i,j} = Γ_{i,j} − Γ_{i−1,j} (PLANT.md §2.4).
+// γ = D_ch Γ, γ_{i,j} = Γ_{i,j} − Γ_{i−1,j} (docs/plant.md §2.4).
 Eigen::MatrixXd chordDiffTransposed(const Eigen::MatrixXd& Y, int M, int Ny) {
   Eigen::MatrixXd Z = Y;
   if (Y.cols() == 0) return Z;  // a rigid wing: row(k) of an empty matrix offsets a null pointer (UB)
@@ -195,7 +195,7 @@ void WingPlant::assemble() {
   omega_.resize(nq);
   omega_ << str_.omega, str_.omega;
 
-  // Panel geometry (PLANT.md §2.1, §2.4).
+  // Panel geometry (docs/plant.md §2.1, §2.4).
   const double x_ea = cfg_.x_ea * c, x_ref = cfg_.x_ref * c;
   Eigen::VectorXd xc(K), yc(K), xbv(K), xu(K), Au(K), dyk(K);
   for (int i = 0; i < M; ++i)
@@ -224,7 +224,7 @@ void WingPlant::assemble() {
     }
   }
 
-  // Upwash operators (PLANT.md §2.3).
+  // Upwash operators (docs/plant.md §2.3).
   Wq_ = V * Thc;
   Wv_ = -Phic;
   Wu_.setZero(K, kNumInputs);
@@ -245,7 +245,7 @@ void WingPlant::assemble() {
     Wud_(k, kMorphAsym) = c * g * chi * sgn(yc[k]);
   }
 
-  // Trim (PLANT.md §2.6).
+  // Trim (docs/plant.md §2.6).
   const Eigen::MatrixXd Afold = foldedAic(lat_);
   Eigen::PartialPivLU<Eigen::MatrixXd> luFold(Afold);
   trim_.gamma0 = luFold.solve(Eigen::VectorXd::Constant(K, -V * alpha0));
@@ -256,7 +256,7 @@ void WingPlant::assemble() {
   trim_.CL = rho * V * lat_.dy.dot(trim_.gamma0_te) / (qinf * Sref);
   trim_.CLalpha_rigid = alpha0 != 0.0 ? trim_.CL / alpha0 : 0.0;
 
-  // Trefftz-plane induced drag D = Γ_TEᵀ T Γ_TE (PLANT.md §2.6).
+  // Trefftz-plane induced drag D = Γ_TEᵀ T Γ_TE (docs/plant.md §2.6).
   Eigen::MatrixXd WT = Eigen::MatrixXd::Zero(Ny, Ny);
   for (int j = 0; j < Ny; ++j)
     for (int jj = 0; jj < Ny; ++jj)
@@ -267,7 +267,7 @@ void WingPlant::assemble() {
   trim_.CDi = trim_.gamma0_te.dot(T * trim_.gamma0_te) / (qinf * Sref);
   trim_.span_efficiency = trim_.CDi > 0.0 ? trim_.CL * trim_.CL / (kPi * (bw * bw / Sref) * trim_.CDi) : 0.0;
 
-  // Generalised forces (PLANT.md §2.4).
+  // Generalised forces (docs/plant.md §2.4).
   const Eigen::VectorXd wqs = rho * V * dyk;  // f^qs per unit γ
   QG_ = chordDiffTransposed(wqs.asDiagonal() * Phibv, M, Ny).transpose();
   Qd_ = (Phiu.transpose() * (rho / dt * Au).asDiagonal());
@@ -279,7 +279,7 @@ void WingPlant::assemble() {
   S_.row(2) = (rho * Au.cwiseProduct(yc)).transpose();
 
   luAb_.compute(lat_.Ab);
-  {  // A_b⁻¹ with one refinement step, applied per step by addMatVec (PLANT.md §2.5 step 3)
+  {  // A_b⁻¹ with one refinement step, applied per step by addMatVec (docs/plant.md §2.5 step 3)
     const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(K, K);
     AbInv_ = luAb_.solve(I);
     AbInv_ += luAb_.solve(I - lat_.Ab * AbInv_);
@@ -295,7 +295,7 @@ void WingPlant::assemble() {
     MsInv_ = luStruct_.inverse();
   }
 
-  // Output rows (PLANT.md §2.6), y = Cq q + Cg Γ_b + Cs σ + D u.
+  // Output rows (docs/plant.md §2.6), y = Cq q + Cg Γ_b + Cs σ + D u.
   Cq_ = Eigen::MatrixXd::Zero(kNumOutputs, nq);
   Cg_ = Eigen::MatrixXd::Zero(kNumOutputs, K);
   Cs_ = Eigen::MatrixXd::Zero(kNumOutputs, 3);
@@ -583,7 +583,7 @@ WingPlant::Descriptor WingPlant::descriptor(Eigen::Index max_states) const {
   d.G = Eigen::MatrixXd::Zero(n, kNumInputs);
   d.H = Eigen::MatrixXd::Zero(n, kNumInputs);
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(nq, nq);
-  // Newmark rows (PLANT.md §2.5)
+  // Newmark rows (docs/plant.md §2.5)
   d.E.block(L.q, L.q, nq, nq) = I;
   d.E.block(L.q, L.a, nq, nq) = -0.25 * dt * dt * I;
   d.F.block(L.q, L.q, nq, nq) = I;

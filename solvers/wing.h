@@ -1,7 +1,7 @@
 #pragma once
-// The 3-D flexible-wing plant A3D of PLANT.md §2 at one flight speed V: ring-vortex UVLM with a
+// The 3-D flexible-wing plant A3D of docs/plant.md §2 at one flight speed V: ring-vortex UVLM with a
 // frozen planar wake (shift register), bending–torsion modal structure integrated by Newmark
-// (β = ¼, γ = ½), in the descriptor form E x_{k+1} = F x_k + G u_k + H u_{k+1} of PLANT.md §2.5.
+// (β = ¼, γ = ½), in the descriptor form E x_{k+1} = F x_k + G u_k + H u_{k+1} of docs/plant.md §2.5.
 //
 // State x = [q; v; a; Γ_w; Γ_b; σ] (n_q, n_q, n_q, K_w, K, 3), q = [q_R; q_L] (n_q = 2 n_m),
 // n_x = 6 n_m + N_y (M + M_w) + 3, the same at every V.
@@ -36,7 +36,7 @@ struct WingStateLayout {
   Eigen::Index q = 0, v = 0, a = 0, wake = 0, bound = 0, sigma = 0, nx = 0;
 };
 
-// Rigid trim at incidence α0 (PLANT.md §2.6): (A_b + A_w^fold) Γ0 = −V α0 1.
+// Rigid trim at incidence α0 (docs/plant.md §2.6): (A_b + A_w^fold) Γ0 = −V α0 1.
 struct WingTrim {
   Eigen::VectorXd gamma0;        // K bound ring circulations
   Eigen::VectorXd gamma0_te;     // N_y trailing-edge row
@@ -72,7 +72,7 @@ class WingPlant {
   static std::vector<std::string> outputNames();  // eta1, CL, Cm, CD, Cl, tip
   std::vector<std::string> stateNames() const;    // q_R1.., v_.., a_.., gw_l_j, gb_i_j, sigma_L/m/l
 
-  // Structured step, PLANT.md §2.5 steps 1–5: O(K K_w + K² + K n_q), no n_x × n_x matrix.
+  // Structured step, docs/plant.md §2.5 steps 1–5: O(K K_w + K² + K n_q), no n_x × n_x matrix.
   void step(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& uk,
             const Eigen::Ref<const Eigen::VectorXd>& uk1, Eigen::Ref<Eigen::VectorXd> xnext) const;
   Eigen::VectorXd step(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -86,7 +86,7 @@ class WingPlant {
   // A x (the step with u = 0), for matrix-free eigen solvers and Gramians.
   Eigen::VectorXd applyA(const Eigen::Ref<const Eigen::VectorXd>& x) const;
   // Adjoint (transposed) structured step: out = Aᵀ p, and if requested bt = Bᵀ p, rt = Rᵀ p (n_u each).
-  // The reverse mode of PLANT.md §2.5 steps 1–5 at u = 0: the same operators applied transposed,
+  // The reverse mode of docs/plant.md §2.5 steps 1–5 at u = 0: the same operators applied transposed,
   // O(K K_w + K² + K n_q), no n_x × n_x matrix. `out` may alias `p`.
   void adjointStep(const Eigen::Ref<const Eigen::VectorXd>& p, Eigen::Ref<Eigen::VectorXd> out,
                    Eigen::VectorXd* bt = nullptr, Eigen::VectorXd* rt = nullptr) const;
@@ -113,7 +113,7 @@ class WingPlant {
   // Static gain dy/du = C (I − A)⁻¹ (B + R) + D  (n_y × n_u).
   Eigen::MatrixXd staticGain() const;
 
-  // Dense E, F, G, H of the descriptor form (PLANT.md §2.5), and A = E⁻¹F, B = E⁻¹G, R = E⁻¹H
+  // Dense E, F, G, H of the descriptor form (docs/plant.md §2.5), and A = E⁻¹F, B = E⁻¹G, R = E⁻¹H
   // with C, D, P (P = 0). Throws InputError if n_x > max_states (memory/time guard).
   struct Descriptor {
     Eigen::MatrixXd E, F, G, H;
@@ -133,9 +133,9 @@ class WingPlant {
   WingTrim trim_;
   Timings timings_;
 
-  // PLANT.md §2.3 upwash operators (K × n_q, K × n_u).
+  // docs/plant.md §2.3 upwash operators (K × n_q, K × n_u).
   Eigen::MatrixXd Wq_, Wv_, Wu_, Wud_;
-  // PLANT.md §2.4 generalised force Q = Q_Γ Γ_b,k+1 + Q_d (Γ_b,k+1 − Γ_b,k) + Q_r r_{k+1}.
+  // docs/plant.md §2.4 generalised force Q = Q_Γ Γ_b,k+1 + Q_d (Γ_b,k+1 − Γ_b,k) + Q_r r_{k+1}.
   Eigen::MatrixXd QG_, Qd_;
   Eigen::VectorXd Qr_;
   Eigen::VectorXd omega_;  // n_q, both halves
@@ -146,10 +146,10 @@ class WingPlant {
   Eigen::MatrixXd Cq_, Cg_, Cs_, D_;  // output rows on q, Γ_b, σ; feedthrough (column r)
 
   void assemble();
-  friend class WingNonlinear;  // NL-A reuses the linear coupling operators (PLANT.md §4)
+  friend class WingNonlinear;  // NL-A reuses the linear coupling operators (docs/plant.md §4)
 };
 
-// Eigen-analysis of the explicit A (PLANT.md §5 V7): discrete λ, continuous equivalent
+// Eigen-analysis of the explicit A (docs/plant.md §5 V7): discrete λ, continuous equivalent
 // s = log(λ)/dt, sorted by decreasing |λ|.
 struct WingEigenResult {
   double speed = 0.0, dt = 0.0;

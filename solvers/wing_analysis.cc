@@ -1,4 +1,4 @@
-// Eigen-analysis and flutter search of the wing plant over V (PLANT.md §5 V6, V7).
+// Eigen-analysis and flutter search of the wing plant over V (docs/plant.md §5 V6, V7).
 #include <algorithm>
 #include <cmath>
 #include <complex>

@@ -321,7 +321,7 @@ Eigen::VectorXd WingNonlinear::steadyState(const Eigen::Ref<const Eigen::VectorX
         for (int j = 0; j < Ny; ++j)
           A(k, L.bound(r, j)) =
               n.dot(ringVelocity(p, g.at(r, j), g.at(r, j + 1), g.at(r + 1, j + 1), g.at(r + 1, j)));
-      for (int j = 0; j < Ny; ++j) {  // steady wake folded onto the TE ring (PLANT.md §2.6)
+      for (int j = 0; j < Ny; ++j) {  // steady wake folded onto the TE ring (docs/plant.md §2.6)
         double sw = 0.0;
         for (int l = 0; l < Mw; ++l)
           sw += n.dot(ringVelocity(p, g.at(M + l, j), g.at(M + l, j + 1), g.at(M + l + 1, j + 1),

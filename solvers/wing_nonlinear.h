@@ -1,5 +1,5 @@
 #pragma once
-// NL-A, the large-angle nonlinear option of the wing plant (PLANT.md §4): same state layout as
+// NL-A, the large-angle nonlinear option of the wing plant (docs/plant.md §4): same state layout as
 // WingPlant, x_{k+1} = f(x_k, u_k, u_{k+1}). Per step the lattice is rebuilt at the Newmark
 // predictor q* and u_{k+1}: rigid rotation by α0 + α about x_ref, exact elastic rotation θ about
 // the EA plus h, morphing camber; the prescribed wake leaves the current trailing edge along the

@@ -1,5 +1,5 @@
 // `snaprom fit`: regress an LPV reduced model (BMD, IOROM) or a bank of local models (DMDc, aDMDc)
-// from a dataset's training runs (SPEC §5, §11) and write model files (SPEC §2.3).
+// from a dataset's training runs (docs/design.md §5, §11) and write model files (docs/design.md §2.3).
 // With --orders A:B the factorizations are shared and one file per order is written:
 // M.h5 → M_nz01.h5 … M_nz30.h5 (each a complete model file), plus a summary table.
 #include <algorithm>

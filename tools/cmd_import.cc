@@ -1,5 +1,5 @@
-// `snaprom import`: simulator output (.mat v5/v7.3, CSV, NPY) → dataset file (SPEC §2.4), driven by a
-// JSON mapping (datasets/README.md) or a preset (`--preset flexwing DIR`).
+// `snaprom import`: simulator output (.mat v5/v7.3, CSV, NPY) → dataset file (docs/design.md §2.4), driven by
+// a JSON mapping (datasets/README.md) or a preset (`--preset flexwing DIR`).
 #include <chrono>
 #include <filesystem>
 #include <iostream>

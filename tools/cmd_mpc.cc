@@ -1,11 +1,11 @@
 // `snaprom mpc --model M.h5 --case {lift,bending} -o OUT_DIR`: closed-loop MPC with the full-order
-// built-in wing (seed 003 Sec. 4.4, SPEC §9); the scenario is documented in studies/mpc_scenario.h and
-// written to <case>_summary.json. M.h5 is an LPV model (IOROM, BMD: seed 003 eq. (20)) or an aDMDc /
-// DMDc bank (parallel members, interpolated outputs: mpc/bank_prediction.h).
-// Writes OUT_DIR/<case>.csv, <case>.h5, <case>.svg (tracked output), <case>_input.svg and
-// <case>_summary.json; prints J_CL and the factor J_CL(model) / J_CL(exact).
-// `snaprom mpc --study [--dataset D.h5] -o OUT_DIR`: the Fig. 9 study (studies/mpc_study.h) on the
-// given dataset or on the standard plant set generated in-process; report folder as `compare`.
+// built-in wing (seed 003 Sec. 4.4, docs/design.md §9); the scenario is documented in studies/mpc_scenario.h
+// and written to <case>_summary.json. M.h5 is an LPV model (IOROM, BMD: seed 003 eq. (20)) or an aDMDc / DMDc
+// bank (parallel members, interpolated outputs: mpc/bank_prediction.h). Writes OUT_DIR/<case>.csv, <case>.h5,
+// <case>.svg (tracked output), <case>_input.svg and <case>_summary.json; prints J_CL and the factor
+// J_CL(model) / J_CL(exact). `snaprom mpc --study [--dataset D.h5] -o OUT_DIR`: the Fig. 9 study
+// (studies/mpc_study.h) on the given dataset or on the standard plant set generated in-process; report folder
+// as `compare`.
 #include <chrono>
 #include <cmath>
 #include <filesystem>

@@ -1,4 +1,4 @@
-// `snaprom reduce`: model-based reduction of a gridded LPV model (SPEC §10) read from the dataset's
+// `snaprom reduce`: model-based reduction of a gridded LPV model (docs/design.md §10) read from the dataset's
 // points/*/model/ groups (continuous time when the dataset's dt = 0):
 //   --method oblique  parameter-varying oblique projection (seed 002), optional Butterworth weights;
 //   --method modal    oblique-projection modal matching (seed 000), band / list selection, optional

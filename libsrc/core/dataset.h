@@ -1,5 +1,5 @@
 #pragma once
-// In-memory form of a dataset file (SPEC §2.2): grid points with their runs, trims and (optional)
+// In-memory form of a dataset file (docs/design.md §2.2): grid points with their runs, trims and (optional)
 // exact linear operators, plus parameter-varying sweeps. io/dataset_file.h reads and writes it;
 // solvers/ and importers build it.
 #include <Eigen/Dense>

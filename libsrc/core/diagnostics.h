@@ -1,5 +1,5 @@
 #pragma once
-// Conventions shared by every XxxResult: warnings (numerically doubtful outcomes, SPEC §13) and
+// Conventions shared by every XxxResult: warnings (numerically doubtful outcomes, docs/design.md §13) and
 // timings, so that the CLI and reports can show them uniformly.
 #include <chrono>
 #include <string>

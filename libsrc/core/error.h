@@ -1,6 +1,6 @@
 #pragma once
 // Project exception hierarchy. Bad user input throws InputError (the CLI maps it to exit code 2);
-// messages name the file, the dataset path, the dimension and the value (SPEC §13).
+// messages name the file, the dataset path, the dimension and the value (docs/design.md §13).
 #include <stdexcept>
 #include <string>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Grid of scheduling-parameter values (SPEC §2.1): n_g points of n_rho ≥ 1 entries, stored sorted
+// Grid of scheduling-parameter values (docs/design.md §2.1): n_g points of n_rho ≥ 1 entries, stored sorted
 // (lexicographically), no duplicates. Interpolation weights are linear in 1-D and multilinear on a
 // rectilinear (tensor-product) grid when n_rho > 1.
 #include <Eigen/Dense>

@@ -1,5 +1,6 @@
 #pragma once
-// Exact linear operators of a full-order solver at one grid point (PLANT.md §2.5, SPEC §2.2 model/):
+// Exact linear operators of a full-order solver at one grid point (docs/plant.md §2.5, docs/design.md §2.2
+// model/):
 //   x_{k+1} = A x_k + B u_k + R u_{k+1},  y_k = C x_k + D u_k + P u_{k+1}
 // (continuous time when dt = 0 and R, P empty). R and P may be empty (treated as zero).
 // One definition for the whole project: the dataset files and the solvers share it.

@@ -1,5 +1,5 @@
 #pragma once
-// Snapshot matrices of one grid point (seed 003 eq. (3), SPEC §2.1):
+// Snapshot matrices of one grid point (seed 003 eq. (3), docs/design.md §2.1):
 //   X0 = [x_0 − x̄ … x_{n−1} − x̄], X1 = [x_1 − x̄ … x_n − x̄], U0, U1 likewise, Y0 = [y_{0+lag} − ȳ …].
 // Several runs are concatenated pair by pair, never across the boundary between two runs.
 #include <Eigen/Dense>

@@ -1,7 +1,7 @@
 #pragma once
-// One recorded run: samples k = 0..n_s of x_k, u_k, y_k at the same time index (SPEC §2.1).
+// One recorded run: samples k = 0..n_s of x_k, u_k, y_k at the same time index (docs/design.md §2.1).
 // Stored column-major with one column per sample, which is exactly the time-major [T+1, n]
-// layout of the dataset file (SPEC §2.2).
+// layout of the dataset file (docs/design.md §2.2).
 #include <Eigen/Dense>
 #include <string>
 

@@ -1,6 +1,6 @@
 #pragma once
 // Gramian factors for every grid point of a dataset, choosing the source the way a user expects
-// (issue 4, SPEC §4): the dataset's own impulse runs (controllability) and adjoint or
+// (issue 4, docs/design.md §4): the dataset's own impulse runs (controllability) and adjoint or
 // initial-state runs (observability) when every point has them; otherwise an IOROM model
 // identified at each point with the seed authors' settings (order 40, POD of that point's X0, L left
 // out of the Gramians), so that BMD on their files reproduces their method; or the stored exact

@@ -1,7 +1,7 @@
 #pragma once
-// Gramian factors W_c = L_c L_cᵀ, W_o = L_o L_oᵀ (SPEC §4). Only the factors are ever stored — never
-// an n_x × n_x matrix — and every producer reports the Hankel singular values σ_i = sv(L_cᵀ L_o)
-// (seed 003 Algorithm 1 line 4) plus how far its runs had decayed.
+// Gramian factors W_c = L_c L_cᵀ, W_o = L_o L_oᵀ (docs/design.md §4). Only the factors are ever stored —
+// never an n_x × n_x matrix — and every producer reports the Hankel singular values σ_i = sv(L_cᵀ L_o) (seed
+// 003 Algorithm 1 line 4) plus how far its runs had decayed.
 #include <Eigen/Dense>
 #include <cstdint>
 #include <memory>

@@ -1,5 +1,5 @@
 #pragma once
-// Empirical Gramian factors from sampled impulse responses (SPEC §4.1–4.2; seed 002 eqs. (7a, 7b);
+// Empirical Gramian factors from sampled impulse responses (docs/design.md §4.1–4.2; seed 002 eqs. (7a, 7b);
 // seed 003 Sec. 3.3). Controllability: one run per input channel i, impulse of amplitude a at k = 0
 // from trim, L_c = [X^(1) … X^(n_u)] / a with X^(i) = [x_0 − x̄ … x_T − x̄].
 // Algebraic form x_{k+1} = A x_k + B u_k + R u_{k+1}: the impulse acts through both R (x_0 = R e_i a)

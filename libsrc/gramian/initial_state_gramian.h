@@ -1,6 +1,6 @@
 #pragma once
 // Empirical observability factor from unforced initial-state perturbation runs (Lall, Marsden,
-// Glavaški 2002; SPEC §4.3; seed 003 Sec. 3.3): runs from x̄ ± c·d_l along directions
+// Glavaški 2002; docs/design.md §4.3; seed 003 Sec. 3.3): runs from x̄ ± c·d_l along directions
 // T_d = [d_1 … d_p] (identity columns, or — to scale — a POD basis of the training data), outputs
 // Y_l = [y_0 − ȳ … y_T − ȳ]; Ψ = [vec(Y_1) … vec(Y_p)], L_o = T_d Ψᵀ / c (n_x × n_y(T+1)).
 // For a linear system y_k = C A^k x_0 this gives W_o = T_d T_dᵀ O ᵀO T_d T_dᵀ with O the
@@ -33,7 +33,7 @@ GramianFactorPart observabilityFromInitialStateRuns(const std::vector<const Traj
                                                     const std::string& what = "initial-state runs");
 
 // POD directions for the perturbations: the first p left singular vectors of the training
-// snapshots X0 (n_x × n_s), the scalable choice of SPEC §4.3 when n_x is large.
+// snapshots X0 (n_x × n_s), the scalable choice of docs/design.md §4.3 when n_x is large.
 Eigen::MatrixXd podDirections(const Eigen::Ref<const Eigen::MatrixXd>& X0, Eigen::Index p);
 
 }  // namespace snaprom

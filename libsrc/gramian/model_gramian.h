@@ -1,6 +1,6 @@
 #pragma once
-// Gramian factors of a known linear model (SPEC §4.5) and of an IOROM model identified at one grid
-// point (SPEC §4.4, what the seed authors' code does when only training runs exist).
+// Gramian factors of a known linear model (docs/design.md §4.5) and of an IOROM model identified at one grid
+// point (docs/design.md §4.4, what the seed authors' code does when only training runs exist).
 #include <Eigen/Dense>
 #include <string>
 

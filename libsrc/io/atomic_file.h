@@ -1,5 +1,5 @@
 #pragma once
-// Atomic output files (SPEC §13): write to `<target>.tmp.<pid>` in the target's folder, then rename
+// Atomic output files (docs/design.md §13): write to `<target>.tmp.<pid>` in the target's folder, then rename
 // onto the target. An exception before commit() removes the temporary file, so an interrupted run
 // never leaves a half-written dataset or model behind and never touches an existing target; a fatal
 // signal (SIGINT / SIGTERM / SIGHUP) removes it too (core/temp_files.h). A second process writing the

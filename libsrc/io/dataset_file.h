@@ -1,5 +1,5 @@
 #pragma once
-// Dataset files (SPEC §2.2): the HDF5 form of the in-memory snaprom::Dataset (core/dataset.h).
+// Dataset files (docs/design.md §2.2): the HDF5 form of the in-memory snaprom::Dataset (core/dataset.h).
 //
 //   /                      attrs format = "snaprom-dataset", version = 1, dt, parameter_names [n_rho],
 //                          plus Dataset::attributes as string attributes

@@ -1,8 +1,8 @@
 #pragma once
-// Streaming access to a dataset file (SPEC §2.2) without loading its runs: the constructor reads and
-// validates the structure (attributes, shapes, sizes, grid), arrays are read later by sample ranges
-// (HDF5 hyperslabs of the time-major [T+1, n] datasets). readDataset() (io/dataset_file.h) and the
-// streamed snapshot operator (io/streamed_operator.h) are built on it.
+// Streaming access to a dataset file (docs/design.md §2.2) without loading its runs: the constructor reads
+// and validates the structure (attributes, shapes, sizes, grid), arrays are read later by sample ranges (HDF5
+// hyperslabs of the time-major [T+1, n] datasets). readDataset() (io/dataset_file.h) and the streamed
+// snapshot operator (io/streamed_operator.h) are built on it.
 //
 // Validation rules (each violation throws FileError naming file, dataset path, dimension and value):
 //   root attrs format = "snaprom-dataset", version = 1, dt ≥ 0 finite; parameter_names (optional);

@@ -1,5 +1,5 @@
 #pragma once
-// Importers (SPEC §2.4): simulator output in MATLAB .mat (v5 / v7.3), CSV or NPY files → Dataset,
+// Importers (docs/design.md §2.4): simulator output in MATLAB .mat (v5 / v7.3), CSV or NPY files → Dataset,
 // driven by a JSON mapping (schema in datasets/README.md; example in datasets/import-examples/).
 // The mapping names, per grid point and run, the file and variable(s) holding the states, inputs and
 // outputs, their orientation, the grid value, trims, channel names and the snapshot conventions

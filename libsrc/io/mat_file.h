@@ -1,5 +1,5 @@
 #pragma once
-// MATLAB .mat files (v5 and v7.3) through matio (SPEC §2.4): numeric variables and fields of 1 × 1
+// MATLAB .mat files (v5 and v7.3) through matio (docs/design.md §2.4): numeric variables and fields of 1 × 1
 // structs ("simOut.cL"), double / single / integer / logical classes converted to double, in MATLAB's
 // [rows, cols] shape. Complex, sparse, cell and char data are refused with a clear error. matio's
 // own log output is captured, never printed.

@@ -1,5 +1,5 @@
 #pragma once
-// Process memory figures and byte sizes for out-of-core work (SPEC §12, issue 8): the resident set
+// Process memory figures and byte sizes for out-of-core work (docs/design.md §12, issue 8): the resident set
 // size now and its peak (Linux getrusage / procfs), and "200M"-style sizes for --memory-limit.
 #include <cstddef>
 #include <string>

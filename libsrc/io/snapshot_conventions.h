@@ -1,5 +1,5 @@
 #pragma once
-// How a dataset says which snapshot pairs its runs mean (SPEC §2.1): the raw samples are stored as
+// How a dataset says which snapshot pairs its runs mean (docs/design.md §2.1): the raw samples are stored as
 // recorded, and the conventions of the data's authors are string attributes, at the root (all
 // points) and optionally per point (overrides):
 //   snapshot.state_trim, snapshot.input_trim, snapshot.output_trim ∈ {file, first, mean, zero}

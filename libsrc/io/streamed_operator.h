@@ -1,5 +1,5 @@
 #pragma once
-// Out-of-core snapshot matrix (SPEC §3, §12): the LinearOperator whose columns are the X0 snapshot
+// Out-of-core snapshot matrix (docs/design.md §3, §12): the LinearOperator whose columns are the X0 snapshot
 // columns x_k − x̄ (k = skip … T−1 of every listed run, seed 003 eq. (3), pair by pair, never across
 // runs) of one or several grid points, read from a dataset file chunk by chunk for every apply /
 // applyTranspose. Memory is bounded by n_x · chunk_columns doubles, independent of n_s and n_g,

@@ -1,5 +1,5 @@
 #pragma once
-// Plain array files for the importers (SPEC §2.4): CSV / whitespace-separated text with an optional
+// Plain array files for the importers (docs/design.md §2.4): CSV / whitespace-separated text with an optional
 // header line, and NumPy .npy (format v1/v2/v3 header, little-endian f8 / f4 / i8 / i4 / u1, C or
 // Fortran order, 1-D or 2-D). Both return the array in the file's [rows, cols] shape (a 1-D NPY
 // array of n entries is n × 1); errors name the file, line / field or header key and value.

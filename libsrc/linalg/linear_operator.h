@@ -1,5 +1,5 @@
 #pragma once
-// Matrix-free operator concept (SPEC §3; Spectra MatOp pattern): randomized SVD, Gramian and
+// Matrix-free operator concept (docs/design.md §3; Spectra MatOp pattern): randomized SVD, Gramian and
 // projection code talk to rows()/cols()/apply()/applyTranspose() so that the same algorithm runs on
 // an in-memory matrix, a column-stack of several grid points' snapshot sets, or HDF5 data streamed
 // in chunks (io/streamed_operator.h).

@@ -1,5 +1,5 @@
 #pragma once
-// Dense Lyapunov and Stein equations (SPEC §3) by the Bartels–Stewart method on a real Schur form
+// Dense Lyapunov and Stein equations (docs/design.md §3) by the Bartels–Stewart method on a real Schur form
 // [Bartels & Stewart, CACM 15 (1972) 820–826]: A = U T Uᵀ, T quasi-upper-triangular (1×1 and 2×2
 // blocks), the transformed equation is solved block column by block column, X = U Y Uᵀ.
 //   continuous:  A X + X Aᵀ + Q = 0      (unique iff λ_i + λ_j ≠ 0)

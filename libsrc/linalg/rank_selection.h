@@ -1,5 +1,5 @@
 #pragma once
-// Truncation-rank rules for singular values (SPEC §3):
+// Truncation-rank rules for singular values (docs/design.md §3):
 //   fixed rank;
 //   energy fraction — on σ², i.e. the smallest r with Σ_{i≤r} σ_i² ≥ fraction · Σ_i σ_i²
 //     (squared singular values = captured variance / Frobenius norm², NOT Σσ_i);

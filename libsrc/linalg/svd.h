@@ -1,5 +1,5 @@
 #pragma once
-// SVD front end (SPEC §3): chooses the exact thin SVD below a size threshold and the randomized
+// SVD front end (docs/design.md §3): chooses the exact thin SVD below a size threshold and the randomized
 // SVD above it, for a dense matrix or a matrix-free operator.
 #include <Eigen/Dense>
 #include <cstddef>

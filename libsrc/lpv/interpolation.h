@@ -1,5 +1,5 @@
 #pragma once
-// Interpolation of gridded local models between grid points (SPEC §6), entry-wise on every matrix
+// Interpolation of gridded local models between grid points (docs/design.md §6), entry-wise on every matrix
 // and trim:
 //  * linear: piecewise linear in 1-D, multilinear on rectilinear (tensor-product) grids;
 //  * monotone_cubic: piecewise cubic Hermite with the Fritsch–Carlson monotone slopes in the

@@ -1,5 +1,5 @@
 #pragma once
-// One local (frozen-parameter) reduced model in deviation form (SPEC §5, §6):
+// One local (frozen-parameter) reduced model in deviation form (docs/design.md §5, §6):
 //   z_{k+1} = F z_k + G ũ_k + L ũ_{k+1},   ỹ_k = H z_k + D ũ_k + P ũ_{k+1},
 // with ũ = u − ū and ỹ = y − ȳ. L = P = 0 when the model has no algebraic terms. For continuous-time
 // models (dt = 0) F, G, H, D are the usual (A, B, C, D) and L, P are zero.

@@ -1,5 +1,5 @@
 #pragma once
-// Consistency diagnostics of a gridded LPV model (SPEC §6): frozen-point poles (pole migration
+// Consistency diagnostics of a gridded LPV model (docs/design.md §6): frozen-point poles (pole migration
 // over the grid) with their continuous-time equivalents s = ln(λ)/dt, spectral radius per point,
 // relative jumps of every matrix and trim between neighbouring grid points, and principal angles
 // between neighbouring test spaces W_j (Björck & Golub 1973: cos θ_i = σ_i(Q_jᵀ Q_{j+1}) for

@@ -1,5 +1,5 @@
 #pragma once
-// Gridded LPV model: grid + one LocalModel per grid point sharing one reduced state (SPEC §6),
+// Gridded LPV model: grid + one LocalModel per grid point sharing one reduced state (docs/design.md §6),
 // optional fixed basis V (x̂ = x̄(ρ) + V z) and per-point test spaces. Simulation along a parameter
 // trajectory follows seed 003 eq. (20). The aDMDc bank is *not* an LpvModel (no common state).
 #include <Eigen/Dense>

@@ -5,7 +5,7 @@
 // with matrices and trims interpolated at ρ_k (lpv/interpolation.h). Step k is the frozen model at
 // ρ_k, so both input deviations of step k are taken w.r.t. ū(ρ_k): ũ_k = u_k − ū(ρ_k) and
 // ũ_{k+1} = u_{k+1} − ū(ρ_k); the z̄ difference moves the state to the trim of ρ_{k+1}. At the
-// last sample k = T the input is held (u_{T+1} := u_T). Lifting x̂_k = x̄(ρ_k) + V z_k (SPEC §6).
+// last sample k = T the input is held (u_{T+1} := u_T). Lifting x̂_k = x̄(ρ_k) + V z_k (docs/design.md §6).
 // The model holds parameters only; the initial state is passed in and the trajectory returned.
 #include <Eigen/Dense>
 #include <string>

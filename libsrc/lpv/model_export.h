@@ -1,5 +1,5 @@
 #pragma once
-// Exports of a model file's content (SPEC §2.3): JSON with the same content and structure as the
+// Exports of a model file's content (docs/design.md §2.3): JSON with the same content and structure as the
 // HDF5 file (matrices as arrays of rows), a C header of `static const double` arrays for
 // embedded MPC code (row-major [point][row][col], so `PREFIX_F[j][r][c]` is F_j(r, c)), and a
 // MATLAB/Octave .mat file of per-point arrays stacked along the third dimension (F(:,:,j) = F_j),

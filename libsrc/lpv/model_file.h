@@ -1,5 +1,5 @@
 #pragma once
-// Model files (SPEC §2.3): the HDF5 form of an LpvModel, and of the aDMDc bank (which has no
+// Model files (docs/design.md §2.3): the HDF5 form of an LpvModel, and of the aDMDc bank (which has no
 // common reduced state and is therefore not an LpvModel).
 //
 //   /            attrs format = "snaprom-model", version = 1, kind ("lpv" | "bank"), method,
@@ -35,7 +35,7 @@
 
 namespace snaprom {
 
-// One local model of a bank that is not an LPV model (aDMDc, SPEC §5): free-form named arrays.
+// One local model of a bank that is not an LPV model (aDMDc, docs/design.md §5): free-form named arrays.
 struct ModelBankEntry {
   std::string id;                                 // group name under /bank ("" → P000, …)
   Eigen::VectorXd rho;                            // n_rho
@@ -66,7 +66,7 @@ struct ModelFileContent {
   std::string declared_kind;
   bool hasLpv() const { return !lpv.points.empty(); }
   // A bank of independent local models that must not be interpolated: kind = "bank", or without
-  // the attribute /bank groups or method dmdc/admdc (SPEC §5).
+  // the attribute /bank groups or method dmdc/admdc (docs/design.md §5).
   bool isBank() const;
   int effectiveOrder() const { return order > 0 ? order : static_cast<int>(lpv.nz()); }
 };

@@ -1,5 +1,5 @@
 #pragma once
-// System norms and distances for model-based reduction (SPEC §10):
+// System norms and distances for model-based reduction (docs/design.md §10):
 //  * H2 from the controllability Gramian, ‖G‖²₂ = tr(C X Cᵀ) (+ tr(DDᵀ) in discrete time), X from the
 //    Lyapunov / Stein equation (linalg/lyapunov.h); L2 for systems without imaginary-axis poles by
 //    the additive stable/antistable split (‖G‖²_L2 = ‖G_s‖²₂ + ‖G_u(−s)‖²₂), as SLICOT AB13BD;

@@ -1,7 +1,7 @@
 #pragma once
 // Dense LTI system (A, B, C, D) in continuous (dt = 0) or discrete time, the common currency of the
-// model-based reduction code (SPEC §10), with frequency-response evaluation through a Hessenberg form
-// (O(n²) per frequency after one O(n³) reduction) and the bilinear map used by the discrete H∞ norm.
+// model-based reduction code (docs/design.md §10), with frequency-response evaluation through a Hessenberg
+// form (O(n²) per frequency after one O(n³) reduction) and the bilinear map used by the discrete H∞ norm.
 #include <Eigen/Dense>
 #include <complex>
 #include <vector>
@@ -25,7 +25,7 @@ struct StateSpace {
   void validate(const std::string& what = "system");
 };
 
-// A solver model x_{k+1} = A x_k + B u_k + R u_{k+1}, y_k = C x_k + D u_k (PLANT.md §2.5) with R ≠ 0 is
+// A solver model x_{k+1} = A x_k + B u_k + R u_{k+1}, y_k = C x_k + D u_k (docs/plant.md §2.5) with R ≠ 0 is
 // rewritten exactly in the state ξ = x − R u: ξ_{k+1} = A ξ_k + (B + A R) u_k, y_k = C ξ_k + (D + C R) u_k
 // (same transfer function C(zI − A)⁻¹(B + zR) + D). P ≠ 0 (y depending on u_{k+1}) is refused.
 StateSpace fromLinearModel(const LinearModel& m, double dt, const std::string& what = "model");

@@ -1,7 +1,7 @@
 #pragma once
 // The identified-model Gramian order r_g of BMD chosen from the data (issue 16): the seed authors
-// fix r_g = 40 (SPEC §4.4), but on their own FlexWing runs the held-out error depends strongly on r_g
-// and nothing in their method chooses it. Here every candidate r_g is scored by leave-one-point-out
+// fix r_g = 40 (docs/design.md §4.4), but on their own FlexWing runs the held-out error depends strongly on
+// r_g and nothing in their method chooses it. Here every candidate r_g is scored by leave-one-point-out
 // prediction: for each interior grid point h, BMD is fitted on the other points at the requested
 // orders and the interpolated frozen model at ρ_h predicts h's training runs from z = 0; the score
 // is the geometric mean over the orders of the mean (over held-out points and outputs) relative

@@ -1,6 +1,6 @@
 #pragma once
-// Out-of-core IOROM and BMD fits (SPEC §3, §12; issue 8): the runs stay in the HDF5 dataset file and
-// are read in chunks of columns (io/streamed_operator.h) by every pass, so memory is bounded by the
+// Out-of-core IOROM and BMD fits (docs/design.md §3, §12; issue 8): the runs stay in the HDF5 dataset file
+// and are read in chunks of columns (io/streamed_operator.h) by every pass, so memory is bounded by the
 // randomized-SVD sketch, the chunk and the n_x × n_z results, not by n_x · n_s · n_g.
 //   IOROM (seed 003 eqs. (9)–(13), (21)): Q from the randomized SVD (HMT 2011) of the stacked X0
 //     operator, computed on X0ᵀ so that each power step is one read of the file (q + 1 reads,

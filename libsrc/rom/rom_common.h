@@ -1,5 +1,5 @@
 #pragma once
-// Shared input, result and regression plumbing of the regressors (SPEC §5): per-grid-point snapshot
+// Shared input, result and regression plumbing of the regressors (docs/design.md §5): per-grid-point snapshot
 // sets in, an LpvModel plus a RomResult with the diagnostics out. The regression of seed 003
 // eqs. (13), (17), (21) — [Ψᵀ X1; Y0] [Ψᵀ X0; U0; U1]⁺ for a test matrix Ψ (Q for IOROM, W_j for BMD)
 // — lives here so every method solves it the same way.

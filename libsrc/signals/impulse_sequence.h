@@ -33,7 +33,7 @@ Eigen::MatrixXd impulseSequence(const ImpulseSequenceOptions& options,
                                 std::vector<ImpulseEvent>* events = nullptr);
 
 // A single impulse of `amplitude` at sample `at` in `channel` (the per-channel impulse runs of
-// the empirical controllability Gramian, SPEC §4.1).
+// the empirical controllability Gramian, docs/design.md §4.1).
 Eigen::MatrixXd singleImpulse(int channels, int samples, int channel, double amplitude, int at = 0);
 
 }  // namespace snaprom::signals

@@ -1,5 +1,5 @@
 #pragma once
-// Random-hold (random step) sequence, PLANT.md §2.6 training suggestion: each channel independently
+// Random-hold (random step) sequence, docs/plant.md §2.6 training suggestion: each channel independently
 // holds a value drawn uniformly from [−a_c, a_c] for a hold length drawn uniformly from
 // [min_hold, max_hold] samples (default 5–50), then draws again. Seeded; channel streams are
 // derived from one generator in channel order, so the result does not depend on threads.

@@ -1,5 +1,5 @@
 #pragma once
-// The comparison studies of seed 003 Sec. 4 (SPEC §8) on any dataset that has the runs they need:
+// The comparison studies of seed 003 Sec. 4 (docs/design.md §8) on any dataset that has the runs they need:
 //   S1 fixed-parameter error vs n_z with sine inputs at (up to) three grid points (Fig. 2);
 //   S2 parameter-varying manoeuvres (the dataset's sweeps: sine / chirp / PRBS-9 ramps, Fig. 4);
 //   S3 grid density: refit on n_g-point subsets of the grid, validated on the PRBS sweep (Fig. 5);

@@ -1,5 +1,5 @@
 // The comparison report: findings, one table + one error-vs-n_z plot per study and case, time
-// histories of truth vs each method, pole migration over the grid (SPEC §8, issue 5).
+// histories of truth vs each method, pole migration over the grid (docs/design.md §8, issue 5).
 #include <algorithm>
 #include <cmath>
 #include <map>

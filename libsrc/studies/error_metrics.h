@@ -1,6 +1,6 @@
 #pragma once
 // Prediction-error metric of the comparison studies and of `snaprom simulate` (seed 003 Sec. 4.2,
-// SPEC §8), per output channel i over the M compared samples:
+// docs/design.md §8), per output channel i over the M compared samples:
 //   e_i = ‖y_i − ŷ_i‖₂ / max(‖y_i − ȳ_i‖₂, f · R_i · √M) · 100 %,
 // ȳ the output trim at the current parameter (for data stored as deviations ȳ = 0: the paper's
 // ‖y − ŷ‖/‖y‖). The floor f · R_i · √M keeps the scale away from 0 for an output the run does not

@@ -1,6 +1,6 @@
 #pragma once
-// The report of `snaprom reduce --report DIR` (issue 7, SPEC §10 "norms and comparisons"), in the style
-// of `compare` (libsrc/report: report.md + self-contained report.html + one CSV per table + one SVG per
+// The report of `snaprom reduce --report DIR` (issue 7, docs/design.md §10 "norms and comparisons"), in the
+// style of `compare` (libsrc/report: report.md + self-contained report.html + one CSV per table + one SVG per
 // figure): pole maps and pole migration over the grid before/after reduction, the pointwise ν-gap
 // (seed 000 eq. 33) over frequency at the grid points and the midpoints and its maximum over the grid,
 // σ_max Bode plots of full and reduced model (and of their difference) at chosen points, tables of the

@@ -1,4 +1,4 @@
-// Grid: sorted, no duplicates, linear / multilinear interpolation weights (SPEC §2.1, §6).
+// Grid: sorted, no duplicates, linear / multilinear interpolation weights (docs/design.md §2.1, §6).
 #include "core/grid.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// SnapshotSet: seed 003 eq. (3) built pair by pair over runs, trims and output lag (SPEC §2.1).
+// SnapshotSet: seed 003 eq. (3) built pair by pair over runs, trims and output lag (docs/design.md §2.1).
 #include "core/snapshot_set.h"
 
 #include <gtest/gtest.h>

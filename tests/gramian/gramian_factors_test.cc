@@ -1,4 +1,4 @@
-// Gramian factors (SPEC §4): Bartels–Stewart residuals, impulse / adjoint / initial-state factors
+// Gramian factors (docs/design.md §4): Bartels–Stewart residuals, impulse / adjoint / initial-state factors
 // against the exact Stein solutions of the same linear system, identified-model route on exactly
 // low-rank data, and the warnings / errors of bad input.
 #include <gtest/gtest.h>

@@ -1,34 +1,25 @@
 // Installs this build into a temporary prefix and builds a tiny downstream project with
-// find_package(snaprom) + snaprom::snaprom (issue 2: the CMake package must work for consumers), which
-// also compiles every installed public header on its own (issue 18). The install holds the public
-// API only: no detail/ headers, one include root (<prefix>/include, headers as <snaprom/...>).
+// find_package(snaprom) + snaprom::snaprom (issue 2: the CMake package must work for consumers). The
+// install holds the public API only: no detail/ headers, one include root (<prefix>/include, headers
+// as <snaprom/...>). That every installed header compiles on its own (issue 18; ~108 translation
+// units with Eigen, minutes on two cores) is public_headers_slow_test.cc.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
-#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 #include <string>
 
+#include "install/install_support.h"
 #include "support/test_support.h"
 
 namespace snaprom {
 namespace {
 
-int sh(const std::string& cmd, std::string* out) {
-  test::TempDir t;
-  const std::string log = (t / "log").string();
-  const int rc = std::system((cmd + " >'" + log + "' 2>&1").c_str());
-  *out = test::readText(log);
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
 TEST(Install, DownstreamFindPackage) {
   test::TempDir tmp;
   const std::string prefix = (tmp / "prefix").string(), build = (tmp / "build").string();
-  std::string out;
-  ASSERT_EQ(sh("cmake --install '" SNAPROM_BINARY_DIR "' --prefix '" + prefix + "'", &out), 0) << out;
+  test::installAndBuildConsumer(prefix, build, "-DSNAPROM_CONSUMER_HEADERS=OFF");
+  if (HasFatalFailure()) return;
   const std::filesystem::path inc = std::filesystem::path(prefix) / "include" / "snaprom";
   ASSERT_TRUE(std::filesystem::exists(inc / "core" / "grid.h"));
   for (const auto& e : std::filesystem::recursive_directory_iterator(inc)) {
@@ -51,14 +42,8 @@ TEST(Install, DownstreamFindPackage) {
     const std::string targets = test::readText(e.path());
     EXPECT_EQ(targets.find("include/snaprom"), std::string::npos) << "a second include root in " << e.path();
   }
-  const std::string src = (test::sourceDir() / "tests/install/consumer").string();
-  ASSERT_EQ(sh("cmake -S '" + src + "' -B '" + build + "' -DCMAKE_PREFIX_PATH='" + prefix +
-                   "' -DCMAKE_BUILD_TYPE=Release",
-               &out),
-            0)
-      << out;
-  ASSERT_EQ(sh("cmake --build '" + build + "' -j2", &out), 0) << out;
-  ASSERT_EQ(sh("'" + build + "/consumer'", &out), 0) << out;
+  std::string out;
+  ASSERT_EQ(test::shell("'" + build + "/consumer'", &out), 0) << out;
   EXPECT_NE(out.find("consumer ok 25.000000 4"), std::string::npos) << out;
 }
 

@@ -1,5 +1,5 @@
-// Dataset files (SPEC §2.2, §13): exact round trip, time-major chunked layout, atomic writes and the
-// validation rules of io/dataset_reader.h (each error names file, path, dimension and value).
+// Dataset files (docs/design.md §2.2, §13): exact round trip, time-major chunked layout, atomic writes and
+// the validation rules of io/dataset_reader.h (each error names file, path, dimension and value).
 #include "io/dataset_file.h"
 
 #include <gtest/gtest.h>

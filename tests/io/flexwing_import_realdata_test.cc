@@ -1,4 +1,4 @@
-// The seed authors' FlexWing files through the flexwing preset (SPEC §2.4; data README): 6 speeds,
+// The seed authors' FlexWing files through the flexwing preset (docs/design.md §2.4; data README): 6 speeds,
 // n_x = 618, n_u = 6, n_y = 6, raw 500 samples, and with the stored conventions exactly their 499
 // snapshot pairs per speed: x(k) → x(k+1), Y0(:, k) = y(k+1) − y(0), U0 = u(k), U1 = u(k+1).
 #include <gtest/gtest.h>

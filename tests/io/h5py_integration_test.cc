@@ -1,4 +1,4 @@
-// Dataset files read as-is by h5py (SPEC §2.2): time-major shapes, natural model shapes, attribute
+// Dataset files read as-is by h5py (docs/design.md §2.2): time-major shapes, natural model shapes, attribute
 // types, variable-length UTF-8 strings (which MATLAB h5read / h5readatt also read). Skips when
 // /usr/bin/python3 has no h5py.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Importers (SPEC §2.4): MATLAB v5 / v7.3 (written here with matio), CSV and NPY (written here byte
+// Importers (docs/design.md §2.4): MATLAB v5 / v7.3 (written here with matio), CSV and NPY (written here byte
 // by byte), driven by JSON mappings; values must arrive unchanged in the Dataset, and mapping errors
 // must name the mapping key, the file and the variable.
 #include "io/importer.h"

@@ -1,4 +1,4 @@
-// Lyapunov / Stein solvers (SPEC §3): residuals on random stable systems with complex eigenvalues,
+// Lyapunov / Stein solvers (docs/design.md §3): residuals on random stable systems with complex eigenvalues,
 // an independent Kronecker-form reference, error handling, and the PSD factor.
 #include "linalg/lyapunov.h"
 

@@ -1,4 +1,4 @@
-// Randomized and exact SVD (SPEC §3, HMT 2011) on matrices with designed spectra A = U Σ Vᵀ
+// Randomized and exact SVD (docs/design.md §3, HMT 2011) on matrices with designed spectra A = U Σ Vᵀ
 // (random orthogonal factors): spectral-norm error against σ_{k+1}, orthonormality, determinism
 // across seeds and thread counts, and operator equivalence (stacked vs concatenated).
 #include <gtest/gtest.h>

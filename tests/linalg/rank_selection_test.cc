@@ -1,4 +1,4 @@
-// Rank selection (SPEC §3): Gavish–Donoho constants against the published values (Gavish & Donoho,
+// Rank selection (docs/design.md §3): Gavish–Donoho constants against the published values (Gavish & Donoho,
 // IEEE TIT 2014: λ*(1) = 4/√3, ω(1) ≈ 2.858, cubic fit within ~0.02; the aDMDc data README quotes
 // ω(1) = 2.8584), the Marchenko–Pastur median against an empirical Wishart spectrum, and the rules
 // on designed spectra.

@@ -1,5 +1,5 @@
-// Least-squares regression X = argmin ‖Y − X Z‖ (SPEC §3): exact systems, the normal equations as an
-// independent reference, rank deficiency (minimum-norm solution) and the Tikhonov closed form.
+// Least-squares regression X = argmin ‖Y − X Z‖ (docs/design.md §3): exact systems, the normal equations as
+// an independent reference, rank deficiency (minimum-norm solution) and the Tikhonov closed form.
 #include "linalg/regression.h"
 
 #include <gtest/gtest.h>

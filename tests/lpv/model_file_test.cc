@@ -1,4 +1,4 @@
-// Model files (SPEC §2.3): round trip of every field, h5py-independent structure checks through the
+// Model files (docs/design.md §2.3): round trip of every field, h5py-independent structure checks through the
 // io/detail/h5.h layer, validation errors that name file / object / dimension / value, atomic writes.
 #include "lpv/model_file.h"
 

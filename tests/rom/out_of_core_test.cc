@@ -1,6 +1,6 @@
 // Out-of-core IOROM and BMD (rom/out_of_core.h; issues 8, 13, 20): a random stable order-8 LTI
 // system with algebraic terms lifted into n_x = 300 by an orthonormal T, at 3 grid points, with
-// two training runs, impulse runs (x_0 = x̄ + T R e_i a, SPEC §4.1), adjoint runs (p_0 = T Cᵀe_j,
+// two training runs, impulse runs (x_0 = x̄ + T R e_i a, docs/design.md §4.1), adjoint runs (p_0 = T Cᵀe_j,
 // p_{k+1} = T Aᵀ Tᵀ p_k), initial-state runs along T e_l and the stored lifted operators, written to
 // a dataset file. Two independent references:
 //   * the exact system: with the file's trims and n_z = 8 = rank, every fit (in memory, out of core

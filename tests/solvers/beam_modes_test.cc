@@ -1,4 +1,4 @@
-// PLANT.md §5 V4: Ritz bending–torsion beam (solvers/modal_structure.h) against exact cantilever
+// docs/plant.md §5 V4: Ritz bending–torsion beam (solvers/modal_structure.h) against exact cantilever
 // values and the [P] Goland and REF frequencies.
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 TEST(BeamModes, CantileverRootsSolveFrequencyEquation) {
-  // PLANT.md §2.2 quotes β_n s = 1.87510, 4.69409, 7.85476, 10.99554 (5 decimals).
+  // docs/plant.md §2.2 quotes β_n s = 1.87510, 4.69409, 7.85476, 10.99554 (5 decimals).
   const double quoted[] = {1.87510, 4.69409, 7.85476, 10.99554};
   for (int n = 0; n < 4; ++n) {
     const double x = cantileverRoot(n);
@@ -38,14 +38,14 @@ TEST(BeamModes, UncoupledGolandMatchesAnalyticTo1e6) {
   const double s = c.semi_span;
   const double wb1 = std::pow(cantileverRoot(0), 2) * std::sqrt(c.EI / (c.mass * std::pow(s, 4)));
   const double wt1 = kPi / (2.0 * s) * std::sqrt(c.GJ / c.pitch_inertia);
-  EXPECT_NEAR(wb1, 49.49, 0.005);  // PLANT.md V4 quoted values (2 decimals)
+  EXPECT_NEAR(wb1, 49.49, 0.005);  // docs/plant.md V4 quoted values (2 decimals)
   EXPECT_NEAR(wt1, 87.09, 0.005);
   EXPECT_NEAR(st.omega[0] / wb1, 1.0, 1e-6);
   EXPECT_NEAR(st.omega[1] / wt1, 1.0, 1e-6);
 }
 
 TEST(BeamModes, GolandCoupledRitz6Plus6) {
-  // PLANT.md V4 [P]: 48.15, 95.70, 243.73 rad/s (2 decimals → ±0.005 + 1e-6 relative).
+  // docs/plant.md V4 [P]: 48.15, 95.70, 243.73 rad/s (2 decimals → ±0.005 + 1e-6 relative).
   const ModalStructure st = buildModalStructure(WingConfig::goland());
   const double ref[] = {48.15, 95.70, 243.73};
   for (int m = 0; m < 3; ++m) EXPECT_NEAR(st.omega[m], ref[m], 0.005 + 1e-6 * ref[m]) << "mode " << m;
@@ -61,7 +61,7 @@ TEST(BeamModes, RefInVacuoFrequenciesAndMassNormalisation) {
   const WingConfig c;  // REF, Ritz 4+4
   const ModalStructure st = buildModalStructure(c);
   ASSERT_EQ(st.modes(), 3);
-  const double ref[] = {64.79, 124.46, 321.12};  // PLANT.md §2.7 [P]
+  const double ref[] = {64.79, 124.46, 321.12};  // docs/plant.md §2.7 [P]
   for (int m = 0; m < 3; ++m) EXPECT_NEAR(st.omega[m], ref[m], 0.005 + 1e-6 * ref[m]) << "mode " << m;
   const Eigen::MatrixXd I = st.X.transpose() * st.Mr * st.X;
   EXPECT_LT((I - Eigen::MatrixXd::Identity(3, 3)).norm(), 1e-12);

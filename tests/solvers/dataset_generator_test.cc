@@ -55,7 +55,7 @@ TEST(DatasetGenerator, ContentsRolesAndSizes) {
   const Dataset& d = r.dataset;
   ASSERT_EQ(d.points.size(), 2u);
   EXPECT_DOUBLE_EQ(d.dt, 0.006);
-  EXPECT_EQ(d.nx(), 565);  // PLANT.md §2.7 REF
+  EXPECT_EQ(d.nx(), 565);  // docs/plant.md §2.7 REF
   EXPECT_EQ(d.channels.inputs.size(), 6u);
   for (const auto& g : d.points) {
     EXPECT_EQ(g.runsWithRole(RunRole::training).size(), 1u);
@@ -106,9 +106,9 @@ TEST(DatasetGenerator, ContentsRolesAndSizes) {
 }
 
 TEST(DatasetGenerator, AdjointRunsAreTheTransposedExplicitRecursion) {
-  // p_0 = Cᵀ e_j, p_{k+1} = Aᵀ p_k with the exact explicit operators (SPEC §4.2); the generator uses the
-  // matrix-free adjoint step, equal up to the round-off of the two factorisations (1e-12 as for the
-  // forward paths, PLANT.md §2.5).
+  // p_0 = Cᵀ e_j, p_{k+1} = Aᵀ p_k with the exact explicit operators (docs/design.md §4.2); the generator
+  // uses the matrix-free adjoint step, equal up to the round-off of the two factorisations (1e-12 as for the
+  // forward paths, docs/plant.md §2.5).
   auto r = generateDataset(DatasetGeneratorOptions::fromJson(smallWing()));
   addLinearModels(r.dataset);
   for (const auto& g : r.dataset.points) {
@@ -228,7 +228,7 @@ TEST(DatasetGenerator, ExportedOperatorsReproduceTheRuns) {
     EXPECT_TRUE(test::matricesNear(X1, t.x.rightCols(T), 1e-12, g.id + " state recursion"));
     EXPECT_TRUE(test::matricesNear(m.C * t.x + m.D * t.u, t.y, 1e-12, g.id + " outputs"));
   }
-  // Impulse runs act through B and R (SPEC §4.1): x_0 = R a e_c (the state consistent with u_0 from
+  // Impulse runs act through B and R (docs/design.md §4.1): x_0 = R a e_c (the state consistent with u_0 from
   // trim), x_1 = (A R + B) a e_c. α enters the typical section only through R (B = 0 in that column),
   // so an impulse from x_0 = 0 would give an identically zero run.
   for (const auto& g : r.dataset.points) {
@@ -259,7 +259,7 @@ TEST(DatasetGenerator, StandardRecipesAreValid) {
   nlohmann::json j;
   in >> j;
   nlohmann::json a = DatasetGeneratorOptions::fromJson(j).toJson(), b = DatasetGeneratorOptions{}.toJson();
-  // The recipe spells out the PLANT.md §2.6 amplitudes that the defaults leave implicit.
+  // The recipe spells out the docs/plant.md §2.6 amplitudes that the defaults leave implicit.
   EXPECT_DOUBLE_EQ(a["amplitudes"]["alpha"].get<double>(), M_PI / 180.0);
   EXPECT_DOUBLE_EQ(a["amplitudes"]["q"].get<double>(), 0.2);
   EXPECT_DOUBLE_EQ(a["amplitudes"]["F_as"].get<double>(), M_PI / 90.0);
@@ -288,7 +288,7 @@ TEST(DatasetGenerator, BadConfigurations) {
   expectOptionError({{"no_such_key", 1}}, "no_such_key");
   expectOptionError({{"speeds", {30.0, 20.0}}}, "increasing");
   expectOptionError({{"samples", 100}}, "samples");
-  // REF flutters at 70.8 m/s (PLANT.md V7): 80 m/s is unstable.
+  // REF flutters at 70.8 m/s (docs/plant.md V7): 80 m/s is unstable.
   auto j = smallWing();
   j["speeds"] = {20.0, 80.0};
   j["sweeps"] = false;

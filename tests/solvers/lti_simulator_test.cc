@@ -1,5 +1,5 @@
 // Generic LTI simulator: descriptor and explicit forms agree, Markov parameters match the closed
-// form (y_0 = D + P-terms, y_1 = C(B + AR) ..., PLANT.md §2.5), steady state, bad input.
+// form (y_0 = D + P-terms, y_1 = C(B + AR) ..., docs/plant.md §2.5), steady state, bad input.
 #include "solvers/lti_simulator.h"
 
 #include <gtest/gtest.h>

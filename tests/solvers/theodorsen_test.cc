@@ -1,4 +1,4 @@
-// Theodorsen k-method: C(k) values, typical-section flutter (PLANT.md V3) and Goland strip theory
+// Theodorsen k-method: C(k) values, typical-section flutter (docs/plant.md V3) and Goland strip theory
 // on the Ritz 6+6 modes (V4 coupled frequencies, V5 flutter).
 #include "solvers/theodorsen.h"
 
@@ -30,7 +30,7 @@ TEST(Theodorsen, TypicalSectionFlutterHodgesPierce) {
   const auto r = theodorsenTypicalSectionFlutter(cfg);
   ASSERT_TRUE(r.found) << r.summary();
   std::cout << r.summary() << "\n";
-  // PLANT.md V3 [P]: U_F/(bω_θ) = 2.184, ω_F/ω_θ = 0.649, k_F = 0.297 (3 digits).
+  // docs/plant.md V3 [P]: U_F/(bω_θ) = 2.184, ω_F/ω_θ = 0.649, k_F = 0.297 (3 digits).
   EXPECT_NEAR(r.speed, 2.184, 6e-4);
   EXPECT_NEAR(r.frequency, 0.649, 6e-4);
   EXPECT_NEAR(r.k, 0.297, 6e-4);
@@ -40,7 +40,7 @@ TEST(Theodorsen, GolandRitzFrequencies) {
   const StripTheoryModel m = cantileverRitzModel(CantileverRitzBeam{});
   const Eigen::VectorXd w = naturalFrequencies(m);
   std::cout << "Goland Ritz 6+6: " << w.head(3).transpose() << " rad/s\n";
-  // PLANT.md V4 [P] (Ritz values, 2 decimals).
+  // docs/plant.md V4 [P] (Ritz values, 2 decimals).
   EXPECT_NEAR(w(0), 48.15, 6e-3);
   EXPECT_NEAR(w(1), 95.70, 6e-3);
   EXPECT_NEAR(w(2), 243.73, 6e-3);
@@ -60,7 +60,7 @@ TEST(Theodorsen, GolandStripTheoryFlutter) {
   const auto r = stripTheoryFlutter(m, 1.225);
   ASSERT_TRUE(r.found) << r.summary();
   std::cout << "Goland strip theory: " << r.summary() << "\n";
-  // PLANT.md V5: 137.0 m/s and 70.0 rad/s [P]; Goland & Luke 137.2 m/s, 70.7 rad/s [L].
+  // docs/plant.md V5: 137.0 m/s and 70.0 rad/s [P]; Goland & Luke 137.2 m/s, 70.7 rad/s [L].
   EXPECT_NEAR(r.speed, 137.0, 0.01 * 137.0);
   EXPECT_NEAR(r.frequency, 70.0, 0.02 * 70.0);
   EXPECT_NEAR(r.speed, 137.2, 0.01 * 137.2);

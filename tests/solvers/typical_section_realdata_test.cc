@@ -65,7 +65,7 @@ TEST(TypicalSectionRealData, FlutterAgainstHodgesPierce) {
   const auto a2d = typicalSectionFlutter(cfg, opt);
   std::cout << "Theodorsen " << th.speed << " / " << th.frequency << "; A2D M=16 " << a2d.speed << " / "
             << a2d.frequency << "\n";
-  // A2D M = 16 sits 0.9% above Theodorsen (PLANT.md V3); against the data allow 2.5% and 2.5%.
+  // A2D M = 16 sits 0.9% above Theodorsen (docs/plant.md V3); against the data allow 2.5% and 2.5%.
   EXPECT_NEAR(a2d.speed, ref.U, 0.025 * ref.U);
   EXPECT_NEAR(a2d.frequency, ref.w, 0.025 * ref.w);
 }

@@ -1,4 +1,4 @@
-// A2D (PLANT.md §3): Wagner indicial lift (V2), typical-section flutter (V3), steady flap and
+// A2D (docs/plant.md §3): Wagner indicial lift (V2), typical-section flutter (V3), steady flap and
 // morphing derivatives (V11), and the descriptor/explicit consistency of the plant.
 #include "solvers/typical_section.h"
 
@@ -13,7 +13,8 @@ namespace snaprom {
 namespace {
 
 // Exact Wagner function φ(s) = 1 − ∫₀^∞ e^{−xs} dx / (x² [(K₁ − K₀)² + π²(I₁ + I₀)²]) (Garrick's
-// Laplace form; reproduces PLANT.md V2's "exact φ" row to 1e-4). Composite Gauss–Legendre on x = t/(1−t).
+// Laplace form; reproduces docs/plant.md V2's "exact φ" row to 1e-4). Composite Gauss–Legendre on x =
+// t/(1−t).
 double wagnerExact(double s) {
   static const double gx[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
                                0.9061798459386640};
@@ -35,7 +36,7 @@ double wagnerExact(double s) {
 }
 
 TEST(TypicalSection, WagnerReferenceFunction) {
-  // PLANT.md V2 table, exact φ row (4 digits).
+  // docs/plant.md V2 table, exact φ row (4 digits).
   const double s[] = {1, 2, 4, 6, 10, 20, 30};
   const double phi[] = {0.6006, 0.6693, 0.7580, 0.8126, 0.8750, 0.9366, 0.9592};
   for (int i = 0; i < 7; ++i) EXPECT_NEAR(wagnerExact(s[i]), phi[i], 6e-5) << "s = " << s[i];
@@ -77,11 +78,11 @@ TEST(TypicalSection, WagnerCflOneM16) {
     const auto k = static_cast<std::size_t>(std::lround(s / 0.125)) - 1;
     std::cout << "  s=" << w.s[k] << " UVLM " << w.ratio[k] << " exact " << wagnerExact(w.s[k]) << "\n";
   }
-  EXPECT_LE(worst, 0.005);  // PLANT.md V2 pass criterion
+  EXPECT_LE(worst, 0.005);  // docs/plant.md V2 pass criterion
 }
 
 TEST(TypicalSection, WagnerMatchesPlantRegressionTable) {
-  // PLANT.md V2 "UVLM (M=16)" row [P] (independent implementation of the same equations), 4 digits.
+  // docs/plant.md V2 "UVLM (M=16)" row [P] (independent implementation of the same equations), 4 digits.
   TypicalSectionConfig cfg;
   cfg.panels = 16;
   cfg.wake_panels = 30 * 16;
@@ -95,7 +96,7 @@ TEST(TypicalSection, WagnerMatchesPlantRegressionTable) {
   }
 }
 
-// Fixed dt = 0.006 s, c = 0.3 m: V dt / Δx = 3.2 … 16 (PLANT.md V2).
+// Fixed dt = 0.006 s, c = 0.3 m: V dt / Δx = 3.2 … 16 (docs/plant.md V2).
 double fixedDtError(int M, double V, bool katz_plotkin) {
   TypicalSectionConfig cfg;
   cfg.semi_chord = 0.15;
@@ -117,7 +118,7 @@ TEST(TypicalSection, WagnerFixedDtWithEpsilon) {
     const double e = fixedDtError(8, V, true);
     std::cout << "Wagner fixed dt, M=8, V=" << V << " (ratio " << V * 0.006 / 0.0375 << "): max err s>=4 "
               << e << "\n";
-    EXPECT_LE(e, 0.022) << "V = " << V;  // PLANT.md V2
+    EXPECT_LE(e, 0.022) << "V = " << V;  // docs/plant.md V2
   }
   const double e16 = fixedDtError(16, 50.0, true);
   std::cout << "Wagner fixed dt, M=16, V=50 (ratio 16): " << e16 << "\n";
@@ -126,7 +127,7 @@ TEST(TypicalSection, WagnerFixedDtWithEpsilon) {
 
 TEST(TypicalSection, WagnerWithoutEpsilonIsWrong) {
   // Regression that the Katz–Plotkin placement is what makes fixed dt work: without it the errors are
-  // 0.12–0.45 (PLANT.md V2); require > 0.1 at every speed.
+  // 0.12–0.45 (docs/plant.md V2); require > 0.1 at every speed.
   for (double V : {20.0, 35.0, 50.0}) {
     const double e = fixedDtError(8, V, false);
     std::cout << "Wagner fixed dt without epsilon, V=" << V << ": " << e << "\n";
@@ -135,7 +136,7 @@ TEST(TypicalSection, WagnerWithoutEpsilonIsWrong) {
 }
 
 TEST(TypicalSection, FlutterConvergesTowardsTheodorsen) {
-  // PLANT.md V3: Hodges & Pierce set, CFL = 1, 10-chord truncated wake (far_last off: a semi-infinite
+  // docs/plant.md V3: Hodges & Pierce set, CFL = 1, 10-chord truncated wake (far_last off: a semi-infinite
   // last ring holds an oscillating far vortex that does not convect, which makes the flutter speed
   // depend on the wake length; with truncation 10, 30, 60 chords agree to 3e-4 at M = 8).
   // Theodorsen k-method 2.184.
@@ -158,9 +159,9 @@ TEST(TypicalSection, FlutterConvergesTowardsTheodorsen) {
     const double err = std::abs(f.speed - 2.184) / 2.184;
     EXPECT_LT(err, prev_err) << "error must fall with M";
     prev_err = err;
-    EXPECT_NEAR(f.speed, ref[i], 1e-3 * ref[i]) << "PLANT.md V3 [P] regression (3 digits), M = " << M;
+    EXPECT_NEAR(f.speed, ref[i], 1e-3 * ref[i]) << "docs/plant.md V3 [P] regression (3 digits), M = " << M;
     if (M == 16) {
-      EXPECT_LE(err, 0.015);                   // PLANT.md V3 pass criterion
+      EXPECT_LE(err, 0.015);                   // docs/plant.md V3 pass criterion
       EXPECT_NEAR(f.frequency, 0.642, 0.004);  // [P] 0.642 (30-chord wake); 10 chords: 0.644
     }
     ++i;
@@ -168,7 +169,7 @@ TEST(TypicalSection, FlutterConvergesTowardsTheodorsen) {
 }
 
 TEST(TypicalSection, FlutterFixedDt) {
-  // PLANT.md V3: fixed dt with V dt/Δx ≈ 4 at flutter: M = 16 gives 2.219, M = 8 gives 2.247 [P].
+  // docs/plant.md V3: fixed dt with V dt/Δx ≈ 4 at flutter: M = 16 gives 2.219, M = 8 gives 2.247 [P].
   const double ref[] = {2.247, 2.219};
   int i = 0;
   for (int M : {8, 16}) {
@@ -190,7 +191,7 @@ TEST(TypicalSection, FlutterFixedDt) {
 }
 
 TEST(TypicalSection, SteadyMorphAndFlap) {
-  // PLANT.md V11: thin-airfoil values, parabolic morph Cl = 3√3, Cm_c/4 = −π/3; plain 25% flap
+  // docs/plant.md V11: thin-airfoil values, parabolic morph Cl = 3√3, Cm_c/4 = −π/3; plain 25% flap
   // Cl = 2(π − θ_h + sin θ_h) = 3.826, Cm = −½ sin θ_h (1 − cos θ_h) = −0.6495 (cos θ_h = −1/2).
   TypicalSectionConfig cfg;
   cfg.rigid = true;

@@ -1,4 +1,4 @@
-// PLANT.md §2.1 lattice / Biot–Savart and the steady checks V1 (C_Lα table) and V12 (induced drag).
+// docs/plant.md §2.1 lattice / Biot–Savart and the steady checks V1 (C_Lα table) and V12 (induced drag).
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -61,7 +61,7 @@ double clAlpha(double AR, int M, int N) {
 }
 
 TEST(UvlmSteady, V1ClAlphaTable) {
-  // PLANT.md §5 V1 [P]: (M, N per half) = (4,8), (8,16), (16,32), then Helmbold.
+  // docs/plant.md §5 V1 [P]: (M, N per half) = (4,8), (8,16), (16,32), then Helmbold.
   const double AR[] = {4.0, 20.0 / 3.0, 10.0, 20.0};
   const double table[4][4] = {{3.7652, 3.6909, 3.6520, 3.8832},
                               {4.5197, 4.4417, 4.4000, 4.6749},
@@ -75,7 +75,7 @@ TEST(UvlmSteady, V1ClAlphaTable) {
     double prev = 1e9;
     for (int m = 0; m < 3; ++m) {
       const double cla = clAlpha(A, mesh[m][0], mesh[m][1]);
-      // regression ≤ 1e-3 relative (PLANT.md), the table has 5 significant digits
+      // regression ≤ 1e-3 relative (docs/plant.md), the table has 5 significant digits
       EXPECT_NEAR(cla / table[a][m], 1.0, 1e-3) << "AR " << A << " mesh " << m << " CLa " << cla;
       EXPECT_LT(cla, prev) << "monotone decrease with refinement";
       EXPECT_GE(cla / helmbold, 0.90);

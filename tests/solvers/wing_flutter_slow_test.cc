@@ -1,4 +1,4 @@
-// PLANT.md §5 V6 (Goland 3-D UVLM flutter) and V7 (REF flutter, stability on the V grid, parameter
+// docs/plant.md §5 V6 (Goland 3-D UVLM flutter) and V7 (REF flutter, stability on the V grid, parameter
 // sensitivities): dense eigenvalues of the explicit A over V, so these take a minute or more.
 #include <gtest/gtest.h>
 
@@ -34,7 +34,7 @@ TEST(WingFlutterSlow, V7RefFlutterAndStabilityOnTheGrid) {
       EXPECT_LT(r.scan_growth[i], 0.0) << "V = " << r.scan_speed[i];
     }
   }
-  // PLANT.md V7 [P]: 70.78 m/s at 88.8 rad/s; pass band 70.8 ± 0.3.
+  // docs/plant.md V7 [P]: 70.78 m/s at 88.8 rad/s; pass band 70.8 ± 0.3.
   EXPECT_NEAR(r.speed, 70.8, 0.3);
   EXPECT_NEAR(r.speed, 70.78, 0.005 + 1e-4 * 70.78);
   EXPECT_NEAR(r.frequency, 88.8, 0.05 + 1e-3 * 88.8);
@@ -47,7 +47,7 @@ TEST(WingFlutterSlow, V7RefFlutterAndStabilityOnTheGrid) {
 }
 
 TEST(WingFlutterSlow, V7Sensitivities) {
-  // PLANT.md V7 [P] (2 decimals; bisection to 1e-3 m/s): wake length and shed offset.
+  // docs/plant.md V7 [P] (2 decimals; bisection to 1e-3 m/s): wake length and shed offset.
   struct Case {
     const char* what;
     WingConfig cfg;

@@ -1,4 +1,4 @@
-// NL-A time marching (PLANT.md §4): an impulsive start at α0 = 10° converges to the static
+// NL-A time marching (docs/plant.md §4): an impulsive start at α0 = 10° converges to the static
 // equilibrium given by WingNonlinear::steadyState (300 steps with per-step AIC, ~20 s).
 #include <gtest/gtest.h>
 

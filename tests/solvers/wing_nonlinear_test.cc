@@ -1,4 +1,4 @@
-// NL-A large-angle option (PLANT.md §4): small-amplitude linearisation against the linear plant
+// NL-A large-angle option (docs/plant.md §4): small-amplitude linearisation against the linear plant
 // and the large-angle lift and induced-drag checks.
 #include <gtest/gtest.h>
 
@@ -17,7 +17,7 @@ constexpr double kPi = 3.14159265358979323846;
 TEST(WingNonlinear, SmallAmplitudeLinearisation) {
   // About the flat, unloaded trim (α0 = 0, so x_trim = 0 and y_trim = 0) the NL-A step must reduce
   // to the linear descriptor plant: (y_NL − y_trim)/ε → y_lin, relative difference < 1e-3 at
-  // ε = 1e-4 (PLANT.md §4). The residual is O(ε) from the geometric nonlinearity.
+  // ε = 1e-4 (docs/plant.md §4). The residual is O(ε) from the geometric nonlinearity.
   WingConfig c;
   c.alpha0_deg = 0.0;
   const WingNonlinear nl(c, 30.0);
@@ -46,7 +46,7 @@ TEST(WingNonlinear, SmallAmplitudeLinearisation) {
 
 TEST(WingNonlinear, LargeAngleLiftAndInducedDrag) {
   // Rigid REF wing at α0 = 10°: C_L(10°)/C_L,lin(10°) ∈ [0.95, 1.0], CD > 0 with e ∈ [0.9, 1.05]
-  // (PLANT.md §4). The steady state of the prescribed-wake NL-A system is a linear solve.
+  // (docs/plant.md §4). The steady state of the prescribed-wake NL-A system is a linear solve.
   WingConfig c;
   c.modes = 0;
   c.alpha0_deg = 10.0;

@@ -1,4 +1,4 @@
-// The A3D wing plant at REF (PLANT.md §2.7): configuration errors, n_x, trim, the two simulation
+// The A3D wing plant at REF (docs/plant.md §2.7): configuration errors, n_x, trim, the two simulation
 // paths (structured step vs explicit E⁻¹F operators), V8 steady consistency, V9 structure and
 // symmetry, V10 step responses, static flexible gains and the V7 spectral radii.
 #include <gtest/gtest.h>
@@ -19,7 +19,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Tolerance for a [P] table value printed with `decimals` decimals: the PLANT.md relative
+// Tolerance for a [P] table value printed with `decimals` decimals: the docs/plant.md relative
 // tolerance, plus half a unit of the last printed digit (the printed value itself is rounded).
 double printedTol(double ref, int decimals, double rel = 1e-3) {
   return rel * std::abs(ref) + 0.5 * std::pow(10.0, -decimals);
@@ -77,7 +77,7 @@ TEST(WingConfig, JsonRoundTripAndUnknownKey) {
 
 TEST(WingPlant, StateSizeIsFixedAcrossSpeed) {
   const WingConfig c;
-  EXPECT_EQ(c.stateSize(), 565);  // PLANT.md §2.7
+  EXPECT_EQ(c.stateSize(), 565);  // docs/plant.md §2.7
   WingConfig p = c;
   p.wake_rows = 33;
   p.modes = 4;
@@ -95,7 +95,7 @@ TEST(WingPlant, TrimMatchesReference) {
   EXPECT_NEAR(w.trim().CL, 0.3155, printedTol(0.3155, 4, 1e-4));
 }
 
-// Random inputs at the PLANT.md §2.6 training amplitudes.
+// Random inputs at the docs/plant.md §2.6 training amplitudes.
 Eigen::MatrixXd randomInputs(Eigen::Index n, std::uint64_t seed) {
   std::mt19937_64 gen(seed);
   std::normal_distribution<double> N01;
@@ -127,7 +127,7 @@ TEST(WingPlant, StructuredStepMatchesExplicitOperatorsOver500Steps) {
     const Trajectory s = w.simulate(U);
     const Trajectory e = simulateExplicit(m, U);
     // Both are exact solutions of E x_{k+1} = F x_k + G u_k + H u_{k+1}; only round-off of two
-    // different factorisations separates them (PLANT.md §2.5 requires 1e-12).
+    // different factorisations separates them (docs/plant.md §2.5 requires 1e-12).
     EXPECT_TRUE(test::matricesNear(s.x, e.x, 1e-12, "x (structured vs explicit)")) << "V = " << V;
     EXPECT_TRUE(test::matricesNear(s.y, e.y, 1e-12, "y (structured vs explicit)")) << "V = " << V;
     // The explicit operators solve the descriptor equations.
@@ -155,7 +155,7 @@ TEST(WingPlant, AdjointStepIsTheTransposeOfTheExplicitOperators) {
       const double lhs = w.applyA(X.col(c)).dot(P.col(c)), rhs = X.col(c).dot(AtP.col(c));
       EXPECT_NEAR(lhs, rhs, 1e-12 * X.col(c).norm() * AtP.col(c).norm()) << "V = " << V;
     }
-    // Same relative round-off bound as the forward paths (PLANT.md §2.5: 1e-12).
+    // Same relative round-off bound as the forward paths (docs/plant.md §2.5: 1e-12).
     EXPECT_TRUE(test::matricesNear(AtP, m.A.transpose() * P, 1e-12, "A^T p (adjoint step vs explicit)"));
     EXPECT_TRUE(test::matricesNear(BtP, m.B.transpose() * P, 1e-12, "B^T p (adjoint step vs explicit)"));
     EXPECT_TRUE(test::matricesNear(RtP, m.R.transpose() * P, 1e-12, "R^T p (adjoint step vs explicit)"));
@@ -300,7 +300,7 @@ TEST(WingPlant, V8RigidSteadyConsistency) {
     const Eigen::VectorXd xs =
         (Eigen::MatrixXd::Identity(n, n) - m.A).partialPivLu().solve(m.B.col(0) + m.R.col(0));
     const double gain = (m.C * xs + m.D.col(0))(kLift);
-    EXPECT_NEAR(gain, 4.5197, 1e-4) << "V = " << V;  // PLANT.md V8 with far_last
+    EXPECT_NEAR(gain, 4.5197, 1e-4) << "V = " << V;  // docs/plant.md V8 with far_last
     EXPECT_NEAR(gain, w.trim().CLalpha_rigid, 1e-10) << "steady state = folded-wake trim";
     EXPECT_TRUE(
         test::matricesNear(xs, w.steadyState(Eigen::VectorXd::Unit(6, 0)), 1e-10, "structured steady state"));
@@ -312,7 +312,7 @@ TEST(WingPlant, V8RigidSteadyConsistency) {
 }
 
 TEST(WingPlant, StaticFlexibleGains) {
-  // PLANT.md §2.7 [P]: flexible C_Lα and tip deflection per rad of α.
+  // docs/plant.md §2.7 [P]: flexible C_Lα and tip deflection per rad of α.
   const double V[] = {20, 30, 40, 50};
   const double cla[] = {4.6018, 4.7099, 4.8723, 5.1027};
   const double tip[] = {0.0524, 0.1214, 0.2252, 0.3728};

@@ -1,4 +1,4 @@
-// Bad-input matrix through the CLI (SPEC §13): every case exits with code 2, prints one line naming
+// Bad-input matrix through the CLI (docs/design.md §13): every case exits with code 2, prints one line naming
 // the file, the dataset path / mapping key, the dimension and the value, and leaves no partial output
 // (no output file, no `*.tmp.*` file) and the inputs untouched.
 #include <gtest/gtest.h>

@@ -79,7 +79,7 @@ std::string liftedDataset(const std::filesystem::path& path, Eigen::Index nx, bo
       xi = A * xi + B * u.col(k) + R * u.col(k + 1);
     }
     p.runs.push_back(std::move(t));
-    for (int i = 0; i < kNu; ++i) {  // x_0 = T R e_i, x_1 = T (A R + B) e_i, … (SPEC §4.1)
+    for (int i = 0; i < kNu; ++i) {  // x_0 = T R e_i, x_1 = T (A R + B) e_i, … (docs/design.md §4.1)
       Trajectory imp;
       imp.name = "impulse_" + std::to_string(i);
       imp.role = RunRole::impulse;
@@ -96,7 +96,7 @@ std::string liftedDataset(const std::filesystem::path& path, Eigen::Index nx, bo
       }
       p.runs.push_back(std::move(imp));
     }
-    for (int i = 0; i < kNy; ++i) {  // p_0 = T Cᵀ e_i, p_{k+1} = T Aᵀ Tᵀ p_k (SPEC §4.2)
+    for (int i = 0; i < kNy; ++i) {  // p_0 = T Cᵀ e_i, p_{k+1} = T Aᵀ Tᵀ p_k (docs/design.md §4.2)
       Trajectory adj;
       adj.name = "adjoint_" + std::to_string(i);
       adj.role = RunRole::adjoint;

@@ -66,7 +66,7 @@ class FitOutOfCore : public ::testing::Test {
       }
       p.runs.push_back(std::move(t));
       // Impulse runs x_0 = T R e_i, x_1 = T (A R + B) e_i, … and adjoint runs p_0 = T Cᵀ e_i,
-      // p_{k+1} = T Aᵀ Tᵀ p_k (SPEC §4.1–4.2), 120 samples (ρ(A) < 0.82: decayed to < 1e-10).
+      // p_{k+1} = T Aᵀ Tᵀ p_k (docs/design.md §4.1–4.2), 120 samples (ρ(A) < 0.82: decayed to < 1e-10).
       constexpr Eigen::Index kGramianSamples = 120;
       for (int i = 0; i < kNu; ++i) {
         Trajectory imp;

@@ -46,7 +46,7 @@ std::size_t count(const std::string& s, const std::string& what) {
 }
 
 TEST_F(ModelPlotCli, InfoNamesChannelsAndUnits) {
-  // Reference: the data set's own channel attributes (PLANT.md's wing outputs and inputs).
+  // Reference: the data set's own channel attributes (docs/plant.md's wing outputs and inputs).
   auto r = test::runCli("--json info '" + model + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);

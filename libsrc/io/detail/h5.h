@@ -1,6 +1,6 @@
 #pragma once
 // Small RAII layer over the HDF5 C library, shared by the dataset file (io/dataset_file.h), the
-// streaming reader (io/dataset_reader.h) and the model file (lpv/). Conventions (SPEC §2.2, §2.3):
+// streaming reader (io/dataset_reader.h) and the model file (lpv/). Conventions (docs/design.md §2.2, §2.3):
 //  * Small matrices are stored in their natural [rows, cols] shape (h5py shows A.shape == (rows, cols),
 //    MATLAB h5read shows the transpose, as for every row-major HDF5 writer).
 //  * Trajectory arrays are stored time-major [T, n]: the memory of a column-major Eigen n × T matrix,

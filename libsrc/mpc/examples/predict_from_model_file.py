@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Use a snaprom model file (SPEC §2.3) as the prediction model of another MPC tool.
+"""Use a snaprom model file (docs/design.md §2.3) as the prediction model of another MPC tool.
 
 Loads /grid/rho and /points/<id>/{F,G,L,H,D,P,zbar,ubar,ybar} with h5py, interpolates the local model
 linearly at a frozen speed rho (as `snaprom mpc` does by default) and runs the prediction of
