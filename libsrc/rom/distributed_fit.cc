@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "core/threading.h"
-#include "gramian/dense_numerics.h"
+#include "gramian/detail/dense_numerics.h"
 #include "gramian/impulse_gramian.h"
 #include "io/dataset_file.h"
 #include "io/dataset_reader.h"
