@@ -145,6 +145,11 @@ Runner setup(CLI::App& sub, Context& ctx) {
       throw OptionError("algebraic", "both", "give --algebraic or --no-algebraic");
     if (a->order > 0 && !a->orders.empty())
       throw OptionError("orders", a->orders, "give --order or --orders, not both");
+    // The library's rule (FitDatasetOptions::validate) in the CLI's words.
+    if (a->order == 0 && a->orders.empty() && (a->method == "iorom" || a->method == "dmdc"))
+      throw OptionError("order", "0", "--order N (N >= 1) or --orders A:B is required for " + a->method);
+    if (a->order == 0 && a->orders.empty() && a->method == "bmd" && a->hsv_threshold <= 0.0)
+      throw OptionError("order", "0", "bmd needs --order N, --orders A:B or --hsv-threshold F");
     FitDatasetOptions fo;
     fo.method = methodFromString(a->method);
     fo.order = a->order;

@@ -101,6 +101,7 @@ BmdProjection projectionFrom(const std::vector<GramianFactors>& gramians, const 
   // Lines 10–11: fixed basis space.
   auto svd = exactSvd(Qbar, internal::leadingSvdOptions(nz));
   p.V = std::move(svd.U);
+  internal::fixColumnSigns(p.V);
   p.basis_singular_values = svd.S;
   // Lines 12–18: parameter-varying test spaces.
   for (std::size_t j = 0; j < ng; ++j) {

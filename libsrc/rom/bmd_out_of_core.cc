@@ -476,6 +476,7 @@ RomSweep fitBmdOutOfCore(const DatasetReader& reader, const BmdOptions& options,
         Qbar.middleCols(static_cast<Eigen::Index>(j) * nz, nz) = blk;
       }
       auto svd = exactSvd(Qbar, internal::leadingSvdOptions(nz));
+      internal::fixColumnSigns(svd.U);
       Vs.push_back(std::move(svd.U));
       basis_sv.push_back(std::move(svd.S));
     }

@@ -1,6 +1,7 @@
 #include "rom/rom_common.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <sstream>
 
 #include "core/error.h"
@@ -176,6 +177,21 @@ LocalModel regressLocalModel(const Eigen::Ref<const Eigen::MatrixXd>& Z0,
   }
   if (!ls.X.allFinite()) throw NumericalError(what + ": regression produced NaN or Inf");
   return m;
+}
+
+void fixColumnSigns(Eigen::Ref<Eigen::MatrixXd> V) {
+  for (Eigen::Index c = 0; c < V.cols(); ++c) {
+    double dot = 0.0;
+    for (Eigen::Index i = 0; i < V.rows(); ++i) {
+      // splitmix64 of the row index → a weight in [0.5, 1.5)
+      std::uint64_t z = static_cast<std::uint64_t>(i) + 0x9E3779B97F4A7C15ull;
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+      z ^= z >> 31;
+      dot += (0.5 + static_cast<double>(z >> 11) * 0x1.0p-53) * V(i, c);
+    }
+    if (dot < 0.0) V.col(c) = -V.col(c);
+  }
 }
 
 }  // namespace internal

@@ -95,5 +95,12 @@ void checkOrders(const std::vector<int>& orders, const std::string& what = "orde
 // "P003 (rho = 34)" for messages.
 std::string pointName(const RomData& data, std::size_t j);
 
+// One sign per basis column, fixed by the data rather than by the SVD routine: a column v is negated
+// when wᵀv < 0 for a fixed weight vector w (entries in [0.5, 1.5) from the row index only). Singular
+// vectors are unique up to sign, and LAPACK's signs depend on how many vectors are asked for, so
+// without this a sweep (vectors of the largest order) and a single fit of the same order could return
+// models that differ by a signature similarity D F D. Predictions are unchanged.
+void fixColumnSigns(Eigen::Ref<Eigen::MatrixXd> V);
+
 }  // namespace internal
 }  // namespace snaprom
