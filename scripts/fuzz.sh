@@ -82,7 +82,10 @@ for h in ${SNAPROM_FUZZ_HARNESSES:-mat csv npy dataset model}; do
         moved=1
       fi
     done
-    [ $moved -eq 1 ] || break  # a finding in snaprom: stop and fail
+    if [ $moved -ne 1 ]; then  # a finding in snaprom: keep the run's log (its stacks) and fail
+      cp "$log" "fuzz/findings/$h-run.log"
+      break
+    fi
     rc=0
   done
   elapsed=$(( $(date +%s) - start ))
